@@ -1,0 +1,34 @@
+//! `mtc`: the offline command-line tool (gait import and design, code generation, benchmarks,
+//! simulation). Every subcommand prints one clear line and exits 2 on bad input.
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod gait;
+
+/// mtc: multi-terrain Cassie locomotion toolchain.
+#[derive(Parser)]
+#[command(name = "mtc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Gait libraries: import FROST files, show, fit, evaluate, plot.
+    Gait(gait::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.cmd {
+        Cmd::Gait(a) => gait::run(a),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("mtc: error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

@@ -1,0 +1,18 @@
+//! # mtc: multi-terrain Cassie locomotion runtime
+//!
+//! The runtime half of mtc: everything the 2 kHz controller and the offline CLI share.
+//! Layers, each with one public API:
+//!
+//! - [`gait`]: the `mtc-gait/1` gait library format (serde), grids of Bezier gaits.
+//! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
+//! - [`interp`]: clamped linear interpolation across a library's velocity grid.
+//! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
+//!
+//! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
+//! Frames follow Drake's monogram notation where frames matter (`p_WF`: position of F in W).
+pub mod bezier;
+pub mod error;
+pub mod ffi;
+pub mod gait;
+pub mod interp;
+pub mod project;

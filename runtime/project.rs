@@ -1,0 +1,41 @@
+//! Where the project lives: root folder, the Python of `.venv`, atomic file writes.
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The project root: `$MTC_ROOT`, else the folder this crate was built from.
+pub fn root() -> PathBuf {
+    std::env::var_os("MTC_ROOT")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
+}
+
+/// The Python interpreter for codegen and sim: `$MTC_PYTHON`, else `<root>/.venv/bin/python`.
+pub fn python() -> PathBuf {
+    std::env::var_os("MTC_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join(".venv/bin/python"))
+}
+
+/// A `python -m MODULE` command with `codegen/` and `sim/` on `PYTHONPATH`.
+pub fn python_module(module: &str) -> Command {
+    let r = root();
+    let mut c = Command::new(python());
+    c.arg("-m").arg(module);
+    c.env("PYTHONPATH", format!("{}:{}", r.join("codegen").display(), r.join("sim").display()));
+    c
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder, then rename.
+/// On error nothing is left at `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().ok_or_else(|| Error::bad(format!("{}: not a file path", path.display())))?;
+    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            Error::failed(format!("{}: cannot write: {e}", path.display()))
+        })
+}
