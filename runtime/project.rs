@@ -39,3 +39,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
             Error::failed(format!("{}: cannot write: {e}", path.display()))
         })
 }
+
+/// The shared data folder (`../shared` beside the project, or `$MTC_SHARED`), if present.
+pub fn shared() -> Option<PathBuf> {
+    let p = std::env::var_os("MTC_SHARED").map(PathBuf::from).unwrap_or_else(|| root().join("../shared"));
+    p.is_dir().then_some(p)
+}

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod gait;
+mod gen;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -17,12 +18,15 @@ struct Cli {
 enum Cmd {
     /// Gait libraries: import FROST files, show, fit, evaluate, plot.
     Gait(gait::Args),
+    /// Regenerate generated/ from trajectories/ (C code, tables), or --check it.
+    Gen(gen::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
         Cmd::Gait(a) => gait::run(a),
+        Cmd::Gen(a) => gen::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
