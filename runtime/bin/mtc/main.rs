@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod bench;
 mod gait;
 mod gen;
 
@@ -18,6 +19,8 @@ struct Cli {
 enum Cmd {
     /// Gait libraries: import FROST files, show, fit, evaluate, plot.
     Gait(gait::Args),
+    /// Benchmarks (medians, ratios against the reference in the same run).
+    Bench(bench::Args),
     /// Regenerate generated/ from trajectories/ (C code, tables), or --check it.
     Gen(gen::Args),
 }
@@ -25,6 +28,7 @@ enum Cmd {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
+        Cmd::Bench(a) => bench::run(a),
         Cmd::Gait(a) => gait::run(a),
         Cmd::Gen(a) => gen::run(a),
     };
