@@ -6,6 +6,7 @@
 //! - [`gait`]: the `mtc-gait/1` gait library format (serde), grids of Bezier gaits.
 //! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
 //! - [`interp`]: clamped linear interpolation across a library's velocity grid.
+//! - [`foot_placement`]: lateral foot placement from angular momentum (`direct`, `lut`).
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
@@ -13,6 +14,7 @@
 pub mod bezier;
 pub mod error;
 pub mod ffi;
+pub mod foot_placement;
 pub mod gait;
 pub mod interp;
 pub mod project;

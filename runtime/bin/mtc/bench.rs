@@ -4,6 +4,8 @@
 use clap::{Args as ClapArgs, Subcommand};
 use mtc::error::Result;
 
+use crate::footplace;
+
 #[derive(ClapArgs)]
 pub struct Args {
     #[command(subcommand)]
@@ -11,8 +13,43 @@ pub struct Args {
 }
 
 #[derive(Subcommand)]
-enum Cmd {}
+enum Cmd {
+    /// Lateral foot placement: median time of the direct and lut methods; last line `lut_ns: X`.
+    #[command(after_help = "Example:\n  mtc bench footplace --terrain flat")]
+    Footplace {
+        /// Terrain; default: flat if compiled, else the first with a table.
+        #[arg(long, value_name = "NAME")]
+        terrain: Option<String>,
+        /// Evaluations per timed batch.
+        #[arg(long, default_value_t = 2000)]
+        per_batch: usize,
+        /// Timed batches per method (the median is reported).
+        #[arg(long, default_value_t = 21)]
+        batches: usize,
+    },
+}
 
 pub fn run(a: Args) -> Result<()> {
-    match a.cmd {}
+    match a.cmd {
+        Cmd::Footplace { terrain, per_batch, batches } => footplace_bench(terrain, per_batch, batches),
+    }
+}
+
+fn footplace_bench(terrain: Option<String>, per_batch: usize, batches: usize) -> Result<()> {
+    let terrain = match terrain {
+        Some(t) => t,
+        None => {
+            let av: Vec<&str> = mtc::foot_placement::registry::available().collect();
+            let t = if av.contains(&"flat") { "flat" } else { av.first().copied().unwrap_or("flat") };
+            t.to_string()
+        }
+    };
+    let t = footplace::table_of(&terrain)?;
+    let model = footplace::model_of(&terrain)?;
+    let r = mtc::foot_placement::bench::run(&model, &t, per_batch.max(1), batches.max(1));
+    println!("footplace bench: terrain {terrain}, {} random queries x {} batches, median ns per evaluation", r.per_batch, r.batches);
+    println!("direct_ns: {:.1}", r.direct_ns);
+    println!("ratio direct/lut: {:.1}", r.direct_ns / r.lut_ns);
+    println!("lut_ns: {:.1}", r.lut_ns);
+    Ok(())
 }

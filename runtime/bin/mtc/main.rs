@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bench;
+mod footplace;
 mod gait;
 mod gen;
 
@@ -23,6 +24,8 @@ enum Cmd {
     Bench(bench::Args),
     /// Regenerate generated/ from trajectories/ (C code, tables), or --check it.
     Gen(gen::Args),
+    /// Lateral foot placement from angular momentum (lut or direct method), or the table's ranges.
+    Footplace(footplace::Args),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
         Cmd::Bench(a) => bench::run(a),
         Cmd::Gait(a) => gait::run(a),
         Cmd::Gen(a) => gen::run(a),
+        Cmd::Footplace(a) => footplace::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,393 @@
+//! Lateral foot placement from angular momentum (paper, section "Lateral Stabilization of the
+//! Robot"; Gong and Grizzle's one-step-ahead angular-momentum controller, extended to the
+//! time-varying ALIP). Cassie's ankles have no roll actuation, so the lateral (roll-plane)
+//! momentum is steered only by where the swing foot lands.
+//!
+//! Two methods with the same model and the same answer (within 2 mm over the operating range,
+//! checked by `tests/foot_placement.rs`):
+//! - [`direct`]: Euler-integrates the model now (about 300 Euler steps).
+//! - [`lut::lut`]: trilinear interpolation in the per-terrain table generated offline by
+//!   `codegen/mtc_codegen/footplace.py` (same model, same Euler steps) and compiled from
+//!   `generated/<terrain>/footplace.c`; found through [`registry::table`].
+//!
+//! # Frames, signs, units
+//! Heading frame of the stance foot: x forward, y left, z up. `y` (m) is the lateral position
+//! of the CoM relative to the stance contact point, `ẏ` (m/s) its rate. `L` (N m s) is the
+//! angular momentum about the stance contact point about +x (`L_x`, right-handed), as in
+//! DESIGN.md's `L_x des = -m H v_y ± ½ m H W l tanh(l T/2)`. The model is written for right
+//! stance (swing = left foot, placement `p > 0` to the left); left stance is its mirror image
+//! (`y, ẏ, v_y, L, p` change sign), see [`mirror`].
+//!
+//! # Model: roll-plane time-varying ALIP
+//! Roll-plane polar coordinates of the CoM about the stance contact, `φ = atan(y/z)`,
+//! `ρ = sqrt(y² + z²)`. For the whole robot, `L̇_x = -m g y` exactly (gravity is the only
+//! external moment about +x: a line foot along x carries no roll moment). Neglecting the
+//! centroidal momentum, `L_x = -m ρ² φ̇`; with small `φ` (`y = ρ φ`, `ρ ≈ z`) this is eq. newALIP
+//! with `τ = 0` in the roll plane:
+//!
+//! ```text
+//! φ̇ = -L / (m H(t)²),   L̇ = -m g H(t) φ,   y = H φ            // eq. newALIP (roll plane)
+//! ```
+//!
+//! `H(t) = z_c(t) = r_c(t) cos θ_c(t)`, the CoM height above the stance contact along the
+//! terrain's nominal orbit (`gaits[i].orbit`, time shifted to start at 0), linearly
+//! interpolated between the orbit samples (numpy `interp` semantics, clamped at the ends). We
+//! use the height rather than the sagittal length `r_c`: the roll-plane pendulum is the
+//! projection of the leg on the y-z plane, whose length is `z_c` to first order; for an orbit
+//! of constant `r_c` and `θ_c = 0` both coincide. `Ḣ(t)` (only used to turn the measured `ẏ`
+//! into `L`) is interpolated linearly between central differences of the samples (one-sided at
+//! the ends), so it is continuous. The orbit is that of the gait with the smallest commanded
+//! velocity norm that has one (ties: lowest index).
+//!
+//! # Step-to-step prediction (what the placement changes)
+//! 1. Now: `t₀ = T - time_left`, `φ₀ = y / H(t₀)`, `L₀ = -m H(t₀) ẏ + m y Ḣ(t₀)`
+//!    (`L_x = m (y ż - z ẏ)` for the CoM as point mass).
+//! 2. Integrate `[t₀, T]` -> `φ⁻, L⁻`; `y⁻ = H(T) φ⁻`, `ẏ⁻ = -L⁻/(m H(T)) + y⁻ ż⁻/H(T)`, with
+//!    `ż⁻ = ṙ_c cos θ_c - r_c sin θ_c θ̇_c` from `orbit.impact.minus`. `L⁻` is Gong and
+//!    Grizzle's `L̂(T⁻)`, reported as `L_pred`. The placement does not change it.
+//! 3. Impact with lateral placement `p` (stance-to-swing foot, m) and vertical offset
+//!    `p_z = orbit.impact.p_st_sw[1]`: the CoM relative to the new contact is `y⁺ = y⁻ - p`,
+//!    and the momentum about the new contact is `L⁺ = L⁻ + ((p_old - p_new) × m v)_x`
+//!    `= L⁻ + m (p_z ẏ⁻ - p ż⁻)` (angular momentum transfer between contact points; no impulsive
+//!    moment about the new contact, as in eq. LAplus).
+//! 4. Integrate the next step `[0, T]` (same `H(t)`: the left step is the mirror of the right)
+//!    from `φ⁺ = y⁺ / H(0)`, `L⁺` -> `L_end(p)`, the momentum at the impact after the next step.
+//!
+//! Forward Euler with [`N_EULER`] equal sub-steps per segment, node `k` at `t_a + k h`,
+//! `h = (t_b - t_a)/N`: `φ ← φ - h L/(m H_k²)`, `L ← L - h m g H_k φ` (simultaneous).
+//!
+//! # Placement (paper steps 1-3)
+//! `L1 = L_end(y1)`, `L2 = L_end(y2)` for the nearby placements `y1,2 = W ∓ δ` ([`DELTA`]).
+//! The desired momentum at the end of the next (left-stance) step is
+//! `L_des = -m H̄ v_y + ½ m H̄ W l̄ tanh(l̄ T/2)`, `l̄ = sqrt(g/H̄)`, `H̄` the time mean of `H`
+//! (DESIGN.md; W the step width, `gait.step_width` or `|p_st_sw_y|` at s = 1). `L_des` on the
+//! line through `(y1, L1)`, `(y2, L2)`: `y_des = y1 + (L_des - L1)(y2 - y1)/(L2 - L1)`.
+//! The model is linear, so the line is exact, and `y_des` is affine in `y`, `ẏ` and `v_y` for
+//! a fixed `time_left`: that is why the table needs few nodes in `y`, `ẏ` and none in `v_y`.
+//!
+//! # Known case (constant H)
+//! With `H` constant, `ż⁻ = 0`, `p_z = 0`, steps 2 and 4 are Gong and Grizzle's closed form
+//! (`l = sqrt(g/H)`, `u = -L`): `u_f = m H l sinh(lT) y + cosh(lT) u`,
+//! `y_f = cosh(lT) y + sinh(lT) u/(m H l)`; `tests/foot_placement.rs` checks the Euler
+//! prediction against it to 1e-6.
+pub mod bench;
+pub mod lut;
+pub mod registry;
+
+use crate::error::{Error, Result};
+use crate::gait::{GaitLibrary, Stance};
+use std::fmt;
+
+/// Forward-Euler sub-steps per integrated segment (same as the generator's `N_EULER`).
+pub const N_EULER: usize = 100;
+/// Half-distance between the two nearby placements `y1,2 = W ∓ δ` (m).
+pub const DELTA: f64 = 0.02;
+
+/// One foot-placement query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Query {
+    /// Current stance leg.
+    pub stance: Stance,
+    /// Lateral CoM position relative to the stance contact (m, + left).
+    pub y: f64,
+    /// Its rate (m/s).
+    pub ydot: f64,
+    /// Time left until the coming impact (s).
+    pub time_left: f64,
+    /// Commanded lateral velocity (m/s, + left).
+    pub vy: f64,
+}
+
+/// The answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Lateral stance-to-swing placement for the coming impact (m, + left).
+    pub y_des: f64,
+    /// Predicted L_x about the current stance contact just before the coming impact (N m s).
+    pub l_pred: f64,
+    /// Desired L_x at the end of the next step (N m s).
+    pub l_des: f64,
+    /// An input lay outside the table (or `time_left` outside `[0, T]`) and was clamped.
+    pub clamped: bool,
+}
+
+/// Why a placement could not be computed. The caller keeps its last placement (safe value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FpError {
+    /// An input was NaN or infinite (field name).
+    NonFinite(&'static str),
+    /// `L2 == L1`: the placement does not move the predicted momentum.
+    Degenerate,
+}
+
+impl fmt::Display for FpError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FpError::NonFinite(n) => write!(f, "foot placement: input {n} is not finite"),
+            FpError::Degenerate => f.write_str("foot placement: L2 == L1, placement has no effect on L"),
+        }
+    }
+}
+
+/// Checks every input for NaN/inf.
+pub fn check(q: &Query) -> std::result::Result<(), FpError> {
+    for (v, n) in [(q.y, "y"), (q.ydot, "ydot"), (q.time_left, "time_left"), (q.vy, "vy")] {
+        if !v.is_finite() {
+            return Err(FpError::NonFinite(n));
+        }
+    }
+    Ok(())
+}
+
+/// The query as seen by the right-stance model (left stance mirrored), and the output sign.
+pub fn mirror(q: &Query) -> (f64, f64, f64, f64) {
+    match q.stance {
+        Stance::Right => (q.y, q.ydot, q.vy, 1.0),
+        Stance::Left => (-q.y, -q.ydot, -q.vy, -1.0),
+    }
+}
+
+/// The roll-plane model of one terrain: constants and the sampled `H(t)`. Built once offline
+/// (allocates); evaluated allocation-free by [`direct`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LateralModel {
+    /// Total mass m (kg).
+    pub mass: f64,
+    /// Gravity g (m/s²).
+    pub g: f64,
+    /// Step time T (s).
+    pub step_time: f64,
+    /// Step width W (m).
+    pub step_width: f64,
+    /// Time mean of H (m).
+    pub h_bar: f64,
+    /// `sqrt(g / H̄)` (1/s).
+    pub l_bar: f64,
+    /// Nearby placements (m).
+    pub y1: f64,
+    /// Nearby placements (m).
+    pub y2: f64,
+    /// Vertical stance-to-swing offset at impact (m).
+    pub p_z: f64,
+    /// CoM vertical velocity just before impact (m/s).
+    pub zdot_minus: f64,
+    /// Index of the gait whose orbit is used.
+    pub gait_index: usize,
+    /// Euler sub-steps per segment.
+    pub n_euler: usize,
+    /// Orbit sample times, from 0 (s).
+    pub t: Vec<f64>,
+    /// CoM height H at the samples (m).
+    pub h: Vec<f64>,
+    /// Ḣ at the samples (m/s), central differences.
+    pub hdot: Vec<f64>,
+}
+
+impl LateralModel {
+    /// The model of a gait library (`where_` names the file in errors).
+    pub fn from_library(lib: &GaitLibrary, where_: &str) -> Result<Self> {
+        let mut best: Option<(usize, f64)> = None;
+        for (i, g) in lib.gaits.iter().enumerate() {
+            if g.orbit.is_none() {
+                continue;
+            }
+            let n = g.velocity.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if best.map_or(true, |(_, b)| n < b) {
+                best = Some((i, n));
+            }
+        }
+        let (gi, _) = best.ok_or_else(|| Error::bad(format!("{where_}: gaits[*].orbit: no gait has a nominal orbit")))?;
+        let gait = &lib.gaits[gi];
+        let o = gait.orbit.as_ref().expect("checked");
+        let n = o.t.len();
+        if n < 2 || o.r_c.len() != n || o.theta_c.len() != n {
+            return Err(Error::bad(format!("{where_}: gaits[{gi}].orbit: t, r_c, theta_c need equal lengths >= 2")));
+        }
+        if !o.t.iter().all(|x| x.is_finite()) || o.t.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(Error::bad(format!("{where_}: gaits[{gi}].orbit.t: not strictly increasing")));
+        }
+        let h: Vec<f64> = o.r_c.iter().zip(&o.theta_c).map(|(r, th)| r * th.cos()).collect();
+        if h.iter().any(|x| !(x.is_finite() && *x > 0.1)) {
+            return Err(Error::bad(format!("{where_}: gaits[{gi}].orbit: CoM height r_c cos(theta_c) must be > 0.1 m")));
+        }
+        let w = match gait.step_width {
+            Some(w) => Some(w.abs()),
+            None => {
+                let d = &gait.right;
+                d.outputs.iter().position(|s| s == "p_st_sw_y").and_then(|k| d.coefficients.get(k)).and_then(|r| r.last()).map(|v| v.abs())
+            }
+        };
+        let w = w.filter(|w| *w > 0.0 && *w < 1.5).ok_or_else(|| {
+            Error::bad(format!("{where_}: gaits[{gi}].step_width: missing or out of (0, 1.5) m, and no p_st_sw_y output"))
+        })?;
+        let t: Vec<f64> = o.t.iter().map(|x| x - o.t[0]).collect();
+        let mi = &o.impact.minus;
+        let zdot_minus = mi.rdot_c * mi.theta_c.cos() - mi.r_c * mi.theta_c.sin() * mi.thetadot_c;
+        Self::from_samples(o.mass, o.g, t, h, w, o.impact.p_st_sw[1], zdot_minus, gi)
+            .map_err(|e| Error::bad(format!("{where_}: gaits[{gi}].orbit: {e}")))
+    }
+
+    /// The model from sampled heights `h` at times `t` (from 0 to T), step width `w`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_samples(
+        mass: f64,
+        g: f64,
+        t: Vec<f64>,
+        h: Vec<f64>,
+        w: f64,
+        p_z: f64,
+        zdot_minus: f64,
+        gait_index: usize,
+    ) -> Result<Self> {
+        let n = t.len();
+        if n < 2 || h.len() != n || t[0] != 0.0 {
+            return Err(Error::bad("t and H need equal lengths >= 2 and t[0] = 0"));
+        }
+        for (v, name) in [(mass, "mass"), (g, "g"), (w, "step_width"), (p_z, "p_z"), (zdot_minus, "zdot_minus")] {
+            if !v.is_finite() {
+                return Err(Error::bad(format!("{name} is not finite")));
+            }
+        }
+        if !(mass > 0.0 && g > 0.0) {
+            return Err(Error::bad("mass and g must be > 0"));
+        }
+        let mut hdot = vec![0.0; n];
+        hdot[0] = (h[1] - h[0]) / (t[1] - t[0]);
+        hdot[n - 1] = (h[n - 1] - h[n - 2]) / (t[n - 1] - t[n - 2]);
+        for i in 1..n - 1 {
+            hdot[i] = (h[i + 1] - h[i - 1]) / (t[i + 1] - t[i - 1]);
+        }
+        let step_time = t[n - 1];
+        let mut area = 0.0;
+        for i in 0..n - 1 {
+            area += (h[i + 1] + h[i]) * 0.5 * (t[i + 1] - t[i]);
+        }
+        let h_bar = area / step_time;
+        Ok(LateralModel {
+            mass,
+            g,
+            step_time,
+            step_width: w,
+            h_bar,
+            l_bar: (g / h_bar).sqrt(),
+            y1: w - DELTA,
+            y2: w + DELTA,
+            p_z,
+            zdot_minus,
+            gait_index,
+            n_euler: N_EULER,
+            t,
+            h,
+            hdot,
+        })
+    }
+
+    /// The same model with another number of Euler sub-steps per segment (tests, studies).
+    pub fn with_substeps(mut self, n: usize) -> Self {
+        self.n_euler = n.max(1);
+        self
+    }
+
+    /// Desired L_x at the end of the next (left-stance, for a right-stance query) step.
+    pub fn l_des(&self, vy: f64) -> f64 {
+        l_des(self.mass, self.h_bar, self.l_bar, self.step_width, self.step_time, vy)
+    }
+
+    /// Linear interpolation of `v` (H or Ḣ samples) at `t`, clamped; `cur` is a forward-only
+    /// segment cursor (reset it to 0 for a new, earlier `t`).
+    #[inline]
+    fn sample(&self, v: &[f64], t: f64, cur: &mut usize) -> f64 {
+        let ts = &self.t;
+        let n = ts.len();
+        if t <= ts[0] {
+            return v[0];
+        }
+        if t >= ts[n - 1] {
+            return v[n - 1];
+        }
+        while *cur + 2 < n && t >= ts[*cur + 1] {
+            *cur += 1;
+        }
+        let j = *cur;
+        let slope = (v[j + 1] - v[j]) / (ts[j + 1] - ts[j]);
+        slope * (t - ts[j]) + v[j]
+    }
+
+    /// Forward Euler of eq. newALIP (roll plane) over `[t_a, t_b]`, `n_euler` steps.
+    #[inline]
+    fn integrate(&self, t_a: f64, t_b: f64, mut phi: f64, mut l: f64) -> (f64, f64) {
+        let (m, g) = (self.mass, self.g);
+        let n = self.n_euler;
+        let h = (t_b - t_a) / n as f64;
+        let mut cur = 0;
+        for k in 0..n {
+            let tk = t_a + k as f64 * h;
+            let hk = self.sample(&self.h, tk, &mut cur);
+            let phi1 = phi - h * l / (m * hk * hk); // eq. newALIP (roll plane)
+            l -= h * m * g * hk * phi;
+            phi = phi1;
+        }
+        (phi, l)
+    }
+
+    /// Right-stance prediction: `(L1, L2, L⁻)` for the state `y`, `ẏ` with `time_left` in
+    /// `[0, T]` (steps 1-4 of the module doc).
+    pub fn predict(&self, y: f64, ydot: f64, time_left: f64) -> (f64, f64, f64) {
+        let m = self.mass;
+        let t0 = self.step_time - time_left;
+        let mut cur = 0;
+        let h0 = self.sample(&self.h, t0, &mut cur);
+        let mut cur = 0;
+        let hd0 = self.sample(&self.hdot, t0, &mut cur);
+        let phi0 = y / h0;
+        let l0 = -m * h0 * ydot + m * y * hd0;
+        let (phi_m, l_m) = self.integrate(t0, self.step_time, phi0, l0);
+        let ht = self.h[self.h.len() - 1];
+        let y_m = ht * phi_m;
+        let yd_m = -l_m / (m * ht) + y_m * self.zdot_minus / ht;
+        let mut out = [0.0; 2];
+        for (o, p) in out.iter_mut().zip([self.y1, self.y2]) {
+            let y_p = y_m - p;
+            let l_p = l_m + m * (self.p_z * yd_m - p * self.zdot_minus); // momentum transfer
+            *o = self.integrate(0.0, self.step_time, y_p / self.h[0], l_p).1;
+        }
+        (out[0], out[1], l_m)
+    }
+}
+
+/// DESIGN.md's desired lateral momentum at the end of the next step (next stance = left for a
+/// right-stance query): `-m H v_y + ½ m H W l tanh(l T/2)`.
+pub fn l_des(m: f64, h: f64, l: f64, w: f64, t: f64, vy: f64) -> f64 {
+    -m * h * vy + 0.5 * m * h * w * l * (l * t / 2.0).tanh()
+}
+
+/// `L_des` on the line through `(y1, L1)`, `(y2, L2)`: the placement.
+#[inline]
+pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> std::result::Result<f64, FpError> {
+    let d = l2 - l1;
+    if !(d.abs() > 1e-9) {
+        return Err(FpError::Degenerate);
+    }
+    let y = y1 + (l_des - l1) * (y2 - y1) / d;
+    if y.is_finite() {
+        Ok(y)
+    } else {
+        Err(FpError::NonFinite("y_des"))
+    }
+}
+
+/// The `direct` method: integrates the model now. Allocation-free; `time_left` outside
+/// `[0, T]` is clamped (and reported); NaN/inf inputs give an error.
+pub fn direct(model: &LateralModel, q: &Query) -> std::result::Result<Placement, FpError> {
+    check(q)?;
+    let (y, yd, vy, s) = mirror(q);
+    let tl = q.time_left.clamp(0.0, model.step_time);
+    let clamped = tl != q.time_left;
+    let (l1, l2, lm) = model.predict(y, yd, tl);
+    let ld = model.l_des(vy);
+    let y_des = solve_line(model.y1, model.y2, l1, l2, ld)?;
+    if !lm.is_finite() {
+        return Err(FpError::NonFinite("L_pred"));
+    }
+    Ok(Placement { y_des: s * y_des, l_pred: s * lm, l_des: s * ld, clamped })
+}
