@@ -1,0 +1,310 @@
+//! Lateral foot placement: the generated tables against the direct method, the direct method
+//! against Gong and Grizzle's closed form, clamping, NaN handling, symmetry, no allocation.
+use mtc::foot_placement::bench::{random_query, Rng};
+use mtc::foot_placement::lut::{lut, Lut};
+use mtc::foot_placement::{direct, registry, FpError, LateralModel, Query, N_EULER};
+use mtc::gait::{GaitLibrary, Stance};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+// ---- allocation counter (per thread, so parallel tests do not disturb each other) ----
+struct Counting;
+thread_local! { static ALLOCS: Cell<usize> = const { Cell::new(0) }; }
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        System.dealloc(p, l)
+    }
+}
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+fn root() -> std::path::PathBuf {
+    mtc::project::root()
+}
+
+/// Terrains with a trajectories/ file (all must have a compiled table in a full build).
+fn terrains() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(root().join("trajectories"))
+        .map(|rd| {
+            rd.flatten()
+                .filter_map(|e| {
+                    let p = e.path();
+                    (p.extension().is_some_and(|x| x == "json")).then(|| p.file_stem().unwrap().to_string_lossy().to_string())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+fn model_of(terrain: &str) -> Option<LateralModel> {
+    let rel = format!("trajectories/{terrain}.json");
+    let lib: GaitLibrary = serde_json::from_str(&std::fs::read_to_string(root().join(&rel)).unwrap()).unwrap();
+    if lib.gaits.iter().all(|g| g.orbit.is_none()) {
+        return None;
+    }
+    Some(LateralModel::from_library(&lib, &rel).unwrap())
+}
+
+/// (terrain, model, table) for every terrain of trajectories/ that has an orbit. Fails when a
+/// terrain with an orbit has no compiled table in a full build, or when there is none at all.
+fn cases() -> Vec<(String, LateralModel, Lut<'static>)> {
+    let mut out = Vec::new();
+    let all_compiled = std::env::var_os("MTC_TERRAINS").is_none();
+    for t in terrains() {
+        let Some(m) = model_of(&t) else {
+            eprintln!("{t}: no orbit, no table expected");
+            continue;
+        };
+        match registry::table(&t) {
+            Some(l) => out.push((t, m, l)),
+            None if !registry::KNOWN.contains(&t.as_str()) => eprintln!("{t}: not in registry::KNOWN"),
+            None => assert!(!all_compiled, "{t}: no compiled table: run `mtc gen` and rebuild"),
+        }
+    }
+    assert!(!out.is_empty(), "no terrain with an orbit and a compiled table: nothing checked (trajectories/ empty?)");
+    out
+}
+
+#[test]
+fn table_constants_match_the_model_of_the_gait_file() {
+    for (t, m, l) in cases() {
+        let p = l.params;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+        assert!(close(p.mass, m.mass) && close(p.g, m.g), "{t}: mass/g");
+        assert!(close(p.step_time, m.step_time) && close(p.step_width, m.step_width), "{t}: T/W");
+        assert!(close(p.h_bar, m.h_bar) && close(p.l_bar, m.l_bar), "{t}: H_bar/l_bar");
+        assert!(close(p.y1, m.y1) && close(p.y2, m.y2), "{t}: y1/y2");
+        assert!(close(p.p_z, m.p_z) && close(p.zdot_minus, m.zdot_minus), "{t}: p_z/zdot-");
+        assert_eq!(p.n_euler, N_EULER as f64, "{t}: Euler sub-steps differ from the runtime's");
+        assert_eq!(p.gait_index, m.gait_index as f64, "{t}: different gait picked");
+        assert!(close(l.axes[2][l.axes[2].len() - 1], m.step_time), "{t}: time axis must span the step");
+    }
+}
+
+#[test]
+fn table_nodes_equal_the_direct_model() {
+    // At the nodes the interpolation is exact: this isolates "same model" from resolution.
+    for (t, m, l) in cases() {
+        let mut worst: f64 = 0.0;
+        for &y in l.axes[0] {
+            for &yd in l.axes[1] {
+                for &tl in l.axes[2] {
+                    let (a, c) = l.interpolate(y, yd, tl);
+                    assert!(!c);
+                    let (l1, l2, lm) = m.predict(y, yd, tl);
+                    for (x, e) in a.iter().zip([l1, l2, lm]) {
+                        worst = worst.max((x - e).abs() / (1.0 + e.abs()));
+                    }
+                }
+            }
+        }
+        eprintln!("{t}: max relative node difference table vs direct {worst:.2e}");
+        assert!(worst < 1e-9, "{t}: table nodes differ from the Rust model by {worst:e}");
+    }
+}
+
+#[test]
+fn lut_matches_direct_within_2mm_over_random_points() {
+    let n = 10_000;
+    for (t, m, l) in cases() {
+        let mut rng = Rng::new(42);
+        let (mut worst, mut at) = (0.0f64, None);
+        for _ in 0..n {
+            let q = random_query(&mut rng, &l);
+            let a = lut(&l, &q).unwrap();
+            let d = direct(&m, &q).unwrap();
+            assert!(!a.clamped && !d.clamped, "{t}: random point outside the table: {q:?}");
+            let e = (a.y_des - d.y_des).abs();
+            if e > worst {
+                worst = e;
+                at = Some(q);
+            }
+            assert!((a.l_des - d.l_des).abs() < 1e-9, "{t}: L_des differs");
+            assert!((a.l_pred - d.l_pred).abs() < 0.05 * (1.0 + d.l_pred.abs()), "{t}: L_pred {} vs {}", a.l_pred, d.l_pred);
+        }
+        eprintln!("{t}: {n} random points, max |y_des lut - direct| = {:.4} mm at {at:?}", worst * 1e3);
+        assert!(worst < 2e-3, "{t}: LUT error {worst} m > 2 mm at {at:?}");
+    }
+}
+
+#[test]
+fn lut_clamps_outside_the_table_and_says_so() {
+    for (t, _m, l) in cases() {
+        let ax = l.axes;
+        let (y0, y1) = (ax[0][0], ax[0][ax[0].len() - 1]);
+        let (v0, v1) = (ax[1][0], ax[1][ax[1].len() - 1]);
+        let tt = ax[2][ax[2].len() - 1];
+        let base = Query { stance: Stance::Right, y: 0.5 * (y0 + y1), ydot: 0.5 * (v0 + v1), time_left: 0.5 * tt, vy: 0.1 };
+        assert!(!lut(&l, &base).unwrap().clamped, "{t}: inside must not be clamped");
+        for (out, face) in [
+            (Query { y: y1 + 0.3, ..base }, Query { y: y1, ..base }),
+            (Query { y: y0 - 0.3, ..base }, Query { y: y0, ..base }),
+            (Query { ydot: v0 - 2.0, ..base }, Query { ydot: v0, ..base }),
+            (Query { time_left: tt + 0.2, ..base }, Query { time_left: tt, ..base }),
+            (Query { time_left: -0.1, ..base }, Query { time_left: 0.0, ..base }),
+            (Query { stance: Stance::Left, y: -(y1 + 0.3), ..base }, Query { stance: Stance::Left, y: -y1, ..base }),
+        ] {
+            let a = lut(&l, &out).unwrap();
+            let b = lut(&l, &face).unwrap();
+            assert!(a.clamped, "{t}: {out:?} must be reported clamped");
+            assert!(!b.clamped, "{t}: the face point {face:?} is inside");
+            assert!((a.y_des - b.y_des).abs() < 1e-12, "{t}: clamped value must equal the face value");
+        }
+    }
+}
+
+#[test]
+fn nan_and_inf_inputs_give_an_error_value() {
+    for (t, m, l) in cases() {
+        let base = Query { stance: Stance::Left, y: -0.1, ydot: 0.2, time_left: 0.1, vy: 0.0 };
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for (q, field) in [
+                (Query { y: bad, ..base }, "y"),
+                (Query { ydot: bad, ..base }, "ydot"),
+                (Query { time_left: bad, ..base }, "time_left"),
+                (Query { vy: bad, ..base }, "vy"),
+            ] {
+                assert_eq!(lut(&l, &q), Err(FpError::NonFinite(field)), "{t}: lut {field}={bad}");
+                assert_eq!(direct(&m, &q), Err(FpError::NonFinite(field)), "{t}: direct {field}={bad}");
+            }
+        }
+    }
+}
+
+#[test]
+fn left_stance_is_the_mirror_of_right_stance() {
+    for (t, m, l) in cases() {
+        let r = Query { stance: Stance::Right, y: 0.12, ydot: -0.2, time_left: 0.17, vy: 0.15 };
+        let lq = Query { stance: Stance::Left, y: -0.12, ydot: 0.2, time_left: 0.17, vy: -0.15 };
+        for (a, b) in [(lut(&l, &r).unwrap(), lut(&l, &lq).unwrap()), (direct(&m, &r).unwrap(), direct(&m, &lq).unwrap())] {
+            assert_eq!(a.y_des, -b.y_des, "{t}");
+            assert_eq!(a.l_pred, -b.l_pred, "{t}");
+            assert!(a.y_des > 0.0, "{t}: right stance places the left foot to the left");
+        }
+    }
+}
+
+#[test]
+fn evaluation_allocates_nothing() {
+    for (t, m, l) in cases() {
+        let mut rng = Rng::new(7);
+        let qs: Vec<Query> = (0..200).map(|_| random_query(&mut rng, &l)).collect();
+        let before = allocs();
+        let mut acc = 0.0;
+        for q in &qs {
+            acc += lut(&l, q).unwrap().y_des + direct(&m, q).unwrap().y_des;
+            let _ = lut(&l, &Query { y: f64::NAN, ..*q });
+        }
+        assert_eq!(allocs(), before, "{t}: evaluation allocated");
+        assert!(acc.is_finite());
+    }
+}
+
+// ---------------- the known case: constant height, Gong and Grizzle's closed form ----------------
+
+const M: f64 = 31.9;
+const G: f64 = 9.81;
+const H: f64 = 0.9;
+const T: f64 = 0.35;
+const W: f64 = 0.27;
+
+/// A one-gait library with a constant pendulum length r_c = H and theta_c = 0 (so z_c = H,
+/// zdot- = 0), p_z = 0, through the same JSON path as real gait files.
+fn constant_library() -> GaitLibrary {
+    let n = 36;
+    let t: Vec<f64> = (0..n).map(|i| T * i as f64 / (n - 1) as f64).collect();
+    let st = serde_json::json!({"theta_c": 0.0, "L": 0.0, "r_c": H, "rdot_c": 0.0, "thetadot_c": 0.0});
+    let dom = |s: &str| serde_json::json!({"stance": s, "outputs": ["p_st_sw_y"], "coefficients": [[0.0, W]]});
+    serde_json::from_value(serde_json::json!({
+        "format": "mtc-gait/1", "name": "const", "terrain": {"kind": "flat"}, "grid": {"axes": []},
+        "gaits": [{"velocity": [], "step_time": T, "phase": {"variable": "time", "t0": 0.0, "tf": T},
+                   "bezier_degree": 1, "right": dom("right"), "left": dom("left"),
+                   "orbit": {"mass": M, "g": G, "t": t, "r_c": vec![H; n], "theta_c": vec![0.0; n], "L": vec![0.0; n],
+                             "impact": {"minus": st, "plus": st, "p_st_sw": [0.3, 0.0]}}}],
+        "provenance": {"source": "test", "sha256": "0", "tool": "test", "source_format": "mtc-template"}
+    }))
+    .unwrap()
+}
+
+/// Gong and Grizzle's closed form (DESIGN.md), written independently of the module: right
+/// stance, u = -L_x the momentum in the y_dot-positive sense. Returns (y_des, L_x pred).
+fn closed_form(y: f64, ydot: f64, tl: f64, vy: f64) -> (f64, f64) {
+    let l = (G / H).sqrt();
+    let u = M * H * ydot; // u = -L_x = m H ydot at constant height
+    let y_f = (l * tl).cosh() * y + (l * tl).sinh() * u / (M * H * l);
+    let u_f = M * H * l * (l * tl).sinh() * y + (l * tl).cosh() * u;
+    // Desired L_x at the end of the next (left) step: -m H v_y + 1/2 m H W l tanh(l T/2).
+    let lx_des = -M * H * vy + 0.5 * M * H * W * l * (l * T / 2.0).tanh();
+    // Next step from y+ = y_f - p, u+ = u_f (L invariant at impact on flat ground, zdot = 0):
+    // u_end = m H l sinh(lT) (y_f - p) + cosh(lT) u_f = -lx_des  ->  p
+    let p = y_f - (-lx_des - (l * T).cosh() * u_f) / (M * H * l * (l * T).sinh());
+    (p, -u_f)
+}
+
+fn queries() -> Vec<Query> {
+    let mut v = Vec::new();
+    for (i, &(y, yd, tl, vy)) in
+        [(0.135, -0.24, 0.35, 0.0), (0.05, 0.3, 0.2, 0.2), (0.3, -0.7, 0.1, -0.4), (-0.1, 0.9, 0.33, 0.45), (0.2, 0.0, 0.0, 0.0)]
+            .iter()
+            .enumerate()
+    {
+        let stance = if i % 2 == 0 { Stance::Right } else { Stance::Left };
+        let s = if stance == Stance::Right { 1.0 } else { -1.0 };
+        v.push(Query { stance, y: s * y, ydot: s * yd, time_left: tl, vy: s * vy });
+    }
+    v
+}
+
+#[test]
+fn constant_height_matches_gong_grizzle_closed_form_to_1e6() {
+    // Forward Euler is first order: f(h) = f* + C h + O(h^2). Richardson extrapolation
+    // 2 f(h/2) - f(h) removes the C h term; at N = 1e5 sub-steps (h ~ 3.5 us) the remaining
+    // O(h^2) term is ~(l h)^2 ~ 1e-10 relative, far below 1e-6. The model (dynamics, momentum
+    // transfer, L_des, mirror) is therefore exactly Gong and Grizzle's when H is constant.
+    let lib = constant_library();
+    let base = LateralModel::from_library(&lib, "const").unwrap();
+    assert_eq!(base.zdot_minus, 0.0);
+    let (m1, m2) = (base.clone().with_substeps(100_000), base.clone().with_substeps(200_000));
+    for q in queries() {
+        let s = if q.stance == Stance::Right { 1.0 } else { -1.0 };
+        let (p_cf, l_cf) = closed_form(s * q.y, s * q.ydot, q.time_left, s * q.vy);
+        let (a, b) = (direct(&m1, &q).unwrap(), direct(&m2, &q).unwrap());
+        let y_rich = 2.0 * b.y_des - a.y_des;
+        let l_rich = 2.0 * b.l_pred - a.l_pred;
+        eprintln!("{q:?}: y_des {y_rich:.9} vs closed form {:.9}; L_pred {l_rich:.9} vs {:.9}", s * p_cf, s * l_cf);
+        assert!((y_rich - s * p_cf).abs() < 1e-6, "y_des {y_rich} vs closed form {}", s * p_cf);
+        assert!((l_rich - s * l_cf).abs() < 1e-6, "L_pred {l_rich} vs closed form {}", s * l_cf);
+    }
+}
+
+#[test]
+fn euler_converges_at_first_order_and_production_step_is_close() {
+    let base = LateralModel::from_library(&constant_library(), "const").unwrap();
+    let q = queries()[0];
+    let (p_cf, _) = closed_form(q.y, q.ydot, q.time_left, q.vy);
+    let err = |n: usize| (direct(&base.clone().with_substeps(n), &q).unwrap().y_des - p_cf).abs();
+    let (e1, e2) = (err(1000), err(2000));
+    eprintln!("Euler error vs closed form: N=1000 {e1:.3e} m, N=2000 {e2:.3e} m, ratio {:.3}; N={N_EULER} {:.3e} m", e1 / e2, err(N_EULER));
+    assert!((e1 / e2 - 2.0).abs() < 0.1, "first-order convergence expected, ratio {}", e1 / e2);
+    // The production step: a model error (not a LUT error), a few mm at most.
+    assert!(err(N_EULER) < 5e-3, "N_EULER={N_EULER}: {} m from the closed form", err(N_EULER));
+}
+
+#[test]
+fn direct_clamps_time_left_to_the_step() {
+    let m = LateralModel::from_library(&constant_library(), "const").unwrap();
+    let q = Query { stance: Stance::Right, y: 0.1, ydot: -0.2, time_left: T + 0.1, vy: 0.0 };
+    let a = direct(&m, &q).unwrap();
+    let b = direct(&m, &Query { time_left: T, ..q }).unwrap();
+    assert!(a.clamped && !b.clamped);
+    assert_eq!(a.y_des, b.y_des);
+}
