@@ -4,6 +4,12 @@
 //! gait holds the two stance domains (right, left) as Bezier coefficient matrices over named
 //! virtual-constraint outputs, optional sampled nominal states, and the optional reduced-order
 //! nominal orbit the ankle MPC and the impact map are linearized about. See `docs/gait-format.md`.
+//!
+//! Design without MATLAB: [`terrain`] (specs and ground), [`orbit`] (periodic ALIP orbit),
+//! [`template`] (designed outputs, `mtc gait template`).
 pub mod format;
+pub mod orbit;
+pub mod template;
+pub mod terrain;
 
 pub use format::*;

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod gait;
+mod gait_design;
 mod gen;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.

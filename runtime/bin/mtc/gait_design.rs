@@ -1,0 +1,146 @@
+//! `mtc gait template | optimize | regenerate-all`: gait design without MATLAB.
+use clap::Args as ClapArgs;
+use mtc::error::{Error, Result};
+use mtc::gait::template::{self, TemplateSpec};
+use mtc::gait::terrain;
+use mtc::gait::Terrain;
+use mtc::project;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `mtc gait template`.
+#[derive(ClapArgs)]
+pub struct TemplateArgs {
+    /// Terrain spec: flat, march, incline:DEG, stairs:RISExRUN (m).
+    #[arg(long, value_name = "SPEC")]
+    terrain: String,
+    /// Forward speed(s) in m/s; several (comma-separated, increasing) make a 1-D vx library.
+    /// Default 0.5 flat, 0.3 incline, 0 march, run / step time on stairs.
+    #[arg(long, value_name = "V[,V...]", value_delimiter = ',', allow_hyphen_values = true)]
+    speed: Vec<f64>,
+    /// Step time T in s (default 0.4; 0.5 on stairs, or run / speed when --speed is given).
+    #[arg(long, value_name = "T")]
+    step_time: Option<f64>,
+    /// Lateral step width W in m (default 0.27, the hip spacing).
+    #[arg(long, value_name = "W")]
+    step_width: Option<f64>,
+    /// Bezier degree M of the outputs.
+    #[arg(long, default_value_t = 5)]
+    degree: usize,
+    /// Nominal CoM height above the stance contact in m.
+    #[arg(long, value_name = "H", default_value_t = 0.85)]
+    com_height: f64,
+    /// Swing-foot clearance at mid-step in m.
+    #[arg(long, value_name = "C", default_value_t = 0.10)]
+    clearance: f64,
+    /// Output gait library (mtc-gait/1 JSON); its stem is the library name.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+}
+
+/// Options of `mtc gait regenerate-all`.
+#[derive(ClapArgs)]
+pub struct RegenerateArgs {
+    /// Folder of the shipped libraries.
+    #[arg(long, value_name = "DIR", default_value = "trajectories")]
+    dir: PathBuf,
+}
+
+/// The shipped libraries: file stem and the `mtc gait template` arguments that make it.
+pub const SHIPPED: [(&str, &[&str]); 8] = [
+    ("march", &["--terrain", "march"]),
+    ("flat", &["--terrain", "flat", "--speed", "0.3,0.5"]),
+    ("incline-4", &["--terrain", "incline:4"]),
+    ("incline-8", &["--terrain", "incline:8"]),
+    ("incline-15", &["--terrain", "incline:15"]),
+    ("incline-20", &["--terrain", "incline:20"]),
+    ("stairs-20x25", &["--terrain", "stairs:0.20x0.25"]),
+    ("stairs-hw", &["--terrain", "stairs:0.0635x0.305"]),
+];
+
+fn spec_of(a: &TemplateArgs) -> Result<TemplateSpec> {
+    let t = terrain::parse_spec(&a.terrain)?;
+    let mut s = TemplateSpec::defaults(t.clone());
+    if let Some(w) = a.step_width {
+        s.step_width = w;
+    }
+    s.degree = a.degree;
+    s.com_height = a.com_height;
+    s.clearance = a.clearance;
+    match (t, a.speed.is_empty(), a.step_time) {
+        (Terrain::Stairs { run, .. }, false, None) => {
+            if a.speed.len() != 1 || a.speed[0] <= 0.0 {
+                return Err(Error::bad("--speed: stairs take one positive speed (step time = run / speed)"));
+            }
+            s.speeds = a.speed.clone();
+            s.step_time = run / a.speed[0];
+        }
+        (Terrain::Stairs { run, .. }, true, Some(tt)) => {
+            s.step_time = tt;
+            s.speeds = vec![run / tt];
+        }
+        (_, empty, tt) => {
+            if !empty {
+                s.speeds = a.speed.clone();
+            }
+            if let Some(tt) = tt {
+                s.step_time = tt;
+            }
+        }
+    }
+    Ok(s)
+}
+
+fn name_of(path: &Path) -> Result<String> {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| Error::bad(format!("{}: not a file name", path.display())))
+}
+
+/// `mtc gait template`.
+pub fn template(a: TemplateArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let spec = spec_of(&a)?;
+    let name = name_of(&a.output)?;
+    let mut cmd = format!("mtc gait template --terrain {}", terrain::spec_string(&spec.terrain));
+    if spec.speeds.len() > 1 || !a.speed.is_empty() {
+        let v: Vec<String> = spec.speeds.iter().map(|v| v.to_string()).collect();
+        cmd += &format!(" --speed {}", v.join(","));
+    }
+    cmd += &format!(" --step-time {} --step-width {} --degree {} --com-height {} --clearance {}", spec.step_time, spec.step_width, spec.degree, spec.com_height, spec.clearance);
+    let (lib, res) = template::design_library(&spec, &name, &cmd)?;
+    let json = serde_json::to_string_pretty(&lib).map_err(|e| Error::failed(e.to_string()))? + "\n";
+    project::write_atomic(&a.output, json.as_bytes())?;
+    for (g, r) in lib.gaits.iter().zip(&res) {
+        let o = g.orbit.as_ref().expect("template gaits carry an orbit");
+        eprintln!(
+            "{name}: v={:?} T={} s step=[{:.4}, {:.4}] m  theta0={:.4} rad L0={:.3} N m s  periodicity residual {:.1e}",
+            g.velocity, g.step_time, o.impact.p_st_sw[0], o.impact.p_st_sw[1], o.theta_c[0], o.l[0], r
+        );
+    }
+    eprintln!("wrote {} ({} gait(s)) in {:.3} s", a.output.display(), lib.gaits.len(), t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `mtc gait regenerate-all`: rebuilds every shipped library in `--dir`.
+pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct P {
+        #[command(flatten)]
+        t: TemplateArgs,
+    }
+    let t0 = Instant::now();
+    std::fs::create_dir_all(&a.dir).map_err(|e| Error::failed(format!("{}: {e}", a.dir.display())))?;
+    for (name, args) in SHIPPED {
+        let out = a.dir.join(format!("{name}.json"));
+        let mut argv = vec!["template".to_string()];
+        argv.extend(args.iter().map(|s| s.to_string()));
+        argv.extend(["-o".to_string(), out.display().to_string()]);
+        let p = P::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
+        template(p.t)?;
+    }
+    eprintln!("regenerated {} libraries in {:.3} s", SHIPPED.len(), t0.elapsed().as_secs_f64());
+    Ok(())
+}
