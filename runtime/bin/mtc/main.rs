@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod bench;
 mod footplace;
 mod gait;
+mod gait_design;
 mod gen;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
