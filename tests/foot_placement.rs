@@ -117,7 +117,7 @@ fn lut_matches_direct_within_2mm_over_random_points() {
     let n = 10_000;
     for (t, m, l) in cases() {
         let mut rng = Rng::new(42);
-        let (mut worst, mut at) = (0.0f64, None);
+        let (mut worst, mut at, mut worst_l) = (0.0f64, None, 0.0f64);
         for _ in 0..n {
             let q = random_query(&mut rng, &l);
             let a = lut(&l, &q).unwrap();
@@ -129,9 +129,11 @@ fn lut_matches_direct_within_2mm_over_random_points() {
                 at = Some(q);
             }
             assert!((a.l_des - d.l_des).abs() < 1e-9, "{t}: L_des differs");
-            assert!((a.l_pred - d.l_pred).abs() < 0.05 * (1.0 + d.l_pred.abs()), "{t}: L_pred {} vs {}", a.l_pred, d.l_pred);
+            worst_l = worst_l.max((a.l_pred - d.l_pred).abs());
         }
-        eprintln!("{t}: {n} random points, max |y_des lut - direct| = {:.4} mm at {at:?}", worst * 1e3);
+        eprintln!("{t}: {n} random points, max |y_des lut - direct| = {:.4} mm at {at:?}; max |L_pred diff| = {worst_l:.4} N m s", worst * 1e3);
+        // L_pred (about 10 N m s nominal) is interpolated from the same table: 0.1 N m s is ~1 %.
+        assert!(worst_l < 0.1, "{t}: L_pred LUT error {worst_l} N m s");
         assert!(worst < 2e-3, "{t}: LUT error {worst} m > 2 mm at {at:?}");
     }
 }

@@ -41,7 +41,10 @@ Y_RANGE = (-0.15, 0.45)
 YDOT_RANGE = (-1.0, 1.0)
 N_Y = 4
 N_YDOT = 5
-N_T = 41
+#: Candidate time_left node counts; the generator takes the first whose largest y_des
+#: interpolation error at the cell midpoints (all y, ydot nodes) is below MIDPOINT_TOL.
+N_T_CANDIDATES = (21, 41, 61, 81, 121, 161, 241)
+MIDPOINT_TOL = 0.5e-3
 #: Commanded lateral velocity range the table is validated over (not an axis: v_y enters only
 #: through L_des, on which y_des depends linearly).
 VY_RANGE = (-0.5, 0.5)
@@ -171,20 +174,47 @@ def l_des(md, vy):
     return -m * H * vy + 0.5 * m * H * W * l * math.tanh(l * T / 2.0)
 
 
-def axes(md):
+def axes(md, n_t):
     return [
         ("y", np.linspace(Y_RANGE[0], Y_RANGE[1], N_Y), "m"),
         ("ydot", np.linspace(YDOT_RANGE[0], YDOT_RANGE[1], N_YDOT), "m/s"),
-        ("time_left", np.linspace(0.0, md["T"], N_T), "s"),
+        ("time_left", np.linspace(0.0, md["T"], n_t), "s"),
     ]
 
 
-def table(md):
-    """Array shape (N_Y, N_YDOT, N_T, 3): channels L1, L2, L_minus."""
-    ay, ayd, at = (a[1] for a in axes(md))
+def table(md, n_t):
+    """Array shape (N_Y, N_YDOT, n_t, 3): channels L1, L2, L_minus."""
+    ay, ayd, at = (a[1] for a in axes(md, n_t))
     Y, YD, TL = np.meshgrid(ay, ayd, at, indexing="ij")
     L1, L2, Lm = predict(md, Y, YD, TL)
     return np.stack([L1, L2, Lm], axis=-1)
+
+
+def y_des_of(md, L1, L2, vy=0.0):
+    return md["y1"] + (l_des(md, vy) - L1) * (md["y2"] - md["y1"]) / (L2 - L1)
+
+
+def midpoint_error(md, n_t):
+    """Largest |y_des(interpolated) - y_des(model)| at the time_left cell midpoints, over all
+    y, ydot nodes (y_des is affine in y, ydot and v_y, so only time_left needs resolving)."""
+    tab = table(md, n_t)
+    ay, ayd, at = (a[1] for a in axes(md, n_t))
+    tm = 0.5 * (at[1:] + at[:-1])
+    Y, YD, TM = np.meshgrid(ay, ayd, tm, indexing="ij")
+    L1, L2, _ = predict(md, Y, YD, TM)
+    exact = y_des_of(md, L1, L2)
+    mid = 0.5 * (tab[:, :, 1:, :] + tab[:, :, :-1, :])
+    interp = y_des_of(md, mid[..., 0], mid[..., 1])
+    return float(np.max(np.abs(interp - exact)))
+
+
+def choose_n_t(md):
+    """(n_t, midpoint error): the first candidate meeting MIDPOINT_TOL (else the finest)."""
+    for n in N_T_CANDIDATES:
+        e = midpoint_error(md, n)
+        if e < MIDPOINT_TOL:
+            break
+    return n, e
 
 
 def params(md):
@@ -212,8 +242,9 @@ def render(md, terrain, sha, where):
     PRE = pre.upper()
     ban_c = banner(GENERATOR, sha)
     ban_h = ban_c
-    ax = axes(md)
-    tab = table(md)
+    n_t, mid_err = choose_n_t(md)
+    ax = axes(md, n_t)
+    tab = table(md, n_t)
     nbytes = tab.size * 8
     if not np.all(np.isfinite(tab)):
         raise FootplaceError("%s: foot-placement table has non-finite entries" % where)
@@ -235,11 +266,14 @@ def render(md, terrain, sha, where):
     hdr.append(" * L_minus: predicted L_x about the current stance contact just before the coming impact.\n")
     hdr.append(" * Not an axis: commanded v_y, validated over [%s, %s] m/s (enters through L_des).\n" % (_num(VY_RANGE[0]), _num(VY_RANGE[1])))
     hdr.append(" * Left stance: mirror (y, ydot, v_y, outputs negated).\n")
+    hdr.append(" * Resolution: time_left nodes = first of %s with the largest y_des interpolation\n" % (N_T_CANDIDATES,))
+    hdr.append(" * error at the cell midpoints < %s mm: %.3f mm here (y_des is affine in y, ydot, v_y).\n" % (
+        _num(MIDPOINT_TOL * 1e3), mid_err * 1e3))
     hdr.append(" * Table size: %d doubles = %d bytes.\n */\n" % (tab.size, nbytes))
     guard = "%s_H" % PRE
     hdr.append("#ifndef %s\n#define %s\n\n" % (guard, guard))
     hdr.append("#define %s_N_Y %d\n#define %s_N_YDOT %d\n#define %s_N_T %d\n#define %s_N_CHANNELS %d\n" % (
-        PRE, N_Y, PRE, N_YDOT, PRE, N_T, PRE, len(CHANNELS)))
+        PRE, N_Y, PRE, N_YDOT, PRE, n_t, PRE, len(CHANNELS)))
     hdr.append("#define %s_N_PARAMS %d\n\n" % (PRE, len(PARAMS)))
     hdr.append("/* 1 when this build has a table for the terrain. */\nint %s_available(void);\n" % pre)
     hdr.append("/* Axis k (0 y, 1 ydot, 2 time_left); *n receives its length. NULL for other k. */\n")
@@ -264,7 +298,7 @@ def render(md, terrain, sha, where):
     for i in range(N_Y):
         for j in range(N_YDOT):
             c.append("    /* y = %s, ydot = %s */\n" % (_num(ay[i]), _num(ayd[j])))
-            for k in range(N_T):
+            for k in range(n_t):
                 c.append("    %s,\n" % ", ".join(_num(v) for v in tab[i, j, k]))
     c.append("};\n\n")
     c.append("int %s_available(void) { return 1; }\n\n" % pre)
@@ -274,7 +308,7 @@ def render(md, terrain, sha, where):
     c.append("    *n = 0;\n    return 0;\n}\n\n")
     c.append("const double *%s_data(int *n) { *n = %d; return %s_data_v; }\n\n" % (pre, tab.size, pre))
     c.append("const double *%s_params(int *n) { *n = %d; return %s_params_v; }\n" % (pre, len(PARAMS), pre))
-    return "".join(hdr), "".join(c), nbytes
+    return "".join(hdr), "".join(c), nbytes, n_t, mid_err
 
 
 def render_stub(terrain, sha, reason):
@@ -307,11 +341,12 @@ def generate_terrain(gait_path, out_dir, terrain):
     else:
         try:
             md = model_of(lib, where)
-            h, c, nbytes = render(md, terrain, sha, where)
+            h, c, nbytes, n_t, mid_err = render(md, terrain, sha, where)
         except (FootplaceError, KeyError, TypeError) as e:
             print("mtc gen: error: %s" % (e if isinstance(e, FootplaceError) else "%s: field %s: missing or wrong type" % (where, e)),
                   file=sys.stderr)
             sys.exit(2)
-        print("gen: footplace %s: table %d bytes" % (terrain, nbytes), file=sys.stderr)
+        print("gen: footplace %s: %d time_left nodes, midpoint error %.3f mm, table %d bytes" % (
+            terrain, n_t, mid_err * 1e3, nbytes), file=sys.stderr)
     Path(out_dir, "footplace.h").write_text(h)
     Path(out_dir, "footplace.c").write_text(c)
