@@ -66,6 +66,8 @@ pub fn run(model: &LateralModel, t: &Lut<'_>, per_batch: usize, batches: usize) 
     let qs: Vec<Query> = (0..per_batch).map(|_| random_query(&mut rng, t)).collect();
     let time = |f: &dyn Fn(&Query) -> f64| -> f64 {
         let mut meds = Vec::with_capacity(batches);
+        // one untimed warm-up batch (caches, branch predictors, CPU clock)
+        black_box(qs.iter().map(|q| f(black_box(q))).sum::<f64>());
         for _ in 0..batches {
             let t0 = Instant::now();
             let mut acc = 0.0;
