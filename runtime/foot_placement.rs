@@ -9,6 +9,8 @@
 //! - [`lut::lut`]: trilinear interpolation in the per-terrain table generated offline by
 //!   `codegen/mtc_codegen/footplace.py` (same model, same Euler steps) and compiled from
 //!   `generated/<terrain>/footplace.c`; found through [`registry::table`].
+//! - [`Placer`]: the per-tick wrapper of `lut` for the control loop (never fails: holds the last
+//!   good placement on bad input, counts errors and clamps).
 //!
 //! # Frames, signs, units
 //! Heading frame of the stance foot: x forward, y left, z up. `y` (m) is the lateral position
@@ -365,7 +367,7 @@ pub fn l_des(m: f64, h: f64, l: f64, w: f64, t: f64, vy: f64) -> f64 {
 #[inline]
 pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> std::result::Result<f64, FpError> {
     let d = l2 - l1;
-    if !(d.abs() > 1e-9) {
+    if d.is_nan() || d.abs() <= 1e-9 {
         return Err(FpError::Degenerate);
     }
     let y = y1 + (l_des - l1) * (y2 - y1) / d;
@@ -390,4 +392,61 @@ pub fn direct(model: &LateralModel, q: &Query) -> std::result::Result<Placement,
         return Err(FpError::NonFinite("L_pred"));
     }
     Ok(Placement { y_des: s * y_des, l_pred: s * lm, l_des: s * ld, clamped })
+}
+
+/// What one [`Placer::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// A fresh placement from in-range inputs.
+    Ok,
+    /// A fresh placement, but an input was clamped to the table.
+    Clamped,
+    /// The inputs were rejected; the last good placement was returned (safe value).
+    Held(FpError),
+}
+
+/// Per-tick wrapper of the `lut` method for the control loop: never fails, holds the last good
+/// placement on bad input, and counts what happened. Allocation-free.
+#[derive(Debug, Clone, Copy)]
+pub struct Placer<'a> {
+    /// The terrain's table.
+    pub table: lut::Lut<'a>,
+    /// Last good placement (starts at the nominal step width for right stance, W).
+    pub last: Placement,
+    /// Rejected inputs so far.
+    pub errors: u32,
+    /// Clamped inputs so far.
+    pub clamps: u32,
+}
+
+impl<'a> Placer<'a> {
+    /// A placer whose safe value before the first good query is the nominal placement `W`
+    /// (right stance; mirrored to `-W` when a left-stance query is held).
+    pub fn new(table: lut::Lut<'a>) -> Self {
+        let w = table.params.step_width;
+        Placer { table, last: Placement { y_des: w, l_pred: 0.0, l_des: 0.0, clamped: false }, errors: 0, clamps: 0 }
+    }
+
+    /// One tick: the placement for `q` and what happened.
+    pub fn step(&mut self, q: &Query) -> (Placement, Status) {
+        match lut::lut(&self.table, q) {
+            Ok(p) => {
+                self.last = p;
+                if p.clamped {
+                    self.clamps = self.clamps.saturating_add(1);
+                    (p, Status::Clamped)
+                } else {
+                    (p, Status::Ok)
+                }
+            }
+            Err(e) => {
+                self.errors = self.errors.saturating_add(1);
+                let mut p = self.last;
+                // hold the magnitude, on the side of the current stance
+                let side = if q.stance == Stance::Right { 1.0 } else { -1.0 };
+                p.y_des = side * p.y_des.abs();
+                (p, Status::Held(e))
+            }
+        }
+    }
 }

@@ -310,3 +310,24 @@ fn direct_clamps_time_left_to_the_step() {
     assert!(a.clamped && !b.clamped);
     assert_eq!(a.y_des, b.y_des);
 }
+
+#[test]
+fn placer_holds_the_last_good_placement_and_counts() {
+    use mtc::foot_placement::{Placer, Status};
+    for (t, _m, l) in cases() {
+        let mut p = Placer::new(l);
+        let bad = Query { stance: Stance::Right, y: f64::NAN, ydot: 0.0, time_left: 0.1, vy: 0.0 };
+        let (a, s) = p.step(&bad);
+        assert_eq!(s, Status::Held(FpError::NonFinite("y")));
+        assert_eq!(a.y_des, l.params.step_width, "{t}: safe value before any good query is W");
+        let good = Query { stance: Stance::Left, y: -0.1, ydot: 0.1, time_left: 0.2, vy: 0.0 };
+        let (g, s) = p.step(&good);
+        assert_eq!(s, Status::Ok);
+        let (h, s) = p.step(&Query { ydot: f64::INFINITY, ..good });
+        assert_eq!(s, Status::Held(FpError::NonFinite("ydot")));
+        assert_eq!(h.y_des, g.y_des, "{t}: holds the last good placement");
+        let (_, s) = p.step(&Query { y: -5.0, ..good });
+        assert_eq!(s, Status::Clamped);
+        assert_eq!((p.errors, p.clamps), (2, 1));
+    }
+}

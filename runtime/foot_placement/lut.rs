@@ -122,7 +122,7 @@ impl<'a> Lut<'a> {
         let mut inv_dx = [0.0; 3];
         let mut len = CHANNELS.len();
         for (k, a) in axes.iter().enumerate() {
-            if a.len() < 2 || a.windows(2).any(|w| !(w[1] > w[0])) || a.iter().any(|x| !x.is_finite()) {
+            if a.len() < 2 || a.windows(2).any(|w| w[1].is_nan() || w[1] <= w[0]) || a.iter().any(|x| !x.is_finite()) {
                 return None;
             }
             inv_dx[k] = (a.len() - 1) as f64 / (a[a.len() - 1] - a[0]);
