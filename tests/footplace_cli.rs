@@ -81,3 +81,16 @@ fn bench_last_line_is_lut_ns() {
     assert!(v > 0.0);
     assert!(o.contains("direct_ns: "));
 }
+
+#[test]
+fn plot_writes_a_png() {
+    let t = terrain();
+    let dir = std::env::temp_dir().join(format!("mtc-fp-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("fp.png");
+    let (c, _o, e) = mtc(&["footplace", "--terrain", &t, "--plot", out.to_str().unwrap()]);
+    assert_eq!(c, 0, "{e}");
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(&bytes[..4], b"\x89PNG");
+    let _ = std::fs::remove_dir_all(&dir);
+}

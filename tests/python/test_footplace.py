@@ -176,3 +176,17 @@ def test_missing_step_width_is_bad_input(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "trajectories/flat.json: gaits[0].step_width" in err
     assert not (tmp_path / "footplace.c").exists()
+
+
+def test_plot_writes_a_png(tmp_path, monkeypatch):
+    import io
+
+    from mtc_codegen import plot_footplace
+
+    data = {"terrain": "x", "time_left": [0.0, 0.1, 0.2],
+            "curves": [{"label": "a", "lut": [0.1, 0.2, 0.3], "direct": [0.1, 0.2, 0.301]}]}
+    monkeypatch.setattr("sys.stdin", io.StringIO(json.dumps(data)))
+    out = tmp_path / "p.png"
+    assert plot_footplace.main([str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob("*.tmp*"))

@@ -22,19 +22,19 @@ pub enum Side {
 
 /// Lateral foot placement y_des (stance-to-swing, m, + left) from the lateral CoM state.
 #[derive(ClapArgs)]
-#[command(after_help = "Examples:\n  mtc footplace --terrain flat --y 0.13 --ydot -0.24 --time-left 0.3 --json\n  mtc footplace --terrain flat --y -0.13 --ydot 0.24 --time-left 0.3 --stance left --method direct --json\n  mtc footplace --terrain flat --ranges --json\n\nOutput: y_des (m), L_pred = predicted L_x about the stance contact just before the coming impact\n(N m s), L_des = desired L_x at the end of the next step, clamped = an input was outside the table.")]
+#[command(after_help = "Examples:\n  mtc footplace --terrain flat --y 0.13 --ydot -0.24 --time-left 0.3 --json\n  mtc footplace --terrain flat --y -0.13 --ydot 0.24 --time-left 0.3 --stance left --method direct --json\n  mtc footplace --terrain flat --ranges --json\n  mtc footplace --terrain stairs-20x25 --plot footplace.png\n\nOutput: y_des (m), L_pred = predicted L_x about the stance contact just before the coming impact\n(N m s), L_des = desired L_x at the end of the next step, clamped = an input was outside the table.")]
 pub struct Args {
     /// Terrain (a trajectories/NAME.json stem).
     #[arg(long, value_name = "NAME")]
     terrain: String,
     /// Lateral CoM position relative to the stance contact (m, + left).
-    #[arg(long, allow_negative_numbers = true, required_unless_present = "ranges")]
+    #[arg(long, allow_negative_numbers = true, required_unless_present_any = ["ranges", "plot"])]
     y: Option<f64>,
     /// Lateral CoM velocity (m/s).
-    #[arg(long, allow_negative_numbers = true, required_unless_present = "ranges")]
+    #[arg(long, allow_negative_numbers = true, required_unless_present_any = ["ranges", "plot"])]
     ydot: Option<f64>,
     /// Time left until the coming impact (s).
-    #[arg(long = "time-left", allow_negative_numbers = true, required_unless_present = "ranges")]
+    #[arg(long = "time-left", allow_negative_numbers = true, required_unless_present_any = ["ranges", "plot"])]
     time_left: Option<f64>,
     /// Commanded lateral velocity (m/s, + left).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -51,6 +51,9 @@ pub struct Args {
     /// JSON output.
     #[arg(long)]
     json: bool,
+    /// Plot y_des over the step (lut and direct, and their difference) to this PNG instead.
+    #[arg(long, value_name = "OUT.png")]
+    plot: Option<std::path::PathBuf>,
 }
 
 /// The compiled table of a terrain, or a bad-input error naming what is available.
@@ -77,7 +80,53 @@ fn num(x: f64) -> serde_json::Value {
     serde_json::Value::from(x)
 }
 
+fn plot(terrain: &str, out: &std::path::Path) -> Result<()> {
+    use std::io::Write;
+    let t = table_of(terrain)?;
+    let m = model_of(terrain)?;
+    let w = t.params.step_width;
+    let l = t.params.l_bar;
+    let tt = t.params.step_time;
+    let yd0 = -l * w / 2.0 * (l * tt / 2.0).tanh();
+    let n = 201;
+    let tl: Vec<f64> = (0..n).map(|i| tt * i as f64 / (n - 1) as f64).collect();
+    let mut curves = Vec::new();
+    for (label, y, yd, vy) in [
+        ("nominal start state", w / 2.0, yd0, 0.0),
+        ("y+5cm, v_y 0.3", w / 2.0 + 0.05, yd0, 0.3),
+        ("ydot-0.4", w / 2.0, yd0 - 0.4, 0.0),
+        ("edge y=0.44, ydot=0.95", 0.44, 0.95, -0.5),
+    ] {
+        let mut a = Vec::new();
+        let mut d = Vec::new();
+        for &x in &tl {
+            let q = Query { stance: Stance::Right, y, ydot: yd, time_left: x, vy };
+            a.push(lut::lut(&t, &q).map_err(|e| Error::failed(e.to_string()))?.y_des);
+            d.push(foot_placement::direct(&m, &q).map_err(|e| Error::failed(e.to_string()))?.y_des);
+        }
+        curves.push(serde_json::json!({"label": label, "lut": a, "direct": d}));
+    }
+    let data = serde_json::json!({"terrain": terrain, "time_left": tl, "curves": curves});
+    let mut cmd = project::python_module("mtc_codegen.plot_footplace");
+    cmd.arg(out).stdin(std::process::Stdio::piped());
+    let mut child = cmd.spawn().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
+    child
+        .stdin
+        .take()
+        .ok_or_else(|| Error::failed("plot: no stdin"))?
+        .write_all(data.to_string().as_bytes())
+        .map_err(|e| Error::failed(format!("plot: {e}")))?;
+    let st = child.wait().map_err(|e| Error::failed(format!("plot: {e}")))?;
+    if !st.success() {
+        return Err(Error::failed(format!("plot: python exited with {st}")));
+    }
+    Ok(())
+}
+
 pub fn run(a: Args) -> Result<()> {
+    if let Some(out) = &a.plot {
+        return plot(&a.terrain, out);
+    }
     if a.ranges {
         let t = table_of(&a.terrain)?;
         let units = ["m", "m/s", "s"];
