@@ -5,14 +5,18 @@
 //!
 //! - [`gait`]: the `mtc-gait/1` gait library format (serde), grids of Bezier gaits.
 //! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
+//! - [`bezier_fit`]: least-squares Bezier fitting with end-point constraints (offline).
+//! - [`mat5`]: a small MATLAB v5 MAT-file reader (for the FROST importers).
 //! - [`interp`]: clamped linear interpolation across a library's velocity grid.
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
 //! Frames follow Drake's monogram notation where frames matter (`p_WF`: position of F in W).
 pub mod bezier;
+pub mod bezier_fit;
 pub mod error;
 pub mod ffi;
 pub mod gait;
 pub mod interp;
+pub mod mat5;
 pub mod project;

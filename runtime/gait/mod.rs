@@ -4,6 +4,19 @@
 //! gait holds the two stance domains (right, left) as Bezier coefficient matrices over named
 //! virtual-constraint outputs, optional sampled nominal states, and the optional reduced-order
 //! nominal orbit the ankle MPC and the impact map are linearized about. See `docs/gait-format.md`.
+//!
+//! - [`format`]: the data model; [`terrain`]: terrain spec strings.
+//! - [`validate`]: loading with shape/NaN/monotonicity checks.
+//! - [`import`]: FROST `.mat` and Caltech YAML importers; [`relabel`]: left from right stance.
+//! - [`samples`]: the `mtc-samples/1` input of `mtc gait fit`.
+//! - [`eval`]: allocation-free evaluation across the velocity grid for the runtime.
+pub mod eval;
 pub mod format;
+pub mod import;
+pub mod relabel;
+pub mod samples;
+pub mod terrain;
+pub mod validate;
 
 pub use format::*;
+pub use validate::load;

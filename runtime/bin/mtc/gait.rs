@@ -1,8 +1,19 @@
-//! `mtc gait ...`: gait library commands.
-use clap::{Subcommand, Args as ClapArgs};
+//! `mtc gait ...`: gait library commands. Each variant delegates to a helper function or a
+//! file under `gait/`; to add a command: one variant with a doc comment and `after_help`
+//! example, one match arm.
+use clap::{Args as ClapArgs, Subcommand};
 use mtc::error::{Error, Result};
-use mtc::gait::{GaitLibrary, FORMAT};
+use mtc::gait::import::{import, Format};
+use mtc::gait::samples::{fit_library, SamplesFile};
+use mtc::gait::{GaitLibrary, Provenance, Stance, Terrain};
+use mtc::project::write_atomic;
 use std::path::{Path, PathBuf};
+
+mod eval;
+mod plot;
+mod show;
+
+pub use mtc::gait::load;
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -12,52 +23,152 @@ pub struct Args {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Import a FROST gait file (.mat raw results or output library, Caltech .yaml) to mtc-gait/1 JSON.
+    #[command(after_help = "Example:\n  mtc gait import ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --terrain flat -o /tmp/umich.json")]
+    Import {
+        /// The source file (.mat or .yaml); the format is detected from its content.
+        file: PathBuf,
+        /// Override detection: frost-mat, frost-output-mat or caltech-yaml.
+        #[arg(long, value_parser = Format::parse)]
+        format: Option<Format>,
+        /// Terrain the gaits are for (flat, march, incline:DEG, stairs:RISExRUN); default unknown.
+        #[arg(long, value_parser = Terrain::parse_spec)]
+        terrain: Option<Terrain>,
+        /// Output mtc-gait/1 JSON (written atomically; nothing is written on error).
+        #[arg(short, long)]
+        out: PathBuf,
+    },
     /// Print a library's tables: terrain, step time, degree, outputs, grid, fit residuals.
-    ///
-    /// Example: mtc gait show trajectories/flat.json
-    #[command(after_help = "Example:\n  mtc gait show trajectories/flat.json\n  mtc gait show trajectories/flat.json --json")]
+    #[command(after_help = "Example:\n  mtc gait show /tmp/umich.json\n  mtc gait show /tmp/caltech.json --gait 85\n  mtc gait show /tmp/umich.json --json")]
     Show {
         /// A gait library in mtc-gait/1 JSON.
         file: PathBuf,
         /// Print the library as JSON instead of tables.
         #[arg(long)]
         json: bool,
+        /// Print the coefficient tables of gait INDEX (row-major grid index) instead of the one nearest zero velocity.
+        #[arg(long, conflicts_with = "all")]
+        gait: Option<usize>,
+        /// Print the coefficient tables of every gait.
+        #[arg(long)]
+        all: bool,
     },
+    /// Fit sampled output trajectories (mtc-samples/1 JSON) with Bezier curves of degree M.
+    #[command(after_help = "Example:\n  mtc gait fit samples.json --degree 5 --fix-ends -o /tmp/fitted.json")]
+    Fit {
+        /// Samples in mtc-samples/1 JSON (see docs/gait-format.md).
+        file: PathBuf,
+        /// Bezier degree M.
+        #[arg(long)]
+        degree: usize,
+        /// Fix each curve's end values to the first and last samples.
+        #[arg(long)]
+        fix_ends: bool,
+        /// Terrain (overrides the samples file's).
+        #[arg(long, value_parser = Terrain::parse_spec)]
+        terrain: Option<Terrain>,
+        /// Output mtc-gait/1 JSON.
+        #[arg(short, long)]
+        out: PathBuf,
+    },
+    /// Evaluate the desired outputs (value, d/dt, d2/dt2) at a phase and velocity, interpolated across the grid.
+    #[command(after_help = "Example:\n  mtc gait eval /tmp/caltech.json --phase 0.5 --velocity 0.3,0.1 --stance left --json")]
+    Eval(eval::EvalArgs),
+    /// Plot each output over the phase (both stances) to a PNG.
+    #[command(after_help = "Example:\n  mtc gait plot /tmp/umich.json -o /tmp/umich.png\n  mtc gait plot /tmp/caltech.json --velocity 0.5,0 -o /tmp/caltech.png")]
+    Plot(plot::PlotArgs),
 }
 
 pub fn run(a: Args) -> Result<()> {
     match a.cmd {
-        Cmd::Show { file, json } => show(&file, json),
+        Cmd::Import { file, format, terrain, out } => import_cmd(&file, format, terrain, &out),
+        Cmd::Show { file, json, gait, all } => show::show(&file, json, gait, all),
+        Cmd::Fit { file, degree, fix_ends, terrain, out } => fit_cmd(&file, degree, fix_ends, terrain, &out),
+        Cmd::Eval(e) => eval::run(e),
+        Cmd::Plot(p) => plot::run(p),
     }
 }
 
-/// Reads and checks an mtc-gait/1 file.
-pub fn load(path: &Path) -> Result<GaitLibrary> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::bad(format!("{}: cannot read: {e}", path.display())))?;
-    let lib: GaitLibrary =
-        serde_json::from_str(&text).map_err(|e| Error::bad(format!("{}: not an {FORMAT} file: {e}", path.display())))?;
-    if lib.format != FORMAT {
-        return Err(Error::bad(format!("{}: field format: expected {FORMAT:?}, found {:?}", path.display(), lib.format)));
-    }
-    Ok(lib)
+/// Writes a library as pretty JSON, atomically.
+pub fn write_library(lib: &GaitLibrary, out: &Path) -> Result<()> {
+    let text = serde_json::to_string_pretty(lib).map_err(|e| Error::failed(format!("{}: {e}", out.display())))?;
+    write_atomic(out, (text + "\n").as_bytes())
 }
 
-fn show(path: &Path, json: bool) -> Result<()> {
-    let lib = load(path)?;
-    if json {
-        println!("{}", serde_json::to_string_pretty(&lib).map_err(|e| Error::failed(e.to_string()))?);
-        return Ok(());
-    }
-    println!("{}: {} ({:?}), {} gait(s)", path.display(), lib.name, lib.terrain, lib.gaits.len());
-    for g in &lib.gaits {
-        println!("  velocity {:?}  step time {:.3} s  degree {}", g.velocity, g.step_time, g.bezier_degree);
-        for d in [&g.right, &g.left] {
-            println!("    {:?} stance", d.stance);
-            for (name, row) in d.outputs.iter().zip(&d.coefficients) {
-                let cells: Vec<String> = row.iter().map(|v| format!("{v:9.4}")).collect();
-                println!("      {name:<18} {}", cells.join(" "));
-            }
-        }
-    }
+fn import_cmd(file: &Path, format: Option<Format>, terrain: Option<Terrain>, out: &Path) -> Result<()> {
+    let t = std::time::Instant::now();
+    let lib = import(file, format, terrain)?;
+    let dt = t.elapsed();
+    write_library(&lib, out)?;
+    eprintln!(
+        "mtc gait import: {} ({}): {} gait(s), {} outputs, degree {}, imported in {:.1} ms -> {}",
+        file.display(),
+        lib.provenance.source_format,
+        lib.gaits.len(),
+        lib.gaits[0].right.outputs.len(),
+        lib.gaits[0].bezier_degree,
+        dt.as_secs_f64() * 1e3,
+        out.display()
+    );
     Ok(())
+}
+
+fn fit_cmd(file: &Path, degree: usize, fix_ends: bool, terrain: Option<Terrain>, out: &Path) -> Result<()> {
+    let f = file.display();
+    let bytes = std::fs::read(file).map_err(|e| Error::bad(format!("{f}: cannot read: {e}")))?;
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(Error::bad(format!("{f}: empty file")));
+    }
+    let sf: SamplesFile = serde_json::from_slice(&bytes).map_err(|e| Error::bad(format!("{f}: not an mtc-samples/1 file: {e}")))?;
+    let mut lib = fit_library(&sf, degree, fix_ends).map_err(|e| Error::bad(format!("{f}: {e}")))?;
+    if lib.name.is_empty() {
+        lib.name = file.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    }
+    if let Some(t) = terrain {
+        lib.terrain = t;
+    }
+    lib.provenance = Provenance {
+        source: file.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default(),
+        sha256: sha256_hex(&bytes),
+        tool: format!("mtc-gait-fit {}", env!("CARGO_PKG_VERSION")),
+        source_format: "mtc-samples/1".into(),
+    };
+    write_library(&lib, out)?;
+    let worst = lib
+        .gaits
+        .iter()
+        .flat_map(|g| [&g.right, &g.left])
+        .flat_map(|d| d.fit_residual.iter().flatten())
+        .fold(0.0f64, |a, &b| a.max(b));
+    eprintln!("mtc gait fit: {} gait(s), degree {degree}, worst RMS residual {worst:.3e} -> {}", lib.gaits.len(), out.display());
+    Ok(())
+}
+
+fn sha256_hex(b: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(b).iter().map(|x| format!("{x:02x}")).collect()
+}
+
+/// Index of the gait nearest zero velocity (the representative gait of a library).
+pub fn representative(lib: &GaitLibrary) -> usize {
+    let d = |k: usize| lib.gaits[k].velocity.iter().map(|v| v * v).sum::<f64>();
+    (0..lib.gaits.len()).min_by(|&a, &b| d(a).total_cmp(&d(b))).unwrap_or(0)
+}
+
+/// Parses `right` or `left`.
+pub fn parse_stance(s: &str) -> std::result::Result<Stance, String> {
+    match s {
+        "right" => Ok(Stance::Right),
+        "left" => Ok(Stance::Left),
+        _ => Err(format!("stance {s:?}: expected right or left")),
+    }
+}
+
+/// Parses `VX[,VY]`.
+pub fn parse_velocity(s: &str) -> std::result::Result<Vec<f64>, String> {
+    let v: std::result::Result<Vec<f64>, _> = s.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    match v {
+        Ok(v) if !v.is_empty() && v.len() <= 2 && v.iter().all(|x| x.is_finite()) => Ok(v),
+        _ => Err(format!("velocity {s:?}: expected VX or VX,VY (m/s)")),
+    }
 }

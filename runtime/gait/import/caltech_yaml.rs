@@ -1,0 +1,107 @@
+//! The Caltech YAML gait library (`jpreher/cassie_controllers`, `gaits/20200927.yaml`).
+//!
+//! Layout: `domain` is a list (vd_x, outer) of lists (vd_y, inner) of
+//! `{vd_x, vd_y, right: {...}, left: {...}}`. Per side: `aposition` = 9 outputs x (M+1)
+//! coefficients, column-major (63 = 9 x 7, degree 6); `pposition` = `[t0, tf]` (flipped
+//! relative to FROST's `[tf, t0]`; either order is accepted). A side may be missing; it is
+//! then made by relabeling. Other keys (`apbase`, `avelocity`, `addq`, `af`, `au`, `x0`) are
+//! not imported.
+//!
+//! Output names (the source's stance/swing-relative outputs, in order): [`OUTPUTS`].
+use super::{complete_pair, grid_gaits, library, phase_from_range, rows_col_major};
+use crate::gait::{Domain, Gait, GaitLibrary, Stance};
+use serde::Deserialize;
+
+/// The 9 outputs of `aposition`, in row order.
+pub const OUTPUTS: [&str; 9] = [
+    "base_roll",
+    "base_pitch",
+    "stance_hip_yaw",
+    "stance_leg_length",
+    "swing_leg_length",
+    "swing_leg_pitch",
+    "swing_hip_roll",
+    "swing_hip_yaw",
+    "swing_foot_heel_minus_toe",
+];
+
+#[derive(Deserialize)]
+struct File {
+    domain: Vec<Vec<Point>>,
+}
+
+#[derive(Deserialize)]
+struct Point {
+    vd_x: f64,
+    vd_y: f64,
+    #[serde(default)]
+    right: Option<Side>,
+    #[serde(default)]
+    left: Option<Side>,
+}
+
+#[derive(Deserialize)]
+struct Side {
+    aposition: Vec<f64>,
+    pposition: Vec<f64>,
+}
+
+/// Imports the YAML text. Errors name the YAML path (`domain[i][j].right.aposition`).
+pub fn import(bytes: &[u8]) -> Result<GaitLibrary, String> {
+    let f: File = serde_yaml::from_slice(bytes).map_err(|e| format!("not a Caltech gait YAML: {e}"))?;
+    let mut gaits = Vec::new();
+    for (i, row) in f.domain.iter().enumerate() {
+        for (j, p) in row.iter().enumerate() {
+            let at = format!("domain[{i}][{j}]");
+            let side = |s: &Option<Side>, stance: Stance, name: &str| -> Result<Option<(Domain, crate::gait::Phase)>, String> {
+                let Some(s) = s else { return Ok(None) };
+                let path = format!("{at}.{name}");
+                if let Some(k) = s.aposition.iter().position(|x| !x.is_finite()) {
+                    return Err(format!("{path}.aposition[{k}]: {} is not finite", s.aposition[k]));
+                }
+                let coefficients =
+                    rows_col_major(&s.aposition, OUTPUTS.len()).map_err(|e| format!("{path}.aposition: {e}"))?;
+                let phase = phase_from_range(&s.pposition).map_err(|e| format!("{path}.pposition: {e}"))?;
+                let d = Domain {
+                    stance,
+                    outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
+                    coefficients,
+                    relabeled_from: None,
+                    fit_residual: None,
+                    samples: None,
+                };
+                Ok(Some((d, phase)))
+            };
+            let r = side(&p.right, Stance::Right, "right")?;
+            let l = side(&p.left, Stance::Left, "left")?;
+            let phase = r.as_ref().or(l.as_ref()).map(|x| x.1.clone()).ok_or(format!("{at}: neither right nor left given"))?;
+            if let (Some((rd, rp)), Some((ld, lp))) = (&r, &l) {
+                if rd.coefficients[0].len() != ld.coefficients[0].len() {
+                    return Err(format!("{at}: right and left have different Bezier degrees"));
+                }
+                if ((rp.tf - rp.t0) - (lp.tf - lp.t0)).abs() > 1e-9 {
+                    return Err(format!("{at}: right and left have different step times"));
+                }
+            }
+            let (right, left) = complete_pair(r.map(|x| x.0), l.map(|x| x.0)).map_err(|e| format!("{at}: {e}"))?;
+            if !p.vd_x.is_finite() || !p.vd_y.is_finite() {
+                return Err(format!("{at}: vd_x/vd_y not finite"));
+            }
+            gaits.push(Gait {
+                velocity: vec![p.vd_x, p.vd_y],
+                step_time: phase.tf - phase.t0,
+                bezier_degree: right.coefficients[0].len() - 1,
+                phase,
+                step_width: None,
+                right,
+                left,
+                orbit: None,
+            });
+        }
+    }
+    if gaits.is_empty() {
+        return Err("domain: no gaits".into());
+    }
+    let (grid, gaits) = grid_gaits(gaits).map_err(|e| format!("domain: {e}"))?;
+    Ok(library(grid, gaits))
+}
