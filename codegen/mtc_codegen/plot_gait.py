@@ -20,7 +20,7 @@ def main():
     n = len(outs)
     cols = 3 if n > 4 else max(1, n)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False, sharex=True)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.6 * rows), squeeze=False)
     for k, o in enumerate(outs):
         ax = axes[k // cols][k % cols]
         ax.plot(d["s"], o["right"], label="right stance", color="tab:blue")
@@ -30,8 +30,9 @@ def main():
         ax.tick_params(labelsize=7)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")
-    for ax in axes[-1]:
-        ax.set_xlabel("phase s")
+    for k in range(n):
+        if k + cols >= n:
+            axes[k // cols][k % cols].set_xlabel("phase s", fontsize=8)
     axes[0][0].legend(fontsize=7)
     fig.suptitle(d.get("title", ""), fontsize=10)
     fig.tight_layout()

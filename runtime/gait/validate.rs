@@ -20,16 +20,40 @@ pub fn load(path: &Path) -> Result<GaitLibrary> {
     if text.trim().is_empty() {
         return Err(Error::bad(format!("{file}: empty file")));
     }
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| Error::bad(format!("{file}: not JSON: {e}")))?;
+    let v: serde_json::Value = parse_json(&text).map_err(|e| Error::bad(format!("{file}: {e}")))?;
     match v.get("format").and_then(|f| f.as_str()) {
         Some(FORMAT) => {}
         Some(other) => return Err(Error::bad(format!("{file}: format: expected {FORMAT:?}, found {other:?}"))),
         None => return Err(Error::bad(format!("{file}: format: missing (expected {FORMAT:?})"))),
     }
-    let lib: GaitLibrary = serde_json::from_value(v).map_err(|e| Error::bad(format!("{file}: not an {FORMAT} file: {e}")))?;
+    let lib: GaitLibrary = from_value_with_path(v).map_err(|e| Error::bad(format!("{file}: {e}")))?;
     validate(&lib).map_err(|e| Error::bad(format!("{file}: {e}")))?;
     Ok(lib)
+}
+
+/// Parses JSON text; a NaN or Infinity literal (not JSON, but written by some tools) is
+/// reported as a non-finite number at its line and column.
+pub fn parse_json(text: &str) -> std::result::Result<serde_json::Value, String> {
+    serde_json::from_str(text).map_err(|e| {
+        let (l, c) = (e.line(), e.column());
+        let rest = text.lines().nth(l.saturating_sub(1)).and_then(|line| line.get(c.saturating_sub(1)..)).unwrap_or("");
+        let rest = rest.trim_start_matches('-');
+        if ["NaN", "Infinity", "inf", "nan"].iter().any(|t| rest.starts_with(t)) {
+            format!("line {l} column {c}: {} is not a finite number", &rest[..rest.find([',', ']', '}', ' ']).unwrap_or(rest.len())])
+        } else {
+            format!("not JSON: {e}")
+        }
+    })
+}
+
+/// Deserializes a JSON value, naming the field path of a missing or mistyped field
+/// (`gaits[2].right: missing field `stance``).
+pub fn from_value_with_path<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> std::result::Result<T, String> {
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let p = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        if p == "." { inner } else { format!("{p}: {inner}") }
+    })
 }
 
 fn finite(path: &str, xs: &[f64]) -> std::result::Result<(), String> {

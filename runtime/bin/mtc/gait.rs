@@ -4,7 +4,8 @@
 use clap::{Args as ClapArgs, Subcommand};
 use mtc::error::{Error, Result};
 use mtc::gait::import::{import, Format};
-use mtc::gait::samples::{fit_library, SamplesFile};
+use mtc::gait::samples::{fit_library, SamplesFile, SAMPLES_FORMAT};
+use mtc::gait::validate::{from_value_with_path, parse_json};
 use mtc::gait::{GaitLibrary, Provenance, Stance, Terrain};
 use mtc::project::write_atomic;
 use std::path::{Path, PathBuf};
@@ -119,7 +120,12 @@ fn fit_cmd(file: &Path, degree: usize, fix_ends: bool, terrain: Option<Terrain>,
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(Error::bad(format!("{f}: empty file")));
     }
-    let sf: SamplesFile = serde_json::from_slice(&bytes).map_err(|e| Error::bad(format!("{f}: not an mtc-samples/1 file: {e}")))?;
+    let text = String::from_utf8_lossy(&bytes);
+    let v = parse_json(&text).map_err(|e| Error::bad(format!("{f}: {e}")))?;
+    if v.get("format").and_then(|x| x.as_str()) != Some(SAMPLES_FORMAT) {
+        return Err(Error::bad(format!("{f}: format: expected {SAMPLES_FORMAT:?}, found {}", v.get("format").map_or("nothing".into(), |x| x.to_string()))));
+    }
+    let sf: SamplesFile = from_value_with_path(v).map_err(|e| Error::bad(format!("{f}: {e}")))?;
     let mut lib = fit_library(&sf, degree, fix_ends).map_err(|e| Error::bad(format!("{f}: {e}")))?;
     if lib.name.is_empty() {
         lib.name = file.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
@@ -164,11 +170,15 @@ pub fn parse_stance(s: &str) -> std::result::Result<Stance, String> {
     }
 }
 
+/// A `--velocity VX[,VY]` value (m/s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Velocity(pub Vec<f64>);
+
 /// Parses `VX[,VY]`.
-pub fn parse_velocity(s: &str) -> std::result::Result<Vec<f64>, String> {
+pub fn parse_velocity(s: &str) -> std::result::Result<Velocity, String> {
     let v: std::result::Result<Vec<f64>, _> = s.split(',').map(|x| x.trim().parse::<f64>()).collect();
     match v {
-        Ok(v) if !v.is_empty() && v.len() <= 2 && v.iter().all(|x| x.is_finite()) => Ok(v),
+        Ok(v) if !v.is_empty() && v.len() <= 2 && v.iter().all(|x| x.is_finite()) => Ok(Velocity(v)),
         _ => Err(format!("velocity {s:?}: expected VX or VX,VY (m/s)")),
     }
 }

@@ -17,7 +17,7 @@ pub struct EvalArgs {
     phase: f64,
     /// Commanded velocity VX[,VY] (m/s); default 0 on every grid axis. Clamped at the grid's edges.
     #[arg(long, value_parser = parse_velocity, allow_hyphen_values = true)]
-    velocity: Option<Vec<f64>>,
+    velocity: Option<super::Velocity>,
     /// Stance leg: right or left.
     #[arg(long, value_parser = parse_stance, default_value = "right")]
     stance: Stance,
@@ -48,7 +48,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     }
     let lib = load(&a.file)?;
     let naxes = lib.grid.axes.len();
-    let mut v = a.velocity.clone().unwrap_or_default();
+    let mut v = a.velocity.clone().map(|v| v.0).unwrap_or_default();
     if v.len() > naxes && v[naxes..].iter().any(|x| *x != 0.0) {
         return Err(Error::bad(format!("{f}: --velocity has {} values but the grid has {naxes} axes", v.len())));
     }

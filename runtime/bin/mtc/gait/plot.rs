@@ -19,7 +19,7 @@ pub struct PlotArgs {
     file: PathBuf,
     /// Velocity VX[,VY] to plot (interpolated); default the gait nearest zero velocity.
     #[arg(long, value_parser = parse_velocity, allow_hyphen_values = true, conflicts_with = "gait")]
-    velocity: Option<Vec<f64>>,
+    velocity: Option<super::Velocity>,
     /// Plot grid gait INDEX.
     #[arg(long)]
     gait: Option<usize>,
@@ -49,7 +49,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
     let f = a.file.display().to_string();
     let lib = load(&a.file)?;
     let velocity = match (&a.velocity, a.gait) {
-        (Some(v), _) => v.clone(),
+        (Some(v), _) => v.0.clone(),
         (None, Some(k)) => lib.gaits.get(k).ok_or_else(|| Error::bad(format!("--gait {k}: {f} has {} gaits", lib.gaits.len())))?.velocity.clone(),
         (None, None) => lib.gaits[representative(&lib)].velocity.clone(),
     };
@@ -72,7 +72,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
     }
     let vs: Vec<String> = lib.grid.axes.iter().zip(&v).map(|(ax, x)| format!("{}={x:.2}", ax.name)).collect();
     let data = PlotData {
-        title: format!("{} ({}), {} , terrain {}", lib.name, lib.provenance.source_format, vs.join(" "), lib.terrain.spec()),
+        title: format!("{} ({}), {}, terrain {}", lib.name, lib.provenance.source_format, vs.join(" "), lib.terrain.spec()),
         s,
         outputs: curves,
     };
