@@ -4,13 +4,14 @@
 //!
 //! | token in the name                                   | effect on the mirrored output          |
 //! |-----------------------------------------------------|----------------------------------------|
-//! | `left` / `right` (also `l` / `r`)                   | swapped: the value comes from the other leg's output |
+//! | `left` / `right`                                    | swapped: the value comes from the other leg's output |
 //! | `roll`, `yaw`, `abduction`, `rotation`, `y`, `vy`   | negated (lateral and about-x/z quantities flip sign) |
 //! | `stance`, `swing`, anything else                    | unchanged (already relative to the stance leg) |
 //!
 //! So with stance/swing-relative names (Caltech, the paper's outputs) the mirrored domain has
 //! the same names and the lateral ones negated; with joint names (UMich `left_hip_abduction`...)
-//! the rows of the two legs swap and abduction/rotation change sign. The output list (and order)
+//! the rows of the two legs swap and abduction/rotation change sign. Single letters are not
+//! side tokens (`r_c` is the pendulum length, not a right-leg output). The output list (and order)
 //! of the new domain equals the source's; every name's counterpart must exist.
 use super::{Domain, Stance};
 
@@ -23,8 +24,6 @@ pub fn mirror_name(name: &str) -> String {
         .map(|t| match t {
             "left" => "right",
             "right" => "left",
-            "l" => "r",
-            "r" => "l",
             other => other,
         })
         .collect::<Vec<_>>()

@@ -1,0 +1,157 @@
+//! The MAT v5 reader on small files written by a tiny independent writer in this test
+//! (little-endian, MATLAB's layout: tags, small elements, padding, miCOMPRESSED).
+use mtc::mat5::{parse, Class, Value};
+use std::io::Write;
+
+fn tag(ty: u32, data: &[u8]) -> Vec<u8> {
+    let mut v = Vec::new();
+    if data.len() <= 4 && ty != 14 {
+        // small data element format
+        v.extend_from_slice(&(ty | ((data.len() as u32) << 16)).to_le_bytes());
+        let mut d = data.to_vec();
+        d.resize(4, 0);
+        v.extend_from_slice(&d);
+        return v;
+    }
+    v.extend_from_slice(&ty.to_le_bytes());
+    v.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    v.extend_from_slice(data);
+    while v.len() % 8 != 0 {
+        v.push(0);
+    }
+    v
+}
+
+fn i32s(x: &[i32]) -> Vec<u8> {
+    x.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// miMATRIX with class, dims, name and the given body elements.
+fn matrix(class: u32, flags: u32, dims: &[i32], name: &str, body: &[Vec<u8>]) -> Vec<u8> {
+    let mut d = tag(6, &[(class | flags).to_le_bytes(), 0u32.to_le_bytes()].concat());
+    d.extend(tag(5, &i32s(dims)));
+    d.extend(tag(1, name.as_bytes()));
+    for b in body {
+        d.extend_from_slice(b);
+    }
+    tag(14, &d)
+}
+
+fn double(dims: &[i32], name: &str, x: &[f64]) -> Vec<u8> {
+    matrix(6, 0, dims, name, &[tag(9, &x.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())])
+}
+
+fn file(vars: &[Vec<u8>]) -> Vec<u8> {
+    let mut h = format!("{:<116}", "MATLAB 5.0 MAT-file, written by the mtc test").into_bytes();
+    h.extend_from_slice(&[0; 8]);
+    h.extend_from_slice(&0x0100u16.to_le_bytes());
+    h.extend_from_slice(b"IM");
+    for v in vars {
+        h.extend_from_slice(v);
+    }
+    h
+}
+
+fn compressed(el: &[u8]) -> Vec<u8> {
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    z.write_all(el).unwrap();
+    let z = z.finish().unwrap();
+    let mut v = 15u32.to_le_bytes().to_vec();
+    v.extend_from_slice(&(z.len() as u32).to_le_bytes());
+    v.extend(z); // no padding after compressed elements
+    v
+}
+
+fn struct_1x1(name: &str, fields: &[(&str, Vec<u8>)]) -> Vec<u8> {
+    let len = 32usize;
+    let mut names = Vec::new();
+    for (f, _) in fields {
+        let mut b = f.as_bytes().to_vec();
+        b.resize(len, 0);
+        names.extend(b);
+    }
+    let mut body = vec![tag(5, &i32s(&[len as i32])), tag(1, &names)];
+    body.extend(fields.iter().map(|(_, v)| v.clone()));
+    matrix(2, 0, &[1, 1], name, &body)
+}
+
+#[test]
+fn reads_doubles_column_major_with_small_name() {
+    let f = file(&[double(&[2, 3], "a", &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0])]);
+    let m = parse(&f).unwrap();
+    let a = m.var("a").unwrap();
+    let (dims, d) = a.numbers().unwrap();
+    assert_eq!(dims, &[2, 3]);
+    assert_eq!(d, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+}
+
+#[test]
+fn reads_compressed_struct_cell_and_stored_integer_types() {
+    // velocity stored as int16 inside a double array (MATLAB does this for integer values)
+    let vel = matrix(6, 0, &[2, 1], "", &[tag(3, &[(-1i16).to_le_bytes(), 0i16.to_le_bytes()].concat())]);
+    let u8s = matrix(9, 0, &[1, 3], "", &[tag(2, &[7, 8, 9])]);
+    let single = matrix(7, 0, &[1, 2], "", &[tag(7, &[1.5f32.to_le_bytes(), (-2.25f32).to_le_bytes()].concat())]);
+    let logical = matrix(9, 0x0200, &[1, 2], "", &[tag(2, &[1, 0])]);
+    let text = matrix(4, 0, &[1, 5], "", &[tag(4, &"hello".encode_utf16().flat_map(|c| c.to_le_bytes()).collect::<Vec<u8>>())]);
+    let empty = tag(14, &[]);
+    let cell = matrix(1, 0, &[2, 1], "", &[double(&[1, 1], "", &[42.0]), empty]);
+    let s = struct_1x1("S", &[("velocity", vel), ("bytes", u8s), ("single", single), ("flag", logical), ("text", text), ("c", cell)]);
+    let f = file(&[compressed(&s), double(&[1, 1], "after", &[3.5])]);
+    let m = parse(&f).unwrap();
+    let s = m.var("S").unwrap();
+    assert_eq!(s.field("velocity").unwrap().vector(2).unwrap(), &[-1.0, 0.0]);
+    assert_eq!(s.field("bytes").unwrap().vector(3).unwrap(), &[7.0, 8.0, 9.0]);
+    assert_eq!(s.field("single").unwrap().vector(2).unwrap(), &[1.5, -2.25]);
+    match s.field("flag").unwrap().v {
+        Value::Numeric { class, data, .. } => assert_eq!((*class, data.as_slice()), (Class::Logical, &[1.0, 0.0][..])),
+        other => panic!("{other:?}"),
+    }
+    match s.field("text").unwrap().v {
+        Value::Char { text, .. } => assert_eq!(text, "hello"),
+        other => panic!("{other:?}"),
+    }
+    let c = s.field("c").unwrap();
+    assert_eq!(c.cell(0).unwrap().vector(1).unwrap(), &[42.0]);
+    assert!(c.cell(1).unwrap().is_empty());
+    // the variable after the (unpadded) compressed one
+    assert_eq!(m.var("after").unwrap().vector(1).unwrap(), &[3.5]);
+}
+
+#[test]
+fn navigation_errors_name_the_path() {
+    let s = struct_1x1("S", &[("x", double(&[1, 2], "", &[1.0, f64::NAN]))]);
+    let m = parse(&file(&[s])).unwrap();
+    let e = m.var("S").unwrap().field("y").unwrap_err();
+    assert!(e.starts_with("S: no field \"y\""), "{e}");
+    let e = m.var("S").unwrap().field("x").unwrap().vector(2).unwrap_err();
+    assert_eq!(e, "S.x: element 2 is NaN");
+    let e = m.var("S").unwrap().field("x").unwrap().cell(0).unwrap_err();
+    assert!(e.contains("S.x: expected a cell array, found double 1x2"), "{e}");
+}
+
+#[test]
+fn truncated_empty_and_foreign_files_are_clear_errors() {
+    let f = file(&[compressed(&double(&[3, 1], "v", &[1.0, 2.0, 3.0]))]);
+    assert_eq!(parse(&[]).unwrap_err(), "empty file");
+    assert!(parse(&f[..100]).unwrap_err().starts_with("truncated"));
+    for cut in [130, 140, f.len() - 3] {
+        let e = parse(&f[..cut]).unwrap_err();
+        assert!(e.contains("truncated"), "cut {cut}: {e}");
+    }
+    let mut v73 = f.clone();
+    v73[..10].copy_from_slice(b"MATLAB 7.3");
+    assert!(parse(&v73).unwrap_err().contains("v7.3"));
+    let mut junk = f.clone();
+    junk[..6].copy_from_slice(b"HELLO!");
+    assert!(parse(&junk).unwrap_err().contains("not a MATLAB 5.0 MAT-file"));
+}
+
+#[test]
+fn unsupported_classes_open_but_refuse_data() {
+    let sparse = matrix(5, 0, &[2, 2], "sp", &[]);
+    let cplx = matrix(6, 0x0800, &[1, 1], "z", &[tag(9, &1.0f64.to_le_bytes()), tag(9, &2.0f64.to_le_bytes())]);
+    let m = parse(&file(&[sparse, cplx, double(&[1, 1], "ok", &[1.0])])).unwrap();
+    assert!(m.var("sp").unwrap().numbers().unwrap_err().contains("sparse (unsupported)"));
+    assert!(m.var("z").unwrap().numbers().unwrap_err().contains("complex double"));
+    assert_eq!(m.var("ok").unwrap().vector(1).unwrap(), &[1.0]);
+}
