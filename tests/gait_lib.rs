@@ -13,6 +13,7 @@ fn domain(stance: Stance, outputs: &[&str], rows: Vec<Vec<f64>>) -> Domain {
         stance,
         outputs: outputs.iter().map(|s| s.to_string()).collect(),
         coefficients: rows,
+        phase: None,
         relabeled_from: None,
         fit_residual: None,
         samples: None,

@@ -122,6 +122,11 @@ pub struct Domain {
     pub outputs: Vec<String>,
     /// Coefficient matrix, `outputs.len()` rows of `bezier_degree + 1` (rad, m).
     pub coefficients: Vec<Vec<f64>>,
+    /// This domain's own time range, when it differs from the gait's `phase` (Caltech's left
+    /// stance runs over [0.4, 0.8] s after a right stance over [0, 0.4] s). Same duration;
+    /// the domain's phase is `s = (t - t0) / (tf - t0)` with these t0, tf.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<Phase>,
     /// `Some("right")` when this domain was made by relabeling the other one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub relabeled_from: Option<Stance>,

@@ -39,7 +39,9 @@ pub fn mirror_sign(name: &str) -> f64 {
     }
 }
 
-/// The other stance domain, made from `src` by relabeling. Samples are dropped (their
+/// The other stance domain, made from `src` by relabeling. In a library with a lateral
+/// velocity axis the mirror of the right stance at `(vx, vy)` is the left stance at `(vx, -vy)`:
+/// callers pick `src` from the mirrored grid point. Samples are dropped (their
 /// coordinate order is not known in general), fit residuals kept (permuted like the outputs).
 /// Errors when a name's mirror is not among the outputs.
 pub fn relabel(src: &Domain) -> Result<Domain, String> {
@@ -66,6 +68,7 @@ pub fn relabel(src: &Domain) -> Result<Domain, String> {
         stance,
         outputs: src.outputs.clone(),
         coefficients,
+        phase: None,
         relabeled_from: Some(src.stance),
         fit_residual: resid,
         samples: None,

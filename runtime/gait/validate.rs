@@ -127,6 +127,12 @@ pub fn validate(lib: &GaitLibrary) -> std::result::Result<(), String> {
         }
         for (d, name, stance) in [(&g.right, "right", Stance::Right), (&g.left, "left", Stance::Left)] {
             domain(&format!("{p}.{name}"), d, stance, g.bezier_degree)?;
+            if let Some(ph) = &d.phase {
+                finite(&format!("{p}.{name}.phase"), &[ph.t0, ph.tf])?;
+                if ((ph.tf - ph.t0) - g.step_time).abs() > 1e-9 * g.step_time.max(1.0) {
+                    return Err(format!("{p}.{name}.phase: tf - t0 = {} differs from step_time {}", ph.tf - ph.t0, g.step_time));
+                }
+            }
         }
         if g.left.outputs != g.right.outputs {
             return Err(format!("{p}.left.outputs: differ from {p}.right.outputs"));

@@ -5,11 +5,14 @@
 //! coefficients, column-major (63 = 9 x 7, degree 6); `pposition` = `[t0, tf]` (flipped
 //! relative to FROST's `[tf, t0]`; either order is accepted). A side may be missing; it is
 //! then made by relabeling. Other keys (`apbase`, `avelocity`, `addq`, `af`, `au`, `x0`) are
-//! not imported.
+//! not imported. The left stance of this file runs over `pposition = [0.4, 0.8]` after the right
+//! over `[0, 0.4]`: it keeps its own range in [`Domain::phase`]. Its left stance at `(vx, vy)`
+//! is the relabeled right stance at `(vx, -vy)` (the lateral velocity mirrors too).
 //!
 //! Output names (the source's stance/swing-relative outputs, in order): [`OUTPUTS`].
-use super::{complete_pair, grid_gaits, library, phase_from_range, rows_col_major};
-use crate::gait::{Domain, Gait, GaitLibrary, Stance};
+use super::{grid_gaits, library, phase_from_range, rows_col_major};
+use crate::gait::relabel::relabel;
+use crate::gait::{Domain, Gait, GaitLibrary, Phase, Stance};
 use serde::Deserialize;
 
 /// The 9 outputs of `aposition`, in row order.
@@ -46,35 +49,44 @@ struct Side {
     pposition: Vec<f64>,
 }
 
+type SideData = Option<(Domain, Phase)>;
+
+fn side(at: &str, s: &Option<Side>, stance: Stance, name: &str) -> Result<SideData, String> {
+    let Some(s) = s else { return Ok(None) };
+    let path = format!("{at}.{name}");
+    if let Some(k) = s.aposition.iter().position(|x| !x.is_finite()) {
+        return Err(format!("{path}.aposition[{k}]: {} is not finite", s.aposition[k]));
+    }
+    let coefficients = rows_col_major(&s.aposition, OUTPUTS.len()).map_err(|e| format!("{path}.aposition: {e}"))?;
+    let phase = phase_from_range(&s.pposition).map_err(|e| format!("{path}.pposition: {e}"))?;
+    let d = Domain {
+        stance,
+        outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
+        coefficients,
+        phase: None,
+        relabeled_from: None,
+        fit_residual: None,
+        samples: None,
+    };
+    Ok(Some((d, phase)))
+}
+
 /// Imports the YAML text. Errors name the YAML path (`domain[i][j].right.aposition`).
+/// A missing side at `(vx, vy)` is the other side at the mirrored point `(vx, -vy)`, relabeled.
 pub fn import(bytes: &[u8]) -> Result<GaitLibrary, String> {
     let f: File = serde_yaml::from_slice(bytes).map_err(|e| format!("not a Caltech gait YAML: {e}"))?;
-    let mut gaits = Vec::new();
+    let mut pts: Vec<(String, [f64; 2], SideData, SideData)> = Vec::new();
     for (i, row) in f.domain.iter().enumerate() {
         for (j, p) in row.iter().enumerate() {
             let at = format!("domain[{i}][{j}]");
-            let side = |s: &Option<Side>, stance: Stance, name: &str| -> Result<Option<(Domain, crate::gait::Phase)>, String> {
-                let Some(s) = s else { return Ok(None) };
-                let path = format!("{at}.{name}");
-                if let Some(k) = s.aposition.iter().position(|x| !x.is_finite()) {
-                    return Err(format!("{path}.aposition[{k}]: {} is not finite", s.aposition[k]));
-                }
-                let coefficients =
-                    rows_col_major(&s.aposition, OUTPUTS.len()).map_err(|e| format!("{path}.aposition: {e}"))?;
-                let phase = phase_from_range(&s.pposition).map_err(|e| format!("{path}.pposition: {e}"))?;
-                let d = Domain {
-                    stance,
-                    outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
-                    coefficients,
-                    relabeled_from: None,
-                    fit_residual: None,
-                    samples: None,
-                };
-                Ok(Some((d, phase)))
-            };
-            let r = side(&p.right, Stance::Right, "right")?;
-            let l = side(&p.left, Stance::Left, "left")?;
-            let phase = r.as_ref().or(l.as_ref()).map(|x| x.1.clone()).ok_or(format!("{at}: neither right nor left given"))?;
+            if !p.vd_x.is_finite() || !p.vd_y.is_finite() {
+                return Err(format!("{at}: vd_x/vd_y not finite"));
+            }
+            let r = side(&at, &p.right, Stance::Right, "right")?;
+            let l = side(&at, &p.left, Stance::Left, "left")?;
+            if r.is_none() && l.is_none() {
+                return Err(format!("{at}: neither right nor left given"));
+            }
             if let (Some((rd, rp)), Some((ld, lp))) = (&r, &l) {
                 if rd.coefficients[0].len() != ld.coefficients[0].len() {
                     return Err(format!("{at}: right and left have different Bezier degrees"));
@@ -83,24 +95,54 @@ pub fn import(bytes: &[u8]) -> Result<GaitLibrary, String> {
                     return Err(format!("{at}: right and left have different step times"));
                 }
             }
-            let (right, left) = complete_pair(r.map(|x| x.0), l.map(|x| x.0)).map_err(|e| format!("{at}: {e}"))?;
-            if !p.vd_x.is_finite() || !p.vd_y.is_finite() {
-                return Err(format!("{at}: vd_x/vd_y not finite"));
-            }
-            gaits.push(Gait {
-                velocity: vec![p.vd_x, p.vd_y],
-                step_time: phase.tf - phase.t0,
-                bezier_degree: right.coefficients[0].len() - 1,
-                phase,
-                step_width: None,
-                right,
-                left,
-                orbit: None,
-            });
+            pts.push((at, [p.vd_x, p.vd_y], r, l));
         }
     }
-    if gaits.is_empty() {
+    if pts.is_empty() {
         return Err("domain: no gaits".into());
+    }
+    let mirror = |v: [f64; 2], right: bool| -> Option<Domain> {
+        pts.iter()
+            .find(|p| (p.1[0] - v[0]).abs() < 1e-9 && (p.1[1] + v[1]).abs() < 1e-9)
+            .and_then(|p| if right { p.2.as_ref() } else { p.3.as_ref() })
+            .map(|x| x.0.clone())
+    };
+    let mut gaits = Vec::with_capacity(pts.len());
+    for (at, v, r, l) in &pts {
+        let Some(phase) = r.as_ref().or(l.as_ref()).map(|x| x.1.clone()) else {
+            return Err(format!("{at}: neither right nor left given"));
+        };
+        let relabeled = |have: &SideData, from_right: bool| -> Result<Domain, String> {
+            match have {
+                Some((d, p)) => {
+                    let mut d = d.clone();
+                    d.phase = (*p != phase).then(|| p.clone());
+                    Ok(d)
+                }
+                None => {
+                    let src = mirror(*v, from_right).ok_or(format!(
+                        "{at}: {} side missing and no {} side at the mirrored velocity ({}, {}) to relabel",
+                        if from_right { "left" } else { "right" },
+                        if from_right { "right" } else { "left" },
+                        v[0],
+                        -v[1]
+                    ))?;
+                    relabel(&src).map_err(|e| format!("{at}: {e}"))
+                }
+            }
+        };
+        let right = relabeled(r, false)?;
+        let left = relabeled(l, true)?;
+        gaits.push(Gait {
+            velocity: v.to_vec(),
+            step_time: phase.tf - phase.t0,
+            bezier_degree: right.coefficients[0].len() - 1,
+            phase,
+            step_width: None,
+            right,
+            left,
+            orbit: None,
+        });
     }
     let (grid, gaits) = grid_gaits(gaits).map_err(|e| format!("domain: {e}"))?;
     Ok(library(grid, gaits))

@@ -62,7 +62,8 @@ fn gait(e: &Node) -> Result<Gait, String> {
             stance,
             outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
             coefficients,
-            relabeled_from: None,
+            phase: None,
+        relabeled_from: None,
             fit_residual: None,
             samples: Some(samples),
         };
@@ -79,7 +80,11 @@ fn gait(e: &Node) -> Result<Gait, String> {
         }
     }
     let degree = right.coefficients[0].len() - 1;
-    let (right, left) = complete_pair(Some(right), left.map(|x| x.0))?;
+    let left = left.map(|(mut l, lp)| {
+        l.phase = (lp != phase).then_some(lp);
+        l
+    });
+    let (right, left) = complete_pair(Some(right), left)?;
     Ok(Gait {
         velocity,
         step_time: phase.tf - phase.t0,

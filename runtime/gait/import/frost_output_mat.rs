@@ -65,7 +65,8 @@ pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
                 stance,
                 outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
                 coefficients,
-                relabeled_from: None,
+                phase: None,
+        relabeled_from: None,
                 fit_residual: None,
                 samples: None,
             }
