@@ -202,3 +202,13 @@ def test_plot_writes_png(tmp_path, umich):
     mtc("gait", "plot", umich[2], "-o", png)
     b = png.read_bytes()
     assert b.startswith(b"\x89PNG") and len(b) > 20000
+
+
+def test_output_library_rows_are_left_leg_first(umich, umich_out):
+    """Abduction, rotation and toe rows of the output library equal the raw library's joint rows."""
+    for ga, gb in zip(umich[1]["gaits"], umich_out[1]["gaits"]):
+        assert ga["velocity"] == gb["velocity"]
+        for side in ("right", "left"):
+            a, b = np.array(ga[side]["coefficients"]), np.array(gb[side]["coefficients"])
+            rows = [0, 1, 4, 5, 6, 9]
+            assert np.allclose(a[rows], b[rows], atol=1e-6)
