@@ -88,7 +88,7 @@ pub fn fit(s: &[f64], y: &[f64], degree: usize, ends: Ends) -> Result<Fit, Strin
         let svd = a_red.svd(true, true);
         let smax = svd.singular_values.max();
         let smin = svd.singular_values.min();
-        if !(smin > 1e-12 * smax.max(1e-300)) {
+        if smin.is_nan() || smin <= 1e-12 * smax.max(1e-300) {
             return Err(format!("samples do not determine a degree-{m} curve (rank-deficient)"));
         }
         let z = svd.solve(&rhs, 0.0).map_err(|e| format!("least-squares solve failed: {e}"))?;

@@ -159,6 +159,7 @@ def test_eval_matches_python_bezier(caltech, umich):
     r = json.loads(mtc("gait", "eval", path, "--phase", "0.3", "--velocity", "%r,%r" % (p["vd_x"], p["vd_y"]),
                        "--stance", "left", "--json").stdout)
     assert r["phase"] == 0.3 and r["stance"] == "left"
+    assert list(r) == ["phase", "stance", "outputs"] and all(list(o) == ["name", "value", "d1", "d2"] for o in r["outputs"])
     a = np.array(p["left"]["aposition"]).reshape(7, 9).T
     T = p["left"]["pposition"][1] - p["left"]["pposition"][0]
     assert [o["name"] for o in r["outputs"]] == lib["gaits"][0]["right"]["outputs"]

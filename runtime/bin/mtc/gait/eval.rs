@@ -13,7 +13,7 @@ pub struct EvalArgs {
     /// A gait library in mtc-gait/1 JSON.
     file: PathBuf,
     /// Phase s in [0, 1] over the step.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     phase: f64,
     /// Commanded velocity VX[,VY] (m/s); default 0 on every grid axis. Clamped at the grid's edges.
     #[arg(long, value_parser = parse_velocity, allow_hyphen_values = true)]
@@ -70,7 +70,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
             stance,
             outputs: names.iter().zip(&out).map(|(name, e)| OutRow { name, value: e.y, d1: e.d1, d2: e.d2 }).collect(),
         };
-        println!("{}", serde_json::to_string(&o).map_err(|e| Error::failed(e.to_string()))?);
+        println!("{}", to_spaced_json(&o)?);
     } else {
         println!("{f}: {stance} stance, phase {}, velocity {v:?}, step time {:.4} s", a.phase, b.step_time);
         println!("  {:<28} {:>12} {:>12} {:>12}", "output", "value", "d/dt", "d2/dt2");
@@ -79,4 +79,23 @@ pub fn run(a: EvalArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// One-line JSON with `", "` and `": "` separators (the layout Python's `json.dumps` prints).
+fn to_spaced_json<T: Serialize>(v: &T) -> Result<String> {
+    struct Spaced;
+    impl serde_json::ser::Formatter for Spaced {
+        fn begin_array_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
+            if first { Ok(()) } else { w.write_all(b", ") }
+        }
+        fn begin_object_key<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
+            if first { Ok(()) } else { w.write_all(b", ") }
+        }
+        fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+            w.write_all(b": ")
+        }
+    }
+    let mut buf = Vec::new();
+    v.serialize(&mut serde_json::Serializer::with_formatter(&mut buf, Spaced)).map_err(|e| Error::failed(e.to_string()))?;
+    String::from_utf8(buf).map_err(|e| Error::failed(e.to_string()))
 }
