@@ -222,13 +222,17 @@ fn matrix(d: &[u8], be: bool, depth: usize) -> Result<(String, Value), String> {
         return Err("dimensions missing".into());
     }
     let dims: Vec<usize> = numbers(MI_INT32, dd, be)?.into_iter().map(|x| x.max(0.0) as usize).collect();
-    let n: usize = dims.iter().product();
+    let n = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d)).ok_or("dimensions overflow")?;
     let (ty, nd) = r.element()?;
     if ty != MI_INT8 && ty != MI_UINT8 {
         return Err("array name missing".into());
     }
     let name = String::from_utf8_lossy(nd).to_string();
     let ctx = |e: String| if name.is_empty() { e } else { format!("{name}: {e}") };
+    // every cell or struct element needs at least an 8-byte tag: refuse absurd claims before allocating
+    if (class == 1 || class == 2) && n > d.len() / 8 {
+        return Err(ctx(format!("truncated: {n} elements claimed in {} bytes", d.len())));
+    }
     let v = match class {
         1 => {
             let mut items = Vec::with_capacity(n);

@@ -155,3 +155,35 @@ fn unsupported_classes_open_but_refuse_data() {
     assert!(m.var("z").unwrap().numbers().unwrap_err().contains("complex double"));
     assert_eq!(m.var("ok").unwrap().vector(1).unwrap(), &[1.0]);
 }
+
+#[test]
+fn absurd_element_counts_are_refused_before_allocating() {
+    let c = matrix(1, 0, &[1_000_000, 1_000_000], "c", &[]);
+    let e = parse(&file(&[c])).unwrap_err();
+    assert!(e.contains("truncated") && e.contains("elements claimed"), "{e}");
+}
+
+#[test]
+fn reads_big_endian_files() {
+    // hand-written big-endian: header "MI", one 1x2 double "b" = [1.5, -2]
+    let be_tag = |ty: u32, d: &[u8]| {
+        let mut v = ty.to_be_bytes().to_vec();
+        v.extend_from_slice(&(d.len() as u32).to_be_bytes());
+        v.extend_from_slice(d);
+        while v.len() % 8 != 0 {
+            v.push(0);
+        }
+        v
+    };
+    let mut body = be_tag(6, &[6u32.to_be_bytes(), 0u32.to_be_bytes()].concat());
+    body.extend(be_tag(5, &[1i32.to_be_bytes(), 2i32.to_be_bytes()].concat()));
+    body.extend(be_tag(1, b"b"));
+    body.extend(be_tag(9, &[1.5f64.to_be_bytes(), (-2.0f64).to_be_bytes()].concat()));
+    let mut f = format!("{:<116}", "MATLAB 5.0 MAT-file, big-endian test").into_bytes();
+    f.extend_from_slice(&[0; 8]);
+    f.extend_from_slice(&0x0100u16.to_be_bytes());
+    f.extend_from_slice(b"MI");
+    f.extend(be_tag(14, &body));
+    let m = parse(&f).unwrap();
+    assert_eq!(m.var("b").unwrap().vector(2).unwrap(), &[1.5, -2.0]);
+}

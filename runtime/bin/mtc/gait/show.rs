@@ -88,7 +88,8 @@ fn gait_tables(lib: &GaitLibrary, k: usize) {
     );
     for d in [&g.right, &g.left] {
         let rel = d.relabeled_from.map_or(String::new(), |s| format!(" (relabeled from {})", stance(s)));
-        println!("  {} stance{rel}", stance(d.stance));
+        let own = d.phase.as_ref().map_or(String::new(), |p| format!(" (t0={:.4} tf={:.4} s)", p.t0, p.tf));
+        println!("  {} stance{own}{rel}", stance(d.stance));
         let mut head = format!("    {:<28}", "output");
         for j in 0..=g.bezier_degree {
             head += &format!(" {:>10}", format!("a{j}"));
