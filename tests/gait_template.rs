@@ -1,7 +1,7 @@
 //! `mtc gait template` and `regenerate-all`: shipped files current and deterministic, bad input
 //! rejected with exit 2 and nothing written, the orbit solver and impact map on their own.
 use mtc::gait::orbit::{self, OrbitSpec, State};
-use mtc::gait::terrain::{parse_spec, spec_string};
+use mtc::gait::terrain::parse_spec;
 use mtc::gait::{GaitLibrary, Terrain};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -75,7 +75,7 @@ fn stairs_speed_sets_the_step_time() {
 fn specs_round_trip() {
     for s in ["flat", "march", "incline:8", "incline:-4.5", "stairs:0.2x0.25", "stairs:0.0635x0.305"] {
         let t = parse_spec(s).unwrap();
-        assert_eq!(parse_spec(&spec_string(&t)).unwrap(), t, "{s}");
+        assert_eq!(parse_spec(&t.spec()).unwrap(), t, "{s}");
     }
     assert_eq!(parse_spec("stairs:0.2x0.25").unwrap(), Terrain::Stairs { rise: 0.2, run: 0.25 });
 }

@@ -5,11 +5,22 @@
 //! virtual-constraint outputs, optional sampled nominal states, and the optional reduced-order
 //! nominal orbit the ankle MPC and the impact map are linearized about. See `docs/gait-format.md`.
 //!
-//! Design without MATLAB: [`terrain`] (specs and ground), [`orbit`] (periodic ALIP orbit),
-//! [`template`] (designed outputs, `mtc gait template`).
+//! - [`format`]: the data model; [`terrain`]: terrain spec strings and ground geometry.
+//! - [`validate`]: loading with shape/NaN/monotonicity checks.
+//! - [`import`]: FROST `.mat` and Caltech YAML importers; [`relabel`]: left from right stance.
+//! - [`samples`]: the `mtc-samples/1` input of `mtc gait fit`.
+//! - [`eval`]: allocation-free evaluation across the velocity grid for the runtime.
+//! - Design without MATLAB: [`orbit`] (periodic ALIP orbit), [`template`] (designed outputs,
+//!   `mtc gait template`).
+pub mod eval;
 pub mod format;
+pub mod import;
 pub mod orbit;
+pub mod relabel;
+pub mod samples;
 pub mod template;
 pub mod terrain;
+pub mod validate;
 
 pub use format::*;
+pub use validate::load;

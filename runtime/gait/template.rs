@@ -197,7 +197,7 @@ fn swing_xz(spec: &TemplateSpec, p: [f64; 2]) -> Result<(Vec<f64>, Vec<f64>)> {
         }
         h *= 1.03;
     }
-    Err(Error::bad(format!("--terrain {}: no swing-foot curve clears the terrain", terrain::spec_string(&spec.terrain))))
+    Err(Error::bad(format!("--terrain {}: no swing-foot curve clears the terrain", spec.terrain.spec())))
 }
 
 /// Mirrors a right-stance output row to left stance.
@@ -258,7 +258,7 @@ pub fn design_gait(spec: &TemplateSpec, v: f64, velocity: Vec<f64>) -> Result<(G
         phase: Phase { variable: "time".into(), t0: 0.0, tf: t_step },
         bezier_degree: m,
         step_width: Some(spec.step_width),
-        right: Domain { stance: Stance::Right, outputs: outputs.clone(), coefficients: rows, relabeled_from: None, fit_residual: None, samples: None },
+        right: Domain { stance: Stance::Right, outputs: outputs.clone(), coefficients: rows, relabeled_from: None, fit_residual: None, samples: None, phase: None },
         left: Domain {
             stance: Stance::Left,
             outputs,
@@ -266,6 +266,7 @@ pub fn design_gait(spec: &TemplateSpec, v: f64, velocity: Vec<f64>) -> Result<(G
             relabeled_from: Some(Stance::Right),
             fit_residual: None,
             samples: None,
+            phase: None,
         },
         orbit: Some(nominal),
     };

@@ -103,7 +103,7 @@ pub fn template(a: TemplateArgs) -> Result<()> {
     let t0 = Instant::now();
     let spec = spec_of(&a)?;
     let name = name_of(&a.output)?;
-    let mut cmd = format!("mtc gait template --terrain {}", terrain::spec_string(&spec.terrain));
+    let mut cmd = format!("mtc gait template --terrain {}", spec.terrain.spec());
     if spec.speeds.len() > 1 || !a.speed.is_empty() {
         let v: Vec<String> = spec.speeds.iter().map(|v| v.to_string()).collect();
         cmd += &format!(" --speed {}", v.join(","));
