@@ -6,11 +6,13 @@
 //! - [`gait`]: the `mtc-gait/1` gait library format (serde), grids of Bezier gaits.
 //! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
 //! - [`interp`]: clamped linear interpolation across a library's velocity grid.
+//! - [`cassie_udp`]: Cassie's UDP robot link (`cassie_out_t`, `cassie_user_in_t`), allocation-free.
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
 //! Frames follow Drake's monogram notation where frames matter (`p_WF`: position of F in W).
 pub mod bezier;
+pub mod cassie_udp;
 pub mod error;
 pub mod ffi;
 pub mod gait;

@@ -1,0 +1,206 @@
+"""The robot model in a scene: loads the Cassie MJCF (``generated/model/cassie.xml``), finds its joints
+by name, adds the IMU, the payload and the terrain, and compiles one ``MjModel``.
+
+Names looked up (``left_``/``right_`` prefix, ``_joint`` suffix or ``-`` spelling also accepted):
+motors ``hip_roll``, ``hip_yaw``, ``hip_pitch``, ``knee``, ``toe``; joint encoders ``shin`` (knee spring),
+``tarsus`` (ankle), and the toe joint itself (Cassie's foot encoder); the floating base on body ``pelvis``.
+Torques go to the motor joints as joint-side generalized forces (``qfrc_applied``); actuators of the
+file, if any, stay at zero control. Feet: robot bodies whose name contains ``toe`` or ``foot``.
+The physics step is 0.5 ms (2 kHz), the robot's control period.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from . import scenes
+
+DT = 0.0005
+MOTOR_ROLES = ("hip_roll", "hip_yaw", "hip_pitch", "knee", "toe")
+ENCODER_ROLES = ("shin", "tarsus", "toe")  # leg block +150: shin, tarsus, foot (toe joint)
+ALIASES = {
+    "hip_roll": ("hip_roll", "hip_abduction", "roll"),
+    "hip_yaw": ("hip_yaw", "hip_rotation", "yaw"),
+    "hip_pitch": ("hip_pitch", "hip_flexion", "pitch"),
+    "knee": ("knee",),
+    "toe": ("toe", "foot"),
+    "shin": ("shin", "knee_spring", "knee_shin"),
+    "tarsus": ("tarsus", "ankle", "shin_tarsus"),
+}
+SIDES = ("left", "right")
+PELVIS_NAMES = ("pelvis", "base", "torso")
+
+
+def default_model_path() -> str:
+    root = os.environ.get("MTC_ROOT") or os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+    return os.path.join(root, "generated", "model", "cassie.xml")
+
+
+def _joint_candidates(side, role):
+    for a in ALIASES[role]:
+        for base in ("%s_%s" % (side, a), "%s-%s" % (side, a.replace("_", "-"))):
+            yield base
+            yield base + "_joint"
+            yield base + "-joint"
+
+
+def find_joint(m: mujoco.MjModel, side: str, role: str) -> int:
+    names = {m.joint(i).name: i for i in range(m.njnt)}
+    for c in _joint_candidates(side, role):
+        if c in names:
+            return names[c]
+    raise KeyError("no %s %s joint (tried %s)" % (side, role, ", ".join(list(_joint_candidates(side, role))[:4])))
+
+
+@dataclass
+class Robot:
+    """Indices into the compiled model (everything the simulator reads or writes per step)."""
+    motor_jnt: np.ndarray  # (10,) joint ids, torque order
+    motor_qadr: np.ndarray
+    motor_dadr: np.ndarray
+    enc_qadr: np.ndarray  # (2, 3) shin, tarsus, toe
+    enc_dadr: np.ndarray
+    pelvis: int  # body id
+    base_qadr: int  # freejoint qpos address (pos 3, quat 4)
+    base_dadr: int
+    robot_body: np.ndarray  # (nbody,) bool
+    geom_foot_side: np.ndarray  # (ngeom,) -1 not a foot, 0 left, 1 right
+    geom_robot: np.ndarray  # (ngeom,) bool
+    geom_terrain: np.ndarray  # (ngeom,) bool
+    imu_quat: int  # sensordata addresses
+    imu_gyro: int
+    imu_accel: int
+    payload_kg: float
+    spawn: scenes.Spawn
+
+
+def _find_pelvis(spec: mujoco.MjSpec):
+    for n in PELVIS_NAMES:
+        b = spec.body(n)
+        if b is not None:
+            return b
+    for b in spec.worldbody.bodies:
+        if b.joints and b.joints[0].type == mujoco.mjtJoint.mjJNT_FREE:
+            return b
+    raise KeyError("no pelvis body (named pelvis, or a free body under the world)")
+
+
+def build(robot_xml: str, scene: str, seed: int = 0, overrides: dict | None = None,
+          payload_kg: float = 0.0, friction_scale: float = 1.0):
+    """Compiles robot + scene. Returns (MjModel, Robot). Raises KeyError/ValueError on bad input."""
+    if not os.path.isfile(robot_xml):
+        raise FileNotFoundError("%s: robot model not found (run `mtc gen`, or pass --model)" % robot_xml)
+    spec = mujoco.MjSpec.from_file(robot_xml)
+    spec.option.timestep = DT
+    for g in list(spec.worldbody.geoms):  # the scene brings its own ground
+        spec.delete(g)
+    pelvis = _find_pelvis(spec)
+    if not pelvis.joints or pelvis.joints[0].type != mujoco.mjtJoint.mjJNT_FREE:
+        raise ValueError("%s: body %s has no free joint" % (robot_xml, pelvis.name))
+    pelvis.sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+    site = pelvis.add_site()
+    site.name = "mtc_imu"
+    for kind, name in ((mujoco.mjtSensor.mjSENS_FRAMEQUAT, "mtc_imu_quat"),
+                       (mujoco.mjtSensor.mjSENS_GYRO, "mtc_imu_gyro"),
+                       (mujoco.mjtSensor.mjSENS_ACCELEROMETER, "mtc_imu_accel")):
+        s = spec.add_sensor()
+        s.name, s.type = name, kind
+        s.objtype, s.objname = mujoco.mjtObj.mjOBJ_SITE, "mtc_imu"
+    if payload_kg > 0:  # a 0.2 m box strapped on top of the pelvis
+        b = pelvis.add_body()
+        b.name = "mtc_payload"
+        b.pos = [0.0, 0.0, 0.1]
+        g = b.add_geom()
+        g.name = "mtc_payload_geom"
+        g.type = mujoco.mjtGeom.mjGEOM_BOX
+        g.size = [0.1, 0.1, 0.05]
+        g.mass = payload_kg
+        g.contype, g.conaffinity = 0, 0
+    spawn = scenes.build_terrain(spec, scene, seed, overrides)
+    for g in spec.geoms:  # terrain decides the contact parameters (friction, solref, solimp)
+        if g.name.startswith(("terrain_", "loose_")):
+            g.priority = 1
+    m = spec.compile()
+
+    motor = [find_joint(m, s, r) for s in SIDES for r in MOTOR_ROLES]
+    enc = [[find_joint(m, s, r) for r in ENCODER_ROLES] for s in SIDES]
+    pid = m.body(pelvis.name).id
+    base_j = m.body_jntadr[pid]
+    robot_body = np.zeros(m.nbody, bool)
+    for b in range(1, m.nbody):
+        r = b
+        while r != 0 and r != pid:
+            r = m.body_parentid[r]
+        robot_body[b] = r == pid
+    foot_side = -np.ones(m.ngeom, int)
+    geom_robot = robot_body[m.geom_bodyid]
+    geom_terrain = np.zeros(m.ngeom, bool)
+    for gi in range(m.ngeom):
+        name = m.geom(gi).name
+        geom_terrain[gi] = name.startswith(("terrain_", "loose_"))
+        if geom_robot[gi]:
+            b = m.geom_bodyid[gi]
+            while b != 0:  # the geom belongs to a foot if it or an ancestor below the hip is a foot body
+                bn = m.body(b).name.lower()
+                if "toe" in bn or "foot" in bn:
+                    side = 0 if "left" in bn else 1 if "right" in bn else -1
+                    foot_side[gi] = side
+                    break
+                b = m.body_parentid[b]
+    if friction_scale != 1.0:
+        m.geom_friction[geom_terrain, 0] *= friction_scale
+    adr = lambda n: int(m.sensor_adr[m.sensor(n).id])
+    jq = lambda j: int(m.jnt_qposadr[j])
+    jd = lambda j: int(m.jnt_dofadr[j])
+    rob = Robot(
+        motor_jnt=np.array(motor), motor_qadr=np.array([jq(j) for j in motor]),
+        motor_dadr=np.array([jd(j) for j in motor]),
+        enc_qadr=np.array([[jq(j) for j in e] for e in enc]), enc_dadr=np.array([[jd(j) for j in e] for e in enc]),
+        pelvis=pid, base_qadr=jq(base_j), base_dadr=jd(base_j), robot_body=robot_body,
+        geom_foot_side=foot_side, geom_robot=geom_robot, geom_terrain=geom_terrain,
+        imu_quat=adr("mtc_imu_quat"), imu_gyro=adr("mtc_imu_gyro"), imu_accel=adr("mtc_imu_accel"),
+        payload_kg=payload_kg, spawn=spawn)
+    return m, rob
+
+
+def initial_qpos(m: mujoco.MjModel) -> np.ndarray:
+    """The model's standing pose: keyframe ``stand``/``home``/the first one, else ``qpos0``."""
+    for name in ("stand", "home", "standing"):
+        k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, name)
+        if k >= 0:
+            return m.key_qpos[k].copy()
+    return m.key_qpos[0].copy() if m.nkey else m.qpos0.copy()
+
+
+def lowest_robot_point(m, d, rob: Robot) -> float:
+    """Lowest z (m) of the robot's collision geoms (corners of their local bounding boxes)."""
+    zmin = math.inf
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    for g in np.nonzero(rob.geom_robot & ((m.geom_contype != 0) | (m.geom_conaffinity != 0)))[0]:
+        c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+        pts = (c + signs * h) @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+        zmin = min(zmin, float(pts[:, 2].min()))
+    return zmin
+
+
+def place(m, d, rob: Robot, clearance: float = 0.0):
+    """Resets ``d`` to the standing pose with the lowest robot point ``clearance`` (m) above the spawn."""
+    mujoco.mj_resetData(m, d)
+    d.qpos[:] = initial_qpos(m)
+    sp = rob.spawn
+    a = rob.base_qadr
+    d.qpos[a:a + 2] = [sp.x, sp.y]
+    d.qpos[a + 3:a + 7] = [math.cos(sp.yaw / 2), 0, 0, math.sin(sp.yaw / 2)]
+    mujoco.mj_kinematics(m, d)
+    d.qpos[a + 2] += sp.z + clearance - lowest_robot_point(m, d, rob)
+    mujoco.mj_forward(m, d)
+
+
+def equality_violation(m, d) -> float:
+    """Largest constraint violation of the model's equality constraints (loop closures), m or rad."""
+    rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    return float(np.abs(d.efc_pos[:d.nefc][rows]).max()) if rows.any() else 0.0
