@@ -102,14 +102,16 @@ def build(robot_xml: str, scene: str, seed: int = 0, overrides: dict | None = No
     if not pelvis.joints or pelvis.joints[0].type != mujoco.mjtJoint.mjJNT_FREE:
         raise ValueError("%s: body %s has no free joint" % (robot_xml, pelvis.name))
     pelvis.sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
-    site = pelvis.add_site()
-    site.name = "mtc_imu"
+    site = spec.site("imu")  # the model's VectorNav site, else the pelvis origin
+    if site is None:
+        site = pelvis.add_site()
+        site.name = "imu"
     for kind, name in ((mujoco.mjtSensor.mjSENS_FRAMEQUAT, "mtc_imu_quat"),
                        (mujoco.mjtSensor.mjSENS_GYRO, "mtc_imu_gyro"),
                        (mujoco.mjtSensor.mjSENS_ACCELEROMETER, "mtc_imu_accel")):
         s = spec.add_sensor()
         s.name, s.type = name, kind
-        s.objtype, s.objname = mujoco.mjtObj.mjOBJ_SITE, "mtc_imu"
+        s.objtype, s.objname = mujoco.mjtObj.mjOBJ_SITE, site.name
     if payload_kg > 0:  # a 0.2 m box strapped on top of the pelvis
         b = pelvis.add_body()
         b.name = "mtc_payload"
@@ -167,13 +169,59 @@ def build(robot_xml: str, scene: str, seed: int = 0, overrides: dict | None = No
     return m, rob
 
 
+# Standing pose (rad), Cassie's usual joint conventions: per side hip roll, yaw, pitch, knee, shin, tarsus, toe.
+# Right hip roll is mirrored. Passive closure joints (achilles rod, heel spring, crank, plantar rod) are solved.
+STAND = {"hip_roll": 0.0045, "hip_yaw": 0.0, "hip_pitch": 0.4973, "knee": -1.1997, "shin": 0.0,
+         "tarsus": 1.4267, "toe": -1.5968}
+
+
 def initial_qpos(m: mujoco.MjModel) -> np.ndarray:
-    """The model's standing pose: keyframe ``stand``/``home``/the first one, else ``qpos0``."""
+    """The standing pose: keyframe ``stand``/``home`` if the model has one, else :data:`STAND` with the
+    loop closures solved (see :func:`solve_closures`)."""
     for name in ("stand", "home", "standing"):
         k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, name)
         if k >= 0:
             return m.key_qpos[k].copy()
-    return m.key_qpos[0].copy() if m.nkey else m.qpos0.copy()
+    q = m.qpos0.copy()
+    for side in SIDES:
+        for role, v in STAND.items():
+            try:
+                j = find_joint(m, side, role)
+            except KeyError:
+                continue
+            q[m.jnt_qposadr[j]] = -v if (role == "hip_roll" and side == "right") else v
+        for name, v in (("toe_crank", STAND["toe"]), ("plantar_rod", -STAND["toe"])):  # four-bar initial guess
+            j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "%s_%s" % (side, name))
+            if j >= 0:
+                q[m.jnt_qposadr[j]] = v
+    return q
+
+
+def solve_closures(m, d, free_dof, iters=50, tol=1e-9):
+    """Solves the equality constraints (achilles and plantar rod closures) for the dofs ``free_dof`` by
+    damped Gauss-Newton on the constraint residual (``efc_pos`` of the equality rows); other joints keep
+    their positions. Returns the remaining violation (m)."""
+    jac = m.opt.jacobian
+    m.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    try:
+        for _ in range(iters):
+            mujoco.mj_forward(m, d)
+            rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+            r = d.efc_pos[:d.nefc][rows]
+            if r.size == 0 or np.abs(r).max() < tol:
+                break
+            J = d.efc_J[:d.nefc * m.nv].reshape(d.nefc, m.nv)[rows][:, free_dof]
+            dv = np.zeros(m.nv)
+            dv[free_dof] = -np.linalg.solve(J.T @ J + 1e-6 * np.eye(J.shape[1]), J.T @ r)
+            n = np.linalg.norm(dv)
+            if n > 0.2:  # trust region: stay on the branch near the initial guess
+                dv *= 0.2 / n
+            mujoco.mj_integratePos(m, d.qpos, dv, 1.0)
+    finally:
+        m.opt.jacobian = jac
+    d.qvel[:] = 0
+    mujoco.mj_forward(m, d)
+    return equality_violation(m, d)
 
 
 def lowest_robot_point(m, d, rob: Robot) -> float:
@@ -193,6 +241,14 @@ def place(m, d, rob: Robot, clearance: float = 0.0):
     d.qpos[:] = initial_qpos(m)
     sp = rob.spawn
     a = rob.base_qadr
+    if m.neq:
+        # hold base, motors, springs; solve the rod balls and cranks, then let the tarsus settle too
+        held = set(range(rob.base_dadr, rob.base_dadr + 6)) | set(rob.motor_dadr) | set(rob.enc_dadr[:, 0].tolist())
+        held |= set(np.nonzero(~rob.robot_body[m.dof_bodyid])[0].tolist())  # loose terrain bodies
+        springs = {int(m.jnt_dofadr[j]) for j in range(m.njnt) if m.jnt_stiffness[j] > 0}
+        tarsus = set(rob.enc_dadr[:, 1].tolist())
+        solve_closures(m, d, np.array(sorted(set(range(m.nv)) - held - springs - tarsus)))
+        solve_closures(m, d, np.array(sorted(set(range(m.nv)) - held - springs)))
     d.qpos[a:a + 2] = [sp.x, sp.y]
     d.qpos[a + 3:a + 7] = [math.cos(sp.yaw / 2), 0, 0, math.sin(sp.yaw / 2)]
     mujoco.mj_kinematics(m, d)

@@ -53,6 +53,7 @@ def _geom(parent, name, gtype, size, pos, quat=None, **contact):
     if quat is not None:
         g.quat = list(quat)
     g.group = TERRAIN_GROUP
+    g.contype, g.conaffinity = 1, 1
     g.rgba = contact.pop("rgba", [0.55, 0.55, 0.5, 1.0])
     for k, v in {**HARD, **contact}.items():
         setattr(g, k, v)
@@ -171,6 +172,8 @@ def _pebbles(spec, rng, x0, x1, y_half, r_min, r_max, spacing, density, prefix="
             g.size = [r, 0, 0]
             g.density = density
             g.group = TERRAIN_GROUP
+            g.contype, g.conaffinity = 1, 1
+            g.condim = 3
             g.friction = [0.8, 0.01, 0.001]
             g.rgba = [0.5, 0.45, 0.4, 1]
             n += 1

@@ -1,0 +1,157 @@
+"""The UDP server: Cassie's robot side of the link.
+
+* lockstep: each valid command datagram -> one 0.5 ms physics step -> one reply (deterministic);
+* realtime: steps at 2 kHz on the wall clock, holds the last command, zeroes it after 10 ms without one,
+  and sends a ``cassie_out_t`` every step to the sender of the last valid packet.
+
+Bad input never stops the server: a datagram of the wrong size is dropped (counted ``bad_size``, no step,
+no reply); a command with NaN or infinite torques is ignored (counted ``bad_value``: the previous command is
+held, the step and the reply still happen, as the link's tick did); finite torques are clamped to the
+motor limits (counted ``clamped``). SIGINT/SIGTERM end the loop cleanly: the log is flushed, counters are
+printed on stderr as ``mtc sim: stats {json}``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import signal
+import socket
+import sys
+import time
+
+import numpy as np
+
+from . import protocol as P
+from .sim import Sim, clamp_command
+
+TIMEOUT_S = 0.010
+
+
+class Server:
+    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None):
+        self.sim = sim
+        self.mode = mode
+        self.duration = duration
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(bind)
+        self.addr = self.sock.getsockname()
+        self.peer = None
+        self.stop = False
+        self.seq = 0
+        self.rx_seq = 0
+        self.held = np.zeros(P.NUM_MOTORS)
+        self.stats = dict(steps=0, received=0, bad_size=0, bad_value=0, clamped=0, timeouts=0, overruns=0,
+                          physics_s=0.0)
+
+    def _on_signal(self, signum, frame):
+        self.stop = True
+
+    def _accept(self, data: bytes, addr) -> bool:
+        """Validates one datagram; updates the held command and the peer. False when dropped."""
+        st = self.stats
+        cmd = P.parse_command(data)
+        if cmd is None:
+            st["bad_size"] += 1
+            return False
+        st["received"] += 1
+        self.peer = addr
+        self.rx_seq = cmd[0]
+        tau = np.array(cmd[2:])
+        if not np.isfinite(tau).all():
+            st["bad_value"] += 1
+            return True
+        c = clamp_command(tau)
+        if (c != tau).any():
+            st["clamped"] += 1
+        self.held = c
+        return True
+
+    def _reply(self):
+        out = self.sim.out
+        out.set_header(self.seq, self.rx_seq)
+        self.seq = (self.seq + 1) & 0xFF
+        try:
+            self.sock.sendto(out.buf, self.peer)
+        except OSError:
+            pass
+
+    def _step(self, cmd):
+        t0 = time.perf_counter()
+        self.sim.step(cmd)
+        self.stats["physics_s"] += time.perf_counter() - t0
+        self.stats["steps"] += 1
+        if self.duration is not None and self.sim.d.time >= self.duration - 1e-9:
+            self.stop = True
+
+    def serve(self):
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            sys.stderr.write("mtc sim: serving %s on %s:%d (%s)\n" % (self.sim.o.scene, self.addr[0], self.addr[1],
+                                                                     self.mode))
+            sys.stderr.flush()
+            if self.mode == "lockstep":
+                self._lockstep()
+            else:
+                self._realtime()
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+            self.sock.close()
+            self.sim.close()
+            st = dict(self.stats)
+            st["physics_us_per_step"] = 1e6 * st.pop("physics_s") / max(1, st["steps"])
+            st["sim_time"] = self.sim.d.time
+            sys.stderr.write("mtc sim: stats %s\n" % json.dumps(st))
+            sys.stderr.flush()
+
+    def _lockstep(self):
+        sock = self.sock
+        sock.settimeout(0.2)
+        recv = sock.recvfrom
+        while not self.stop:
+            try:
+                data, addr = recv(2048)
+            except socket.timeout:
+                continue
+            except OSError:
+                if self.stop:
+                    break
+                continue
+            if self._accept(data, addr):
+                self._step(self.held)
+                self._reply()
+
+    def _realtime(self):
+        sock = self.sock
+        sock.setblocking(False)
+        dt = self.sim.dt
+        last_cmd = -math.inf
+        t_next = time.perf_counter()
+        zero = np.zeros(P.NUM_MOTORS)
+        while not self.stop:
+            while True:  # drain everything that arrived
+                try:
+                    data, addr = sock.recvfrom(2048)
+                except (BlockingIOError, InterruptedError):
+                    break
+                except OSError:
+                    break
+                if self._accept(data, addr):
+                    last_cmd = time.perf_counter()
+            now = time.perf_counter()
+            if now - last_cmd > TIMEOUT_S:
+                if last_cmd != -math.inf and self.held.any():
+                    self.stats["timeouts"] += 1
+                self.held = zero.copy()
+            self._step(self.held)
+            if self.peer is not None:
+                self._reply()
+            t_next += dt
+            wait = t_next - time.perf_counter()
+            if wait > 0.0003:
+                time.sleep(wait - 0.0002)
+            while time.perf_counter() < t_next:
+                pass
+            if time.perf_counter() - t_next > 0.005:  # fell behind by more than 10 steps: resync
+                self.stats["overruns"] += 1
+                t_next = time.perf_counter()
