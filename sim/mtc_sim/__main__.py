@@ -81,7 +81,8 @@ def _options(a):
             raise BadInput("%s %r: must be >= %g" % (name, v, lo))
     o = Options(scene=a.scene, model=path, seed=a.seed, delay_ms=a.delay_ms, noise=a.noise, bias=a.bias,
                 payload_kg=a.payload, friction_scale=a.friction, pushes=[_push(s) for s in a.push],
-                sto_windows=[_window(s) for s in a.sto], sto_initial=a.sto_on, radio=radio, scene_params=params)
+                sto_windows=[_window(s) for s in a.sto], sto_initial=a.sto_on, radio=radio, scene_params=params,
+                gantry=a.gantry, clearance=getattr(a, "clearance", 0.0))
     return o
 
 
@@ -189,6 +190,8 @@ def _common(p):
     p.add_argument("--radio", action="append", default=[])
     p.add_argument("--param", action="append", default=[])
     p.add_argument("--log", default=None)
+    p.add_argument("--gantry", action="store_true")
+    p.add_argument("--clearance", type=float, default=0.0)
 
 
 class _Parser(argparse.ArgumentParser):

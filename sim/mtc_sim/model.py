@@ -90,7 +90,7 @@ def _find_pelvis(spec: mujoco.MjSpec):
 
 
 def build(robot_xml: str, scene: str, seed: int = 0, overrides: dict | None = None,
-          payload_kg: float = 0.0, friction_scale: float = 1.0):
+          payload_kg: float = 0.0, friction_scale: float = 1.0, gantry: bool = False):
     """Compiles robot + scene. Returns (MjModel, Robot). Raises KeyError/ValueError on bad input."""
     if not os.path.isfile(robot_xml):
         raise FileNotFoundError("%s: robot model not found (run `mtc gen`, or pass --model)" % robot_xml)
@@ -122,6 +122,12 @@ def build(robot_xml: str, scene: str, seed: int = 0, overrides: dict | None = No
         g.size = [0.1, 0.1, 0.05]
         g.mass = payload_kg
         g.contype, g.conaffinity = 0, 0
+    if gantry:  # the pelvis welded to the world where it spawns (set by place()), like a test gantry
+        e = spec.add_equality()
+        e.name = "mtc_gantry"
+        e.type = mujoco.mjtEq.mjEQ_WELD
+        e.objtype = mujoco.mjtObj.mjOBJ_BODY
+        e.name1, e.name2 = "world", pelvis.name
     spawn = scenes.build_terrain(spec, scene, seed, overrides)
     for g in spec.geoms:  # terrain decides the contact parameters (friction, solref, solimp)
         if g.name.startswith(("terrain_", "loose_")):
@@ -253,10 +259,19 @@ def place(m, d, rob: Robot, clearance: float = 0.0):
     d.qpos[a + 3:a + 7] = [math.cos(sp.yaw / 2), 0, 0, math.sin(sp.yaw / 2)]
     mujoco.mj_kinematics(m, d)
     d.qpos[a + 2] += sp.z + clearance - lowest_robot_point(m, d, rob)
+    e = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "mtc_gantry")
+    if e >= 0:  # weld the pelvis where it is now: anchor 0, relative pose = pelvis pose in the world
+        m.eq_data[e, :3] = 0
+        m.eq_data[e, 3:6] = d.qpos[a:a + 3]
+        m.eq_data[e, 6:10] = d.qpos[a + 3:a + 7]
+        m.eq_data[e, 10] = 1.0
     mujoco.mj_forward(m, d)
 
 
 def equality_violation(m, d) -> float:
     """Largest constraint violation of the model's equality constraints (loop closures), m or rad."""
     rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    gantry = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "mtc_gantry")
+    if gantry >= 0:
+        rows &= d.efc_id[:d.nefc] != gantry
     return float(np.abs(d.efc_pos[:d.nefc][rows]).max()) if rows.any() else 0.0

@@ -262,6 +262,7 @@ class OutBuffer:
         self.gyro = f32(OUT_VN_ANGULAR_VELOCITY, (3,))
         self.accel = f32(OUT_VN_LINEAR_ACCELERATION, (3,))
         self.quat = f32(OUT_VN_ORIENTATION, (4,))
+        self.imu = f32(OUT_VN_ANGULAR_VELOCITY, (10,))  # gyro, accel, quat: contiguous 282..322
         self.drives = f32(OUT_LEFT_LEG + DRIVE_POSITION, (2, DRIVES_PER_LEG, 7), (LEG_LEN, DRIVE_LEN, 4))
         self.leg_joints = f32(OUT_LEFT_LEG + LEG_JOINTS, (2, 6), (LEG_LEN, 4))
         self.status_words = np.ndarray((2, DRIVES_PER_LEG), dtype="<u2", buffer=b,

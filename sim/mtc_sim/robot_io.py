@@ -51,40 +51,60 @@ class MotorModel:
         self.n = max(0, int(round(delay_ms * 1e-3 / dt)))
         self.line = np.zeros((self.n + 1, P.NUM_MOTORS))
         self.k = 0
+        self.tau = np.zeros(P.NUM_MOTORS)
+        self._w = np.zeros(P.NUM_MOTORS)
+        self._slope = TAU_LIMIT / (W_MAX - W_KNEE)
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
+        """The torque applied this step (a buffer reused every call)."""
         line = self.line
         line[self.k] = cmd
         self.k = (self.k + 1) % line.shape[0]
-        tau = line[self.k]  # the command from n steps ago (the oldest slot)
+        tau = self.tau
         if sto:
-            return np.zeros(P.NUM_MOTORS)
-        lim = speed_limit(w)
-        return np.clip(tau, -lim, lim)
+            tau[:] = 0.0
+            return tau
+        lim = self._w
+        np.abs(w, out=lim)  # speed_limit(w), without temporaries
+        np.subtract(W_MAX, lim, out=lim)
+        np.multiply(lim, self._slope, out=lim)
+        np.minimum(lim, TAU_LIMIT, out=lim)
+        np.maximum(lim, 0.0, out=lim)
+        np.minimum(line[self.k], lim, out=tau)  # the command from n steps ago (the oldest slot)
+        np.negative(lim, out=lim)
+        np.maximum(tau, lim, out=tau)
+        return tau
 
 
 class Encoders:
-    """Quantized positions and filtered velocities of the 10 motors and the 6 joint encoders."""
+    """Quantized positions and filtered velocities of 16 encoders: the 10 motors (resolution
+    ``2 pi / (MOTOR_CPR * gear)``), then L shin, tarsus, foot, R shin, tarsus, foot (``2 pi / JOINT_CPR``)."""
 
     def __init__(self, dt: float):
-        self.res_m = 2 * math.pi / (MOTOR_CPR * GEAR)
-        self.res_j = 2 * math.pi / JOINT_CPR
+        self.res = np.concatenate([2 * math.pi / (MOTOR_CPR * GEAR), np.full(6, 2 * math.pi / JOINT_CPR)])
         self.dt = dt
         self.alpha = 1.0 - math.exp(-2 * math.pi * VEL_CUTOFF_HZ * dt)
-        self.prev_m = None
-        self.prev_j = None
-        self.vm = np.zeros(P.NUM_MOTORS)
-        self.vj = np.zeros(6)
+        self.p = np.zeros(16)
+        self.prev = None
+        self.v = np.zeros(16)
+        self._d = np.zeros(16)
 
-    def read(self, qm: np.ndarray, qj: np.ndarray):
-        pm = np.round(qm / self.res_m) * self.res_m
-        pj = np.round(qj / self.res_j) * self.res_j
-        if self.prev_m is not None:
-            a, dt = self.alpha, self.dt
-            self.vm += a * ((pm - self.prev_m) / dt - self.vm)
-            self.vj += a * ((pj - self.prev_j) / dt - self.vj)
-        self.prev_m, self.prev_j = pm, pj
-        return pm, self.vm, pj, self.vj
+    def read(self, q: np.ndarray):
+        """True joint positions (16,) -> (quantized positions, filtered velocities), buffers reused."""
+        p, dd = self.p, self._d
+        np.divide(q, self.res, out=p)
+        np.rint(p, out=p)
+        np.multiply(p, self.res, out=p)
+        if self.prev is None:
+            self.prev = p.copy()
+        else:
+            np.subtract(p, self.prev, out=dd)
+            dd *= 1.0 / self.dt
+            dd -= self.v
+            dd *= self.alpha
+            self.v += dd
+            self.prev[:] = p
+        return p, self.v
 
 
 def fill_static(out: P.OutBuffer):

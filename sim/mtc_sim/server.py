@@ -22,7 +22,10 @@ import time
 import numpy as np
 
 from . import protocol as P
-from .sim import Sim, clamp_command
+from . import robot_io as IO
+from .sim import Sim
+
+LIMITS = tuple(float(x) for x in IO.TAU_LIMIT)
 
 TIMEOUT_S = 0.010
 
@@ -56,14 +59,15 @@ class Server:
         st["received"] += 1
         self.peer = addr
         self.rx_seq = cmd[0]
-        tau = np.array(cmd[2:])
-        if not np.isfinite(tau).all():
+        tau = cmd[2:]
+        if not all(map(math.isfinite, tau)):
             st["bad_value"] += 1
             return True
-        c = clamp_command(tau)
-        if (c != tau).any():
+        c = self.held
+        c[:] = tau
+        if any(abs(x) > lim for x, lim in zip(tau, LIMITS)):
             st["clamped"] += 1
-        self.held = c
+            np.clip(c, -IO.TAU_LIMIT, IO.TAU_LIMIT, out=c)
         return True
 
     def _reply(self):
@@ -127,7 +131,6 @@ class Server:
         dt = self.sim.dt
         last_cmd = -math.inf
         t_next = time.perf_counter()
-        zero = np.zeros(P.NUM_MOTORS)
         while not self.stop:
             while True:  # drain everything that arrived
                 try:
@@ -142,7 +145,7 @@ class Server:
             if now - last_cmd > TIMEOUT_S:
                 if last_cmd != -math.inf and self.held.any():
                     self.stats["timeouts"] += 1
-                self.held = zero.copy()
+                self.held[:] = 0.0
             self._step(self.held)
             if self.peer is not None:
                 self._reply()

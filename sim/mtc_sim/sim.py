@@ -41,13 +41,14 @@ class Options:
     radio: dict = field(default_factory=dict)  # channel -> constant value
     scene_params: dict = field(default_factory=dict)
     clearance: float = 0.0  # spawn height of the lowest robot point above the ground (m)
+    gantry: bool = False  # pelvis welded to the world at the spawn pose
 
 
 class Sim:
     def __init__(self, o: Options, log_path: str | None = None):
         self.o = o
         self.m, self.rob = M.build(o.model or M.default_model_path(), o.scene, o.seed, o.scene_params,
-                                   o.payload_kg, o.friction_scale)
+                                   o.payload_kg, o.friction_scale, o.gantry)
         self.d = mujoco.MjData(self.m)
         M.place(self.m, self.d, self.rob, o.clearance)
         self.dt = self.m.opt.timestep
@@ -55,6 +56,7 @@ class Sim:
         self.enc = IO.Encoders(self.dt)
         self.out = P.OutBuffer()
         IO.fill_static(self.out)
+        self._sto_const = None if o.sto_windows else o.sto_initial
         self.out.radio[:] = 0.0
         for ch, v in o.radio.items():
             self.out.radio[int(ch)] = v
@@ -68,13 +70,20 @@ class Sim:
         self.log = Log(log_path, self) if log_path else None
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
-        self._qj = self.rob.enc_qadr.ravel()
+        self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
+        self._m25 = np.arange(10).reshape(2, 5)
+        self._j23 = np.arange(10, 16).reshape(2, 3)
+        r = self.rob  # IMU quat, gyro, accel are contiguous in the packet (306, 282, 294 -> 282..322)
+        self._imu = np.concatenate([np.arange(r.imu_gyro, r.imu_gyro + 3), np.arange(r.imu_accel, r.imu_accel + 3),
+                                    np.arange(r.imu_quat, r.imu_quat + 4)])
         self._push_on = False
         self.refresh_sensors()
 
     # ---------------------------------------------------------------- inputs
     def sto(self, t: float) -> bool:
         """Safe torque off engaged at time t (s)."""
+        if self._sto_const is not None:
+            return self._sto_const
         inside = any(a <= t < b for a, b in self.o.sto_windows)
         return inside != self.o.sto_initial
 
@@ -108,28 +117,30 @@ class Sim:
 
     def refresh_sensors(self):
         d, out, rob = self.d, self.out, self.rob
-        pm, vm, pj, vj = self.enc.read(d.qpos[self._qm], d.qpos[self._qj])
-        dr = out.drives
-        dr[:, :, 0] = pm.reshape(2, 5)
-        dr[:, :, 1] = vm.reshape(2, 5)
-        dr[:, :, 2] = self.applied.reshape(2, 5)
+        p, v = self.enc.read(d.qpos[self._q16])
+        out.drives[:, :, 0] = p[self._m25]
+        out.drives[:, :, 1] = v[self._m25]
+        out.drives[:, :, 2] = self.applied[self._m25]
         lj = out.leg_joints
-        lj[:, 0::2] = pj.reshape(2, 3)
-        lj[:, 1::2] = vj.reshape(2, 3)
+        lj[:, 0::2] = p[self._j23]
+        lj[:, 1::2] = v[self._j23]
         sd = d.sensordata
-        q = sd[rob.imu_quat:rob.imu_quat + 4]
-        g = sd[rob.imu_gyro:rob.imu_gyro + 3] + self.gyro_bias
-        a = sd[rob.imu_accel:rob.imu_accel + 3] + self.accel_bias
-        if self.o.noise > 0:
+        if self.o.noise > 0 or self.o.bias > 0:
+            q = sd[rob.imu_quat:rob.imu_quat + 4]
+            g = sd[rob.imu_gyro:rob.imu_gyro + 3] + self.gyro_bias
+            a = sd[rob.imu_accel:rob.imu_accel + 3] + self.accel_bias
             n = self.o.noise
-            r = self.rng.standard_normal(10)
-            q = q + r[:4] * IO.NOISE_STD["quat"] * n
-            q = q / math.sqrt(float(q @ q))
-            g = g + r[4:7] * IO.NOISE_STD["gyro"] * n
-            a = a + r[7:10] * IO.NOISE_STD["accel"] * n
-        out.quat[:] = q
-        out.gyro[:] = g
-        out.accel[:] = a
+            if n > 0:
+                r = self.rng.standard_normal(10)
+                q = q + r[:4] * IO.NOISE_STD["quat"] * n
+                q = q / math.sqrt(float(q @ q))
+                g = g + r[4:7] * IO.NOISE_STD["gyro"] * n
+                a = a + r[7:10] * IO.NOISE_STD["accel"] * n
+            out.quat[:] = q
+            out.gyro[:] = g
+            out.accel[:] = a
+        else:
+            out.imu[:] = sd[self._imu]
 
     def close(self):
         if self.log is not None:

@@ -11,8 +11,13 @@ pub struct Args {
 }
 
 #[derive(Subcommand)]
-enum Cmd {}
+enum Cmd {
+    /// Simulator in lockstep over loopback UDP with a PD controller; last line `realtime_factor: X`.
+    Sim(crate::sim::BenchArgs),
+}
 
 pub fn run(a: Args) -> Result<()> {
-    match a.cmd {}
+    match a.cmd {
+        Cmd::Sim(b) => crate::sim::bench(b),
+    }
 }

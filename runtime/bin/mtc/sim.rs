@@ -1,0 +1,353 @@
+//! `mtc sim ...`: the MuJoCo simulator speaking Cassie's UDP protocol (Python package `sim/mtc_sim`).
+//! Each subcommand execs `python -m mtc_sim ...`; `mtc bench sim` drives it over loopback UDP from Rust.
+use clap::{Args as ClapArgs, Subcommand};
+use mtc::cassie_udp::{self as udp, CassieOut, CassieUserIn, Header, SeqState};
+use mtc::error::{Error, Result};
+use mtc::project;
+use std::io::{BufRead, BufReader, Read};
+use std::net::UdpSocket;
+use std::os::unix::process::CommandExt;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[derive(ClapArgs)]
+pub struct Args {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+/// Options shared by `serve` and `drop`: scene, model and perturbations.
+#[derive(ClapArgs, Clone)]
+pub struct SceneArgs {
+    /// Scene name (`mtc sim scenes` lists them).
+    #[arg(long, default_value = "flat")]
+    scene: String,
+    /// Seed for the scene's random terrain and the sensor noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Robot MJCF (default generated/model/cassie.xml).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Motor command delay (ms).
+    #[arg(long, default_value_t = 3.0)]
+    delay_ms: f64,
+    /// Sensor noise scale (0: none; 1: gyro 0.005 rad/s, accel 0.05 m/s^2, quaternion 0.001).
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Constant IMU bias scale drawn from the seed (1: gyro 0.002 rad/s, accel 0.05 m/s^2 std).
+    #[arg(long, default_value_t = 0.0)]
+    bias: f64,
+    /// Payload mass strapped on the pelvis (kg).
+    #[arg(long, default_value_t = 0.0)]
+    payload: f64,
+    /// Terrain friction scale.
+    #[arg(long, default_value_t = 1.0)]
+    friction: f64,
+    /// Push on the pelvis: T:FX,FY,FZ:DURATION (s, N in the world frame, s); repeatable.
+    #[arg(long, value_name = "T:FX,FY,FZ:DUR", allow_hyphen_values = true)]
+    push: Vec<String>,
+    /// Safe torque off engaged from T0 to T1 (s; empty T1 = until the end); repeatable.
+    #[arg(long, value_name = "T0:T1")]
+    sto: Vec<String>,
+    /// Start with safe torque off engaged (the --sto windows then release it).
+    #[arg(long)]
+    sto_on: bool,
+    /// Constant radio channel value CH=VAL (VAL in [-1, 1]); repeatable.
+    #[arg(long, value_name = "CH=VAL", allow_hyphen_values = true)]
+    radio: Vec<String>,
+    /// Scene parameter override KEY=VALUE (see `mtc sim scenes`); repeatable.
+    #[arg(long, value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    param: Vec<String>,
+    /// Hang the robot: pelvis welded to the world at its spawn pose (a test gantry).
+    #[arg(long)]
+    gantry: bool,
+    /// Write the per-step ground truth here (.npz) on exit.
+    #[arg(long, value_name = "RUN.npz")]
+    log: Option<PathBuf>,
+}
+
+impl SceneArgs {
+    fn push_to(&self, c: &mut Command) {
+        c.arg("--scene").arg(&self.scene).arg("--seed").arg(self.seed.to_string());
+        if let Some(m) = &self.model {
+            c.arg("--model").arg(m);
+        }
+        c.arg("--delay-ms").arg(self.delay_ms.to_string());
+        c.arg("--noise").arg(self.noise.to_string()).arg("--bias").arg(self.bias.to_string());
+        c.arg("--payload").arg(self.payload.to_string()).arg("--friction").arg(self.friction.to_string());
+        for (flag, list) in [("--push", &self.push), ("--sto", &self.sto), ("--radio", &self.radio), ("--param", &self.param)] {
+            for v in list {
+                c.arg(format!("{flag}={v}"));
+            }
+        }
+        if self.sto_on {
+            c.arg("--sto-on");
+        }
+        if self.gantry {
+            c.arg("--gantry");
+        }
+        if let Some(l) = &self.log {
+            c.arg("--log").arg(l);
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Serve Cassie's UDP protocol: cassie_out_t to the last sender, cassie_user_in_t torques in.
+    #[command(after_help = "Examples:\n  mtc sim serve --scene flat --lockstep\n  mtc sim serve --scene stairs-hw --realtime --log run.npz --push 2:0,80,0:0.2\n  mtc sim serve --scene flat --sto 1:1.5     # safe torque off from 1 s to 1.5 s")]
+    Serve {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Address to listen on (port 0 picks a free one; the chosen port is printed on stderr).
+        #[arg(long, default_value = "127.0.0.1:25000")]
+        bind: String,
+        /// One 0.5 ms step per command received, reply after the step (default).
+        #[arg(long, conflicts_with = "realtime")]
+        lockstep: bool,
+        /// Step at 2 kHz on the wall clock, hold the last torque, zero it after 10 ms without a command.
+        #[arg(long)]
+        realtime: bool,
+        /// Stop after this much simulated time (s).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Spawn height of the robot's lowest point above the ground (m).
+        #[arg(long, default_value_t = 0.0)]
+        clearance: f64,
+    },
+    /// List the scenes and their parameters.
+    #[command(after_help = "Example:\n  mtc sim scenes\n  mtc sim scenes --json")]
+    Scenes {
+        #[arg(long)]
+        json: bool,
+    },
+    /// Summarise a ground-truth log: distance, speed, falls, stance-toe torque, impact torque jumps.
+    #[command(after_help = "Example:\n  mtc sim metrics run.npz --json")]
+    Metrics {
+        log: PathBuf,
+        #[arg(long)]
+        json: bool,
+        /// Pelvis height above the terrain under it (m) below which the robot counts as fallen.
+        #[arg(long, default_value_t = 0.55)]
+        fall_height: f64,
+    },
+    /// Drop the unpowered robot and report height over time, loop-closure violation, final pose.
+    #[command(after_help = "Example:\n  mtc sim drop --scene flat\n  mtc sim drop --scene sand --duration 1 --json")]
+    Drop {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Simulated time (s).
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
+        /// Height of the lowest robot point above the ground at release (m).
+        #[arg(long, default_value_t = 0.1)]
+        height: f64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Protocol round trip helper for the tests: JSON <-> datagram hex on stdin/stdout.
+    #[command(hide = true)]
+    PackTest {
+        /// out-pack, out-unpack, in-pack or in-unpack.
+        what: String,
+    },
+}
+
+fn exec(mut c: Command) -> Result<()> {
+    let e = c.exec();
+    Err(Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let mut c = project::python_module("mtc_sim");
+    match a.cmd {
+        Cmd::Serve { scene, bind, lockstep: _, realtime, duration, clearance } => {
+            c.arg("serve");
+            scene.push_to(&mut c);
+            c.arg("--clearance").arg(clearance.to_string());
+            c.arg("--bind").arg(bind).arg(if realtime { "--realtime" } else { "--lockstep" });
+            if let Some(d) = duration {
+                c.arg("--duration").arg(d.to_string());
+            }
+            exec(c)
+        }
+        Cmd::Scenes { json } => {
+            c.arg("scenes");
+            if json {
+                c.arg("--json");
+            }
+            exec(c)
+        }
+        Cmd::Metrics { log, json, fall_height } => {
+            c.arg("metrics").arg(log).arg("--fall-height").arg(fall_height.to_string());
+            if json {
+                c.arg("--json");
+            }
+            exec(c)
+        }
+        Cmd::Drop { scene, duration, height, json } => {
+            c.arg("drop");
+            scene.push_to(&mut c);
+            c.arg("--duration").arg(duration.to_string()).arg("--height").arg(height.to_string());
+            if json {
+                c.arg("--json");
+            }
+            exec(c)
+        }
+        Cmd::PackTest { what } => pack_test(&what),
+    }
+}
+
+fn hex(b: &[u8]) -> String {
+    b.iter().map(|x| format!("{x:02x}")).collect()
+}
+
+fn unhex(s: &str) -> Result<Vec<u8>> {
+    let s = s.trim();
+    if s.len() % 2 != 0 {
+        return Err(Error::bad("stdin: odd number of hex digits"));
+    }
+    (0..s.len() / 2)
+        .map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).map_err(|_| Error::bad("stdin: not hex")))
+        .collect()
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Framed<T> {
+    seq: u8,
+    ack: u8,
+    data: T,
+}
+
+fn pack_test(what: &str) -> Result<()> {
+    let mut input = String::new();
+    std::io::stdin().read_to_string(&mut input).map_err(|e| Error::failed(format!("stdin: {e}")))?;
+    let bad = |e: serde_json::Error| Error::bad(format!("stdin: {e}"));
+    let size = |e: udp::SizeError| Error::bad(format!("stdin: {e}"));
+    match what {
+        "out-pack" => {
+            let f: Framed<CassieOut> = serde_json::from_str(&input).map_err(bad)?;
+            let mut d = [0u8; udp::OUT_DATAGRAM_LEN];
+            udp::pack_out_datagram(Header { seq: f.seq, ack: f.ack }, &f.data, &mut d);
+            println!("{}", hex(&d));
+        }
+        "out-unpack" => {
+            let (h, s) = udp::unpack_out_datagram(&unhex(&input)?).map_err(size)?;
+            println!("{}", serde_json::to_string(&Framed { seq: h.seq, ack: h.ack, data: s }).map_err(bad)?);
+        }
+        "in-pack" => {
+            let f: Framed<CassieUserIn> = serde_json::from_str(&input).map_err(bad)?;
+            let mut d = [0u8; udp::USER_IN_DATAGRAM_LEN];
+            udp::pack_user_in_datagram(Header { seq: f.seq, ack: f.ack }, &f.data, &mut d);
+            println!("{}", hex(&d));
+        }
+        "in-unpack" => {
+            let (h, u) = udp::unpack_user_in_datagram(&unhex(&input)?).map_err(size)?;
+            println!("{}", serde_json::to_string(&Framed { seq: h.seq, ack: h.ack, data: u }).map_err(bad)?);
+        }
+        _ => return Err(Error::bad(format!("pack-test {what:?}: expected out-pack, out-unpack, in-pack or in-unpack"))),
+    }
+    Ok(())
+}
+
+/// `mtc bench sim`: lockstep over loopback UDP with a PD controller in this process.
+#[derive(ClapArgs)]
+#[command(after_help = "Example:\n  mtc bench sim\n  mtc bench sim --steps 10000 --scene flat")]
+pub struct BenchArgs {
+    /// Timed lockstep steps (0.5 ms each), after 200 warm-up steps.
+    #[arg(long, default_value_t = 6000)]
+    steps: usize,
+    #[arg(long, default_value = "flat")]
+    scene: String,
+    /// Robot MJCF (default generated/model/cassie.xml).
+    #[arg(long)]
+    model: Option<PathBuf>,
+}
+
+pub fn bench(a: BenchArgs) -> Result<()> {
+    let fail = |what: &str, e: std::io::Error| Error::failed(format!("{what}: {e}"));
+    let warm = 200usize;
+    let total = warm + a.steps;
+    let mut c = project::python_module("mtc_sim");
+    c.arg("serve").arg("--scene").arg(&a.scene).arg("--lockstep").arg("--bind").arg("127.0.0.1:0");
+    c.arg("--duration").arg(format!("{}", total as f64 * 0.0005));
+    if let Some(m) = &a.model {
+        c.arg("--model").arg(m);
+    }
+    let mut child = c.stderr(Stdio::piped()).spawn().map_err(|e| fail("cannot start the simulator", e))?;
+    let mut err = BufReader::new(child.stderr.take().ok_or_else(|| Error::failed("no stderr"))?);
+    let mut line = String::new();
+    let port = loop {
+        line.clear();
+        if err.read_line(&mut line).map_err(|e| fail("simulator", e))? == 0 {
+            let _ = child.wait();
+            return Err(Error::failed("the simulator exited before serving (see above)"));
+        }
+        if let Some(p) = line.trim().strip_prefix("mtc sim: serving ").and_then(|r| r.split(':').nth(1)) {
+            break p.split_whitespace().next().unwrap_or("").parse::<u16>().map_err(|_| Error::failed(format!("bad ready line {line:?}")))?;
+        }
+        eprint!("{line}");
+    };
+    let sock = UdpSocket::bind("127.0.0.1:0").map_err(|e| fail("bind", e))?;
+    sock.connect(("127.0.0.1", port)).map_err(|e| fail("connect", e))?;
+    sock.set_read_timeout(Some(Duration::from_secs(5))).map_err(|e| fail("socket", e))?;
+    let mut seq = SeqState::default();
+    let mut cmd = CassieUserIn::default();
+    let mut tx = [0u8; udp::USER_IN_DATAGRAM_LEN];
+    let mut rx = [0u8; 1024];
+    let mut q0: Option<[f32; 10]> = None;
+    let mut rtt = Vec::with_capacity(a.steps);
+    let (kp, kd) = (100.0f32, 4.0f32);
+    let mut t_start = Instant::now();
+    for k in 0..total {
+        if k == warm {
+            t_start = Instant::now();
+        }
+        let t0 = Instant::now();
+        udp::pack_user_in_datagram(seq.next_header(), &cmd, &mut tx);
+        sock.send(&tx).map_err(|e| fail("send", e))?;
+        let n = sock.recv(&mut rx).map_err(|e| fail("no reply from the simulator", e))?;
+        let (h, out) = udp::unpack_out_datagram(&rx[..n]).map_err(|e| Error::failed(format!("reply: {e}")))?;
+        seq.on_receive(h);
+        if k >= warm {
+            rtt.push(t0.elapsed().as_secs_f64());
+        }
+        let (q, v) = motor_state(&out);
+        let q0 = *q0.get_or_insert(q);
+        for i in 0..10 {
+            cmd.torque[i] = kp * (q0[i] - q[i]) - kd * v[i];
+        }
+    }
+    let wall = t_start.elapsed().as_secs_f64();
+    let mut stats = String::new();
+    let _ = child.wait();
+    let _ = err.read_to_string(&mut stats);
+    let physics = stats
+        .lines()
+        .find_map(|l| l.strip_prefix("mtc sim: stats "))
+        .and_then(|j| serde_json::from_str::<serde_json::Value>(j).ok())
+        .and_then(|v| v["physics_us_per_step"].as_f64());
+    rtt.sort_by(|a, b| a.total_cmp(b));
+    let sim_time = a.steps as f64 * 0.0005;
+    println!("scene: {}  steps: {}  simulated: {:.2} s  wall: {:.3} s", a.scene, a.steps, sim_time, wall);
+    println!("round trip (send, step, reply): median {:.1} us, p99 {:.1} us", rtt[rtt.len() / 2] * 1e6, rtt[rtt.len() * 99 / 100] * 1e6);
+    if let Some(p) = physics {
+        println!("simulator step incl. sensors (server side): {p:.1} us, {:.0}% of the round trip", 100.0 * p * 1e-6 / rtt[rtt.len() / 2]);
+    }
+    println!("lost replies: {}", seq.gaps);
+    println!("realtime_factor: {:.2}", sim_time / wall);
+    Ok(())
+}
+
+fn motor_state(o: &CassieOut) -> ([f32; 10], [f32; 10]) {
+    let mut q = [0f32; 10];
+    let mut v = [0f32; 10];
+    for (s, leg) in [&o.left_leg, &o.right_leg].into_iter().enumerate() {
+        for (i, d) in leg.drives.iter().enumerate() {
+            q[5 * s + i] = d.position;
+            v[5 * s + i] = d.velocity;
+        }
+    }
+    (q, v)
+}
