@@ -64,7 +64,13 @@ def compute(log: dict, fall_height: float = 0.55, swing_min: float = 0.05, impac
 
 
 def load(path: str) -> dict:
-    with np.load(path, allow_pickle=False) as z:
+    try:
+        z = np.load(path, allow_pickle=False)
+    except Exception as e:
+        raise ValueError("%s: not an mtc sim log (%s)" % (path, str(e).split(".")[0]))
+    if not hasattr(z, "files"):
+        raise ValueError("%s: not an mtc sim log (a bare array, not an .npz)" % path)
+    with z:
         need = ("t", "dt", "pelvis_pos", "ground_z", "body_contact", "foot_contact", "torque")
         missing = [k for k in need if k not in z.files]
         if missing:

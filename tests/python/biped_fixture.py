@@ -47,8 +47,8 @@ XML = """<mujoco model="test_biped">
  </body>
 </worldbody>
 <equality>
- <joint joint1="left_tarsus" joint2="left_knee" polycoef="0.227 -1 0 0 0"/>
- <joint joint1="right_tarsus" joint2="right_knee" polycoef="0.227 -1 0 0 0"/>
+ <joint joint1="left_tarsus" joint2="left_knee" polycoef="0.227 -1 0 0 0" solref="0.002 1" solimp="0.99 0.999 0.001"/>
+ <joint joint1="right_tarsus" joint2="right_knee" polycoef="0.227 -1 0 0 0" solref="0.002 1" solimp="0.99 0.999 0.001"/>
 </equality>
 <keyframe>
  <key name="stand" qpos="0 0 1.0 1 0 0 0  0 0 0.5 -1.2 0 1.427 -0.6  0 0 0.5 -1.2 0 1.427 -0.6"/>
