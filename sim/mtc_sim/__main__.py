@@ -104,16 +104,23 @@ def _check_out(path, what):
             raise BadInput("%s %s: folder %s does not exist" % (what, path, d))
 
 
+def _build(f):
+    """Runs f, mapping bad scene parameters and unusable models to one-line bad-input errors."""
+    try:
+        return f()
+    except KeyError as e:
+        raise BadInput("--param: %s" % (e.args[0] if e.args else e))
+    except (ValueError, FileNotFoundError) as e:
+        raise BadInput(str(e).strip().splitlines()[0] if str(e).strip() else repr(e))
+
+
 def cmd_serve(a):
     from .server import Server
     from .sim import Sim
     o = _options(a)
     bind = _bind(a.bind)
     _check_out(a.log, "--log")
-    try:
-        sim = Sim(o, a.log)
-    except KeyError as e:
-        raise BadInput("--param: %s" % e.args[0])
+    sim = _build(lambda: Sim(o, a.log))
     try:
         srv = Server(sim, bind, "realtime" if a.realtime else "lockstep", a.duration)
     except OSError as e:
@@ -158,7 +165,7 @@ def cmd_drop(a):
     if not a.duration > 0 or not a.height >= 0:
         raise BadInput("--duration must be > 0 and --height >= 0")
     sys.stderr.write("mtc sim drop: %s, %.2f s\n" % (o.scene, a.duration))
-    r = drop.run(o, a.duration, a.height, a.log)
+    r = _build(lambda: drop.run(o, a.duration, a.height, a.log))
     if a.json:
         print(json.dumps(r, indent=1))
         return

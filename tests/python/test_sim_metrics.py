@@ -71,8 +71,11 @@ def test_cli_json_and_bad_input(tmp_path):
 
 def test_serve_bad_arguments_exit_2(tmp_path):
     for args in (["--scene", "moon"], ["--push", "1:2:3"], ["--bind", "nohost"], ["--sto", "2:1"],
-                 ["--log", str(tmp_path / "no" / "such" / "dir.npz")]):
+                 ["--log", str(tmp_path / "no" / "such" / "dir.npz")], ["--param", "nope=1"],
+                 ["--model", str(tmp_path / "none.xml")]):
         out = subprocess.run([MTC, "sim", "serve", *args], capture_output=True, text=True, timeout=60)
         assert out.returncode == 2, args
         assert out.stderr.startswith("mtc: error: ") and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert not os.path.exists(tmp_path / "no")
+    out = subprocess.run([MTC, "sim", "drop", "--scene", "flat", "--param", "nope=1"], capture_output=True, text=True)
+    assert out.returncode == 2 and "nope" in out.stderr

@@ -263,6 +263,30 @@ pub struct BenchArgs {
     /// Robot MJCF (default generated/model/cassie.xml).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// Poll for the reply this long (us) before blocking, like a controller that spins between ticks.
+    #[arg(long, default_value_t = 200)]
+    spin_us: u64,
+}
+
+/// Receives one datagram on a non-blocking socket: polls for `spin_us`, then blocks (5 s timeout).
+fn recv_spin(sock: &UdpSocket, buf: &mut [u8], spin_us: u64) -> std::io::Result<usize> {
+    let t0 = Instant::now();
+    loop {
+        match sock.recv(buf) {
+            Ok(n) => return Ok(n),
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                if t0.elapsed().as_micros() >= u128::from(spin_us) {
+                    break;
+                }
+                std::hint::spin_loop()
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    sock.set_nonblocking(false)?;
+    let r = sock.recv(buf);
+    sock.set_nonblocking(true)?;
+    r
 }
 
 pub fn bench(a: BenchArgs) -> Result<()> {
@@ -292,6 +316,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     let sock = UdpSocket::bind("127.0.0.1:0").map_err(|e| fail("bind", e))?;
     sock.connect(("127.0.0.1", port)).map_err(|e| fail("connect", e))?;
     sock.set_read_timeout(Some(Duration::from_secs(5))).map_err(|e| fail("socket", e))?;
+    sock.set_nonblocking(true).map_err(|e| fail("socket", e))?;
     let mut seq = SeqState::default();
     let mut cmd = CassieUserIn::default();
     let mut tx = [0u8; udp::USER_IN_DATAGRAM_LEN];
@@ -307,7 +332,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         let t0 = Instant::now();
         udp::pack_user_in_datagram(seq.next_header(), &cmd, &mut tx);
         sock.send(&tx).map_err(|e| fail("send", e))?;
-        let n = sock.recv(&mut rx).map_err(|e| fail("no reply from the simulator", e))?;
+        let n = recv_spin(&sock, &mut rx, a.spin_us).map_err(|e| fail("no reply from the simulator", e))?;
         let (h, out) = udp::unpack_out_datagram(&rx[..n]).map_err(|e| Error::failed(format!("reply: {e}")))?;
         seq.on_receive(h);
         if k >= warm {
@@ -336,6 +361,13 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         println!("simulator step incl. sensors (server side): {p:.1} us, {:.0}% of the round trip", 100.0 * p * 1e-6 / rtt[rtt.len() / 2]);
     }
     println!("lost replies: {}", seq.gaps);
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "machine load average (1 min): {} on {} cores; from the median round trip: {:.2}x",
+        load.split_whitespace().next().unwrap_or("?"),
+        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0),
+        0.0005 / rtt[rtt.len() / 2]
+    );
     println!("realtime_factor: {:.2}", sim_time / wall);
     Ok(())
 }
