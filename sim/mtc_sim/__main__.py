@@ -82,7 +82,7 @@ def _options(a):
     o = Options(scene=a.scene, model=path, seed=a.seed, delay_ms=a.delay_ms, noise=a.noise, bias=a.bias,
                 payload_kg=a.payload, friction_scale=a.friction, pushes=[_push(s) for s in a.push],
                 sto_windows=[_window(s) for s in a.sto], sto_initial=a.sto_on, radio=radio, scene_params=params,
-                gantry=a.gantry, clearance=getattr(a, "clearance", 0.0))
+                gantry=a.gantry, clearance=getattr(a, "clearance", 0.0), spawn_x=a.spawn_x)
     return o
 
 
@@ -199,6 +199,7 @@ def _common(p):
     p.add_argument("--log", default=None)
     p.add_argument("--gantry", action="store_true")
     p.add_argument("--clearance", type=float, default=0.0)
+    p.add_argument("--spawn-x", type=float, default=None)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -268,6 +268,23 @@ def place(m, d, rob: Robot, clearance: float = 0.0):
     mujoco.mj_forward(m, d)
 
 
+def terrain_height(m, d, x: float, y: float = 0.0) -> float:
+    """Terrain height (m) at (x, y): a ray from 10 m up that sees only the terrain geom group."""
+    groups = np.zeros(6, np.uint8)
+    groups[scenes.TERRAIN_GROUP] = 1
+    gid = np.zeros(1, np.int32)
+    dist = mujoco.mj_ray(m, d, np.array([x, y, 10.0]), np.array([0.0, 0.0, -1.0]), groups, 1, -1, gid)
+    if dist < 0:
+        raise ValueError("no terrain under x = %g m, y = %g m" % (x, y))
+    return 10.0 - dist
+
+
+def terrain_spawn(m, d, x: float) -> scenes.Spawn:
+    """A spawn point at x on the terrain (facing +x)."""
+    mujoco.mj_kinematics(m, d)
+    return scenes.Spawn(x=x, y=0.0, z=terrain_height(m, d, x))
+
+
 def equality_violation(m, d) -> float:
     """Largest constraint violation of the model's equality constraints (loop closures), m or rad."""
     rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY

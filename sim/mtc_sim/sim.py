@@ -42,6 +42,7 @@ class Options:
     scene_params: dict = field(default_factory=dict)
     clearance: float = 0.0  # spawn height of the lowest robot point above the ground (m)
     gantry: bool = False  # pelvis welded to the world at the spawn pose
+    spawn_x: float | None = None  # start at this x (m) on the terrain instead of the scene's spawn point
 
 
 class Sim:
@@ -50,6 +51,8 @@ class Sim:
         self.m, self.rob = M.build(o.model or M.default_model_path(), o.scene, o.seed, o.scene_params,
                                    o.payload_kg, o.friction_scale, o.gantry)
         self.d = mujoco.MjData(self.m)
+        if o.spawn_x is not None:
+            self.rob.spawn = M.terrain_spawn(self.m, self.d, o.spawn_x)
         M.place(self.m, self.d, self.rob, o.clearance)
         self.dt = self.m.opt.timestep
         self.motors = IO.MotorModel(self.dt, o.delay_ms)

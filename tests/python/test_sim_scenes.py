@@ -107,13 +107,21 @@ def test_scenes_are_deterministic_for_a_seed(name):
     assert not same(a, c)
 
 
+# where to drop the robot so that it lands on the scene's feature (None: the scene's own spawn point)
+DROP_AT = {"incline-4": 3.0, "incline-8": 3.0, "incline-15": 3.0, "incline-20": 3.0, "wet-slope-22": 4.0,
+           "stairs-hw": 1.0 + 2.5 * 0.305, "stairs-20x25": 1.0 + 2.5 * 0.25, "gravel": 1.0, "rocks": 2.0,
+           "playground": 4.0}
+
+
 @pytest.mark.parametrize("name", PAPER_SCENES)
 def test_passive_drop_is_stable(name):
-    r = drop.run(Options(scene=name, model=MODEL), duration=0.4, height=0.05)
+    o = Options(scene=name, model=MODEL, spawn_x=DROP_AT.get(name))
+    r = drop.run(o, duration=0.4, height=0.05)
     assert r["stable"], r
     assert r["loop_closure_violation_final"] < 1e-3
-    assert r["pelvis_z_final"] < r["pelvis_z"]["0.00"]  # it fell (unpowered)
-    assert r["pelvis_z_min"] > -0.5
+    assert r["pelvis_z_final"] < r["pelvis_z"]["0.00"] - 0.05  # it fell (unpowered) ...
+    ground = ray_z(*built(name)[:2], r["final_pos"][0], r["final_pos"][1])
+    assert r["final_pos"][2] > ground  # ... onto the terrain, not through it
 
 
 def test_other_model_with_same_names(tmp_path):

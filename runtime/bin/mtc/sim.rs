@@ -59,6 +59,9 @@ pub struct SceneArgs {
     /// Scene parameter override KEY=VALUE (see `mtc sim scenes`); repeatable.
     #[arg(long, value_name = "KEY=VALUE", allow_hyphen_values = true)]
     param: Vec<String>,
+    /// Start at this x (m) on the terrain (height found by a ray) instead of the scene's start pad.
+    #[arg(long, allow_hyphen_values = true)]
+    spawn_x: Option<f64>,
     /// Hang the robot: pelvis welded to the world at its spawn pose (a test gantry).
     #[arg(long)]
     gantry: bool,
@@ -86,6 +89,9 @@ impl SceneArgs {
         }
         if self.gantry {
             c.arg("--gantry");
+        }
+        if let Some(x) = self.spawn_x {
+            c.arg(format!("--spawn-x={x}"));
         }
         if let Some(l) = &self.log {
             c.arg("--log").arg(l);
