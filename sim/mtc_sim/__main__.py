@@ -165,7 +165,8 @@ def cmd_drop(a):
     if not a.duration > 0 or not a.height >= 0:
         raise BadInput("--duration must be > 0 and --height >= 0")
     sys.stderr.write("mtc sim drop: %s, %.2f s\n" % (o.scene, a.duration))
-    r = _build(lambda: drop.run(o, a.duration, a.height, a.log))
+    _check_out(a.plot, "--plot")
+    r = _build(lambda: drop.run(o, a.duration, a.height, a.log, a.plot))
     if a.json:
         print(json.dumps(r, indent=1))
         return
@@ -177,6 +178,8 @@ def cmd_drop(a):
     print("  final pose: pos %s m, roll/pitch/yaw %s deg" % (
         " ".join("%.3f" % v for v in r["final_pos"]), " ".join("%.1f" % v for v in r["final_rpy_deg"])))
     print("  max base speed %.2f m/s, MuJoCo warnings %s" % (r["max_base_speed"], r["mujoco_warnings"] or "none"))
+    if a.plot:
+        print("  plot: %s" % a.plot)
     print("stable: %s" % ("yes" if r["stable"] else "NO"))
     if not r["stable"]:
         sys.exit(1)
@@ -227,6 +230,7 @@ def main(argv=None):
     _common(s)
     s.add_argument("--duration", type=float, default=2.0)
     s.add_argument("--height", type=float, default=0.1)
+    s.add_argument("--plot", default=None)
     s.add_argument("--json", action="store_true")
     try:
         a = ap.parse_args(argv)

@@ -14,7 +14,8 @@ from .sim import Options, Sim
 MARKS = (0.0, 0.05, 0.1, 0.2, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0)
 
 
-def run(o: Options, duration: float = 2.0, height: float = 0.1, log_path: str | None = None) -> dict:
+def run(o: Options, duration: float = 2.0, height: float = 0.1, log_path: str | None = None,
+        plot_path: str | None = None) -> dict:
     o.clearance = height
     o.delay_ms = 0.0
     sim = Sim(o, log_path)
@@ -41,6 +42,8 @@ def run(o: Options, duration: float = 2.0, height: float = 0.1, log_path: str | 
     warnings = {mujoco.mjtWarning(i).name: int(d.warning[i].number) for i in range(len(d.warning))
                 if d.warning[i].number}
     finite = bool(np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
+    if plot_path:
+        plot(plot_path, np.arange(n + 1) * sim.dt, z, viol, o.scene)
     marks = {("%.2f" % t): float(z[min(n, int(round(t / sim.dt)))]) for t in MARKS if t <= duration + 1e-9}
     return dict(
         scene=o.scene, seed=o.seed, duration=duration, drop_height=height,
@@ -50,3 +53,24 @@ def run(o: Options, duration: float = 2.0, height: float = 0.1, log_path: str | 
         max_base_speed=vmax, mujoco_warnings=warnings,
         stable=bool(finite and not warnings and vmax < 20.0 and viol[-1] < 1e-3),
     )
+
+
+def plot(path: str, t, z, viol, scene: str):
+    """Pelvis height and loop-closure violation over time (PNG, written atomically)."""
+    import os
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    a.plot(t, z)
+    a.set_ylabel("pelvis z (m)")
+    a.set_title("passive drop on %s" % scene)
+    b.semilogy(t, np.maximum(viol, 1e-12))
+    b.set_ylabel("loop-closure violation (m)")
+    b.set_xlabel("t (s)")
+    fig.tight_layout()
+    d = os.path.dirname(os.path.abspath(path))
+    tmp = os.path.join(d, ".%s.tmp%d.png" % (os.path.basename(path), os.getpid()))
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    os.replace(tmp, path)

@@ -149,8 +149,3 @@ class Sim:
         if self.log is not None:
             self.log.save()
             self.log = None
-
-
-def clamp_command(t: np.ndarray) -> np.ndarray:
-    """Clamps a finite command to the motors' torque limits (N m)."""
-    return np.clip(t, -IO.TAU_LIMIT, IO.TAU_LIMIT)

@@ -139,7 +139,7 @@ enum Cmd {
         fall_height: f64,
     },
     /// Drop the unpowered robot and report height over time, loop-closure violation, final pose.
-    #[command(after_help = "Example:\n  mtc sim drop --scene flat\n  mtc sim drop --scene sand --duration 1 --json")]
+    #[command(after_help = "Example:\n  mtc sim drop --scene flat --plot drop.png\n  mtc sim drop --scene stairs-hw --spawn-x 1.76 --duration 1 --json")]
     Drop {
         #[command(flatten)]
         scene: SceneArgs,
@@ -149,6 +149,9 @@ enum Cmd {
         /// Height of the lowest robot point above the ground at release (m).
         #[arg(long, default_value_t = 0.1)]
         height: f64,
+        /// Also plot pelvis height and loop-closure violation over time (PNG).
+        #[arg(long, value_name = "FILE.png")]
+        plot: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -192,10 +195,13 @@ pub fn run(a: Args) -> Result<()> {
             }
             exec(c)
         }
-        Cmd::Drop { scene, duration, height, json } => {
+        Cmd::Drop { scene, duration, height, plot, json } => {
             c.arg("drop");
             scene.push_to(&mut c);
             c.arg("--duration").arg(duration.to_string()).arg("--height").arg(height.to_string());
+            if let Some(p) = plot {
+                c.arg("--plot").arg(p);
+            }
             if json {
                 c.arg("--json");
             }
