@@ -149,3 +149,36 @@ def test_push_moves_the_pelvis():
     y0, _ = run([])
     y1, vy1 = run([Push(0.0, (0.0, 300.0, 0.0), 0.1)])
     assert y1 - y0 > 0.02 and vy1 > 0.2
+
+
+def test_speed_dependent_torque_limit():
+    # robot on the gantry, full toe torque: the toe spins up and the applied torque follows the documented
+    # curve (toe: 45 N m up to 300/50 = 6 rad/s, falling linearly to zero at 500/50 = 10 rad/s, joint side)
+    s = Sim(Options(scene="flat", model=MODEL, delay_ms=0, gantry=True, clearance=0.1))
+    cmd = np.zeros(10)
+    cmd[4] = -45.0
+    seen = []
+    for _ in range(200):
+        w = s.d.qvel[s.rob.motor_dadr[4]]  # speed when the torque is applied
+        s.step(cmd)
+        seen.append((abs(w), -s.applied[4]))
+    seen = np.array(seen)
+    expect = 45.0 * np.clip((10.0 - seen[:, 0]) / (10.0 - 6.0), 0.0, 1.0)
+    assert seen[:, 0].max() > 7.0  # it did get into the falling part of the curve
+    assert seen[:, 1] == pytest.approx(expect, abs=1e-9)
+
+
+def test_imu_noise_and_bias():
+    def gyro(**kw):
+        s = Sim(Options(scene="flat", model=MODEL, gantry=True, clearance=0.1, **kw))
+        g = []
+        for _ in range(400):
+            s.step(np.zeros(10))
+            g.append(s.out.gyro.copy())
+        return np.array(g[100:])
+
+    clean, noisy, biased = gyro(), gyro(noise=1.0, seed=1), gyro(bias=10.0, seed=1)
+    assert np.abs(clean).max() < 1e-3
+    assert 0.003 < np.std(noisy - clean) < 0.008  # documented 0.005 rad/s per unit of --noise
+    off = (biased - clean).mean(axis=0)
+    assert np.linalg.norm(off) > 0.005 and np.std(biased - clean, axis=0).max() < 1e-4  # constant offset, no noise
