@@ -66,6 +66,10 @@ class MotorModel:
             return tau
         lim = self._w
         np.abs(w, out=lim)  # speed_limit(w), without temporaries
+        if (lim <= W_KNEE).all():  # below every knee speed: only the (receipt-side) static limit
+            np.minimum(line[self.k], TAU_LIMIT, out=tau)
+            np.maximum(tau, -TAU_LIMIT, out=tau)
+            return tau
         np.subtract(W_MAX, lim, out=lim)
         np.multiply(lim, self._slope, out=lim)
         np.minimum(lim, TAU_LIMIT, out=lim)
@@ -97,11 +101,10 @@ class Encoders:
         np.multiply(p, self.res, out=p)
         if self.prev is None:
             self.prev = p.copy()
-        else:
+        else:  # v <- (1 - a) v + a (p - prev) / dt
             np.subtract(p, self.prev, out=dd)
-            dd *= 1.0 / self.dt
-            dd -= self.v
-            dd *= self.alpha
+            dd *= self.alpha / self.dt
+            self.v *= 1.0 - self.alpha
             self.v += dd
             self.prev[:] = p
         return p, self.v

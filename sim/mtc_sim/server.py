@@ -30,6 +30,10 @@ LIMITS = tuple(float(x) for x in IO.TAU_LIMIT)
 TIMEOUT_S = 0.010
 
 
+class _Stop(Exception):
+    """Raised by the SIGINT/SIGTERM handler to leave a blocking receive."""
+
+
 class Server:
     def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None):
         self.sim = sim
@@ -40,6 +44,7 @@ class Server:
         self.addr = self.sock.getsockname()
         self.peer = None
         self.stop = False
+        self._blocking = False
         self.seq = 0
         self.rx_seq = 0
         self.held = np.zeros(P.NUM_MOTORS)
@@ -48,6 +53,8 @@ class Server:
 
     def _on_signal(self, signum, frame):
         self.stop = True
+        if self._blocking:
+            raise _Stop()  # wakes a blocking recvfrom (handlers run between bytecodes, never inside a step)
 
     def _accept(self, data: bytes, addr) -> bool:
         """Validates one datagram; updates the held command and the peer. False when dropped."""
@@ -110,20 +117,24 @@ class Server:
 
     def _lockstep(self):
         sock = self.sock
-        sock.settimeout(0.2)
+        sock.settimeout(None)  # one blocking recvfrom per step; a signal raises _Stop out of it
         recv = sock.recvfrom
-        while not self.stop:
-            try:
-                data, addr = recv(2048)
-            except socket.timeout:
-                continue
-            except OSError:
-                if self.stop:
-                    break
-                continue
-            if self._accept(data, addr):
-                self._step(self.held)
-                self._reply()
+        try:
+            self._blocking = True
+            while not self.stop:
+                try:
+                    data, addr = recv(2048)
+                except OSError:
+                    continue
+                self._blocking = False
+                if self._accept(data, addr):
+                    self._step(self.held)
+                    self._reply()
+                self._blocking = True
+        except _Stop:
+            pass
+        finally:
+            self._blocking = False
 
     def _realtime(self):
         sock = self.sock

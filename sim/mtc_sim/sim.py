@@ -74,8 +74,9 @@ class Sim:
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
         self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
-        self._m25 = np.arange(10).reshape(2, 5)
-        self._j23 = np.arange(10, 16).reshape(2, 3)
+        dr, lj = self.out.drives, self.out.leg_joints  # views into the packet, made once
+        self._v_pos, self._v_vel, self._v_tau = dr[:, :, 0], dr[:, :, 1], dr[:, :, 2]
+        self._v_jpos, self._v_jvel = lj[:, 0::2], lj[:, 1::2]
         r = self.rob  # IMU quat, gyro, accel are contiguous in the packet (306, 282, 294 -> 282..322)
         self._imu = np.concatenate([np.arange(r.imu_gyro, r.imu_gyro + 3), np.arange(r.imu_accel, r.imu_accel + 3),
                                     np.arange(r.imu_quat, r.imu_quat + 4)])
@@ -121,12 +122,11 @@ class Sim:
     def refresh_sensors(self):
         d, out, rob = self.d, self.out, self.rob
         p, v = self.enc.read(d.qpos[self._q16])
-        out.drives[:, :, 0] = p[self._m25]
-        out.drives[:, :, 1] = v[self._m25]
-        out.drives[:, :, 2] = self.applied[self._m25]
-        lj = out.leg_joints
-        lj[:, 0::2] = p[self._j23]
-        lj[:, 1::2] = v[self._j23]
+        self._v_pos[...] = p[:10].reshape(2, 5)
+        self._v_vel[...] = v[:10].reshape(2, 5)
+        self._v_tau[...] = self.applied.reshape(2, 5)
+        self._v_jpos[...] = p[10:].reshape(2, 3)
+        self._v_jvel[...] = v[10:].reshape(2, 3)
         sd = d.sensordata
         if self.o.noise > 0 or self.o.bias > 0:
             q = sd[rob.imu_quat:rob.imu_quat + 4]
