@@ -149,7 +149,10 @@ def cmd_metrics(a):
         raise BadInput(str(e))
     except Exception as e:  # not an npz at all
         raise BadInput("%s: not an mtc sim log (%s)" % (a.log, e))
-    r = metrics.compute(log, fall_height=a.fall_height)
+    try:
+        r = metrics.compute(log, fall_height=a.fall_height)
+    except ValueError as e:
+        raise BadInput("%s: %s" % (a.log, e))
     if a.json:
         print(json.dumps(r, indent=1))
         return

@@ -62,7 +62,10 @@ def test_cli_json_and_bad_input(tmp_path):
     assert json.loads(out.stdout)["falls"] == 1
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a zip")
-    for f in (bad, tmp_path / "missing.npz"):
+    empty = tmp_path / "empty.npz"
+    log = synthetic()
+    np.savez(empty, **{k: (v[:0] if np.ndim(v) else v) for k, v in log.items()})
+    for f in (bad, tmp_path / "missing.npz", empty):
         out = subprocess.run([MTC, "sim", "metrics", str(f)], capture_output=True, text=True)
         assert out.returncode == 2
         lines = out.stderr.strip().splitlines()

@@ -201,3 +201,19 @@ def test_realtime_holds_then_zeroes_after_timeout(tmp_path):
     assert k.size > 0  # held for a while ...
     assert np.all(cmd[k[-1] + 1:] == 0) and cmd[-1] == 0  # ... then zeroed (10 ms without a command)
     assert L["t"].size > 50 and stats["steps"] == L["t"].size
+
+
+def test_fuzzed_datagrams_never_crash_it():
+    rng = np.random.default_rng(5)
+    with Server("--scene", "flat") as s:
+        n60 = 0
+        for k in range(600):
+            n = 60 if k % 3 == 0 else int(rng.integers(0, 800))
+            n60 += n == 60
+            s.sock.sendto(rng.bytes(n), ("127.0.0.1", s.port))
+            if n == 60:
+                assert s.sock.recv(4096) is not None  # right size: stepped and answered
+        assert s.send(np.zeros(10)) is not None
+        code, stats = s.stop()
+    assert code == 0
+    assert stats["received"] == n60 + 1 and stats["bad_size"] == 600 - n60 and stats["steps"] == n60 + 1
