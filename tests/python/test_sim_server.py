@@ -217,3 +217,31 @@ def test_fuzzed_datagrams_never_crash_it():
         code, stats = s.stop()
     assert code == 0
     assert stats["received"] == n60 + 1 and stats["bad_size"] == 600 - n60 and stats["steps"] == n60 + 1
+
+
+def test_realtime_replies_go_to_the_last_valid_sender():
+    import socket
+    with Server("--scene", "flat", "--realtime") as s:
+        b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        b.bind(("127.0.0.1", 0))
+        b.settimeout(2.0)
+        assert s.send(np.zeros(10), timeout=2.0) is not None  # A talks: the stream comes to A
+        b.sendto(b"\x00" * 59, ("127.0.0.1", s.port))  # B's bad-size datagram does not take the stream
+        time.sleep(0.05)
+        s.sock.settimeout(0.5)
+        assert len(s.sock.recv(4096)) == 699
+        b.sendto(P.command_datagram(0, 0, np.zeros(10)), ("127.0.0.1", s.port))  # B: valid
+        assert len(b.recv(4096)) == 699
+        time.sleep(0.05)
+        s.sock.setblocking(False)
+        while True:  # drain what A got before the switch
+            try:
+                s.sock.recv(4096)
+            except BlockingIOError:
+                break
+        time.sleep(0.05)
+        with pytest.raises(BlockingIOError):
+            s.sock.recv(4096)  # nothing new for A
+        assert len(b.recv(4096)) == 699
+        b.close()
+        s.stop()
