@@ -201,7 +201,7 @@ def _sand(spec, rng, p):
 def _gravel(spec, rng, p):
     _plane(spec, **GRAVEL_BED)
     _pebbles(spec, rng, p["x0"], p["x1"], p["half_width"], p["r_min"], p["r_max"], p["spacing"], p["density"])
-    return Spawn()
+    return Spawn(z=2 * p["r_max"])  # on top of the loose layer
 
 
 def _rocks(spec, rng, p):
