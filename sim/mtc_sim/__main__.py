@@ -241,6 +241,9 @@ def main(argv=None):
     except BadInput as e:
         sys.stderr.write("mtc: error: %s\n" % e)
         sys.exit(2)
+    except BrokenPipeError:  # output piped into head & co.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(0)
 
 
 if __name__ == "__main__":
