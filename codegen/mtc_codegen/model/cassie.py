@@ -223,19 +223,37 @@ class LegGeometry:
         return phi, th_c, th_r, R_rod
 
     def bodies(self, q):
-        """Pose (p, R) of every leg body in the pelvis frame B for leg coordinates q (7)."""
+        """Per leg body, in the pelvis frame B, for symbolic leg coordinates q (SX, 7):
+        (p, R, c, Jc, Jw): origin, orientation, COM, and the COM-velocity and angular-velocity
+        Jacobians wrt q (3x7), from the joint axes on the body's path and the closure gradients."""
         phi, th_c, th_r, R_rod = self.closure(q)
-        ang = {"hip_roll": q[0], "hip_yaw": q[1], "hip_pitch": q[2], "knee": q[3], "shin": q[4],
-               "tarsus": q[5], "heel_spring": phi, "toe_crank": th_c, "plantar_rod": th_r, "foot": q[6]}
-        pose = {"pelvis": (ca.DM.zeros(3), ca.DM.eye(3))}
+        dq = {k: ca.DM.eye(7)[k, :] for k in range(7)}
+        ang = {"hip_roll": (q[0], dq[0]), "hip_yaw": (q[1], dq[1]), "hip_pitch": (q[2], dq[2]),
+               "knee": (q[3], dq[3]), "shin": (q[4], dq[4]), "tarsus": (q[5], dq[5]),
+               "heel_spring": (phi, ca.jacobian(phi, q)), "toe_crank": (th_c, ca.jacobian(th_c, q)),
+               "plantar_rod": (th_r, ca.jacobian(th_r, q)), "foot": (q[6], dq[6])}
+        pose = {"pelvis": (ca.DM.zeros(3), ca.DM.eye(3), [])}
+        out = {}
         for b, parent, _ in N.LEG_TREE:
-            pp, Rp = pose[parent]
+            pp, Rp, path = pose[parent]
             if b == "achilles_rod":
                 pj, Rj = ca.DM(self.X0[b].p), R_rod
-            else:
-                pj, Rj = self.joint_tf(b, ang[b])
-            pose[b] = (pp + ca.mtimes(Rp, pj), ca.mtimes(Rp, Rj))
-        return pose
+                p, R = pp + ca.mtimes(Rp, pj), ca.mtimes(Rp, Rj)
+                c = p + ca.mtimes(R, ca.DM(self.body[b].com))
+                out[b] = (p, R, c, ca.jacobian(c, q), rot_jacobian(R, q))
+                continue
+            th, dth = ang[b]
+            pj, Rj = self.joint_tf(b, th)
+            p, R = pp + ca.mtimes(Rp, pj), ca.mtimes(Rp, Rj)
+            a_B = ca.mtimes(R, ca.DM(self.axis[b]))
+            o_B = p + ca.mtimes(R, ca.DM(self.jpos[b]))
+            path = path + [(a_B, o_B, dth)]
+            pose[b] = (p, R, path)
+            c = p + ca.mtimes(R, ca.DM(self.body[b].com))
+            Jc = sum((ca.mtimes(ca.cross(a, c - o), d) for a, o, d in path), ca.SX.zeros(3, 7))
+            Jw = sum((ca.mtimes(a, d) for a, o, d in path), ca.SX.zeros(3, 7))
+            out[b] = (p, R, c, Jc, Jw)
+        return out
 
 
 def body_mass_matrix(c, R, Jc, Jw, mass, inertia):
@@ -243,11 +261,30 @@ def body_mass_matrix(c, R, Jc, Jw, mass, inertia):
 
     c, R: COM and orientation in B; Jc, Jw: their Jacobians wrt the leg coordinates (3xn).
     """
-    n = Jc.shape[1]
     Jl = ca.horzcat(ca.DM.eye(3), -skew(c), Jc)
     Ja = ca.horzcat(ca.DM.zeros(3, 3), ca.DM.eye(3), Jw)
     Ib = ca.mtimes([R, ca.DM(inertia), R.T])
     return mass * ca.mtimes(Jl.T, Jl) + ca.mtimes([Ja.T, Ib, Ja])
+
+
+def body_bias(c, R, Jc, Jw, Jcdqd, Jwdqd, qd, wB, dwB, gB, mass, inertia):
+    """Generalized inertial and gravity force of one body on [v_B, w_B, qd_leg] at qdd = 0.
+
+    Newton-Euler in B components (B rotates with w_B, its origin has zero acceleration when
+    qdd = 0): a_c = dw x c + w x (w x c) + 2 w x (Jc qd) + Jcdot qd, alpha = dw + w x (Jw qd) + Jwdot qd.
+    """
+    n = Jc.shape[1]
+    vrel = ca.mtimes(Jc, qd) if n else ca.DM.zeros(3)
+    wrel = ca.mtimes(Jw, qd) if n else ca.DM.zeros(3)
+    a = ca.cross(dwB, c) + ca.cross(wB, ca.cross(wB, c)) + 2 * ca.cross(wB, vrel) + Jcdqd - gB
+    w = wB + wrel
+    al = dwB + ca.cross(wB, wrel) + Jwdqd
+    Ib = ca.mtimes([R, ca.DM(inertia), R.T])
+    f = mass * a
+    nmt = ca.mtimes(Ib, al) + ca.cross(w, ca.mtimes(Ib, w))
+    Jl = ca.horzcat(ca.DM.eye(3), -skew(c), Jc)
+    Ja = ca.horzcat(ca.DM.zeros(3, 3), ca.DM.eye(3), Jw)
+    return ca.mtimes(Jl.T, f) + ca.mtimes(Ja.T, nmt)
 
 
 def rot_jacobian(R, q):
@@ -257,27 +294,62 @@ def rot_jacobian(R, q):
     return ca.horzcat(*cols)
 
 
-def leg_function(geo):
-    """`mtc_model_leg_<side>(q7) -> (M 13x13, h 3, p_foot 3, R_foot 3x3)`, all in the pelvis frame.
+def leg_functions(geo):
+    """The three SX Functions of one leg (all in the pelvis frame B):
 
-    M: the leg's kinetic-energy matrix on [v_B (3), w_B (3), qd_leg (7)] (v_B: pelvis-origin velocity,
-    w_B: pelvis angular velocity, both in B), rotor inertia included; h = sum m c (kg m).
+    `mtc_model_leg_<side>_M(q7) -> M 13x13`: the leg's kinetic-energy matrix on
+        [v_B (3), w_B (3), qd_leg (7)] (v_B: pelvis-origin velocity, w_B: pelvis angular velocity, in B),
+        rotor inertia included.
+    `mtc_model_leg_<side>_bias(q7, qd7, w_B, dw_B, g_B) -> Q 13`: generalized inertial + gravity forces
+        at qdd = 0 on the same velocities (dw_B: pelvis angular acceleration at qdd = 0, g_B: gravity in B).
+    `mtc_model_leg_<side>_kin(q7) -> (p_foot 3, R_foot 3x3, h 3)`: foot pose, h = sum m c (kg m).
     """
     q = ca.SX.sym("q", 7)
-    pose = geo.bodies(q)
+    qd = ca.SX.sym("qd", 7)
+    wB, dwB, gB = ca.SX.sym("w_B", 3), ca.SX.sym("dw_B", 3), ca.SX.sym("g_B", 3)
+    bodies = geo.bodies(q)
     M = ca.SX.zeros(13, 13)
     h = ca.SX.zeros(3)
+    vel = []
     for b in LEG_BODIES:
-        p, R = pose[b]
+        p, R, c, Jc, Jw = bodies[b]
         bd = geo.body[b]
-        c = p + ca.mtimes(R, ca.DM(bd.com))
-        M += body_mass_matrix(c, R, ca.jacobian(c, q), rot_jacobian(R, q), bd.mass, bd.inertia)
+        M += body_mass_matrix(c, R, Jc, Jw, bd.mass, bd.inertia)
+        vel += [ca.mtimes(Jc, qd), ca.mtimes(Jw, qd)]
         h += bd.mass * c
+    # one forward sweep for every body's Jdot qd (shares the chain's derivatives)
+    acc = ca.jtimes(ca.vertcat(*vel), q, qd)
+    Q = ca.SX.zeros(13)
+    for k, b in enumerate(LEG_BODIES):
+        p, R, c, Jc, Jw = bodies[b]
+        bd = geo.body[b]
+        Q += body_bias(c, R, Jc, Jw, acc[6 * k:6 * k + 3], acc[6 * k + 3:6 * k + 6], qd, wB, dwB, gB, bd.mass, bd.inertia)
     for i, a in enumerate(geo.armature):
         if a:
             M[6 + i, 6 + i] += a
-    pf, Rf = pose["foot"]
-    return ca.Function("mtc_model_leg_%s" % geo.side, [q], [M, h, pf, Rf], ["q"], ["M", "h", "p_foot", "R_foot"])
+    M = ca.triu(M) + ca.triu(M, False).T   # symmetric by construction: only the upper triangle is computed
+    pf, Rf, _, _, Jw = bodies["foot"]
+    # the foot origin lies on the toe joint axis: its velocity comes from the joints above the foot
+    Jv = ca.jacobian(pf, q)
+    Jf = ca.vertcat(Jv, Jw)
+    Jh = sum((geo.body[b].mass * bodies[b][3] for b in LEG_BODIES), ca.SX.zeros(3, 7))
+    phi = geo.heel_phi(q)
+    Jphi = ca.jacobian(phi, q)
+    acc = ca.jtimes(ca.vertcat(ca.mtimes(Jf, qd), ca.mtimes(Jh, qd), ca.mtimes(Jphi, qd)), q, qd)   # one sweep
+    af, ah, aphi = acc[0:6], acc[6:9], acc[9]
+    pre = "mtc_model_leg_%s" % geo.side
+    opts = {"cse": True}
+    return (ca.Function(pre + "_M", [q], [M], ["q"], ["M"], opts),
+            ca.Function(pre + "_bias", [q, qd, wB, dwB, gB], [Q], ["q", "qd", "w_B", "dw_B", "g_B"], ["Q"], opts),
+            ca.Function(pre + "_kin", [q, qd], [pf, Rf, Jf, af, h, Jh, ah, phi, Jphi, aphi], ["q", "qd"],
+                        ["p_foot", "R_foot", "J_foot", "a_foot", "h", "J_h", "a_h", "phi", "J_phi", "a_phi"], opts))
+
+
+class Signal:
+    """A world-frame quantity x(q) with its Jacobian J (rows x 20) and Jdot qd (at qdd = 0)."""
+
+    def __init__(self, x, J, a):
+        self.x, self.J, self.a = x, J, a
 
 
 class Cassie:
@@ -286,7 +358,10 @@ class Cassie:
     def __init__(self, sdf):
         self.sdf = sdf
         self.legs = {s: LegGeometry(sdf, s) for s in N.SIDES}
-        self.leg_fn = {s: leg_function(self.legs[s]) for s in N.SIDES}
+        fns = {s: leg_functions(self.legs[s]) for s in N.SIDES}
+        self.leg_M = {s: fns[s][0] for s in N.SIDES}
+        self.leg_bias = {s: fns[s][1] for s in N.SIDES}
+        self.leg_kin = {s: fns[s][2] for s in N.SIDES}
         pel = sdf.links["pelvis"].inertial
         self.pelvis = Body("pelvis", pel.mass, pel.com, pel.inertia)
         self.mass = float(sdf.total_mass())
@@ -298,16 +373,28 @@ class Cassie:
         i = 6 if s == "left" else 13
         return q[i:i + 7]
 
-    def _frames(self, q):
-        """World pose of the base, and per leg the leg Function outputs."""
-        R = rpy(q[3], q[4], q[5])
-        legs = {s: self.leg_fn[s](self._leg_q(q, s)) for s in N.SIDES}
-        return q[0:3], R, legs
+    def _kin(self, q, qd):
+        return {s: dict(zip(["pf", "Rf", "Jf", "af", "h", "Jh", "ah", "phi", "Jphi", "aphi"],
+                            self.leg_kin[s](self._leg_q(q, s), self._leg_q(qd, s)))) for s in N.SIDES}
 
-    def _Mbody(self, legs):
+    def _bias(self, q, qd, R, g):
+        """Generalized inertial + gravity forces at qdd = 0 (gravity g m/s^2 along -z of W)."""
+        E = self._E(q)
+        wB = ca.mtimes(E, qd[3:6])
+        dwB = ca.jtimes(wB, q, qd)   # dE/dt * d(rpy)/dt: the pelvis angular acceleration at qdd = 0
+        gB = ca.mtimes(R.T, ca.DM([0, 0, -g]))
+        pb = self.pelvis
+        Qb = body_bias(ca.DM(pb.com), ca.DM.eye(3), ca.DM.zeros(3, 0), ca.DM.zeros(3, 0), ca.DM.zeros(3), ca.DM.zeros(3),
+                       ca.DM.zeros(0), wB, dwB, gB, pb.mass, pb.inertia)
+        QL = self.leg_bias["left"](self._leg_q(q, "left"), self._leg_q(qd, "left"), wB, dwB, gB)
+        QR = self.leg_bias["right"](self._leg_q(q, "right"), self._leg_q(qd, "right"), wB, dwB, gB)
+        T6 = self._T(q, R)
+        return ca.vertcat(ca.mtimes(T6.T, Qb + QL[0:6] + QR[0:6]), QL[6:13], QR[6:13])
+
+    def _Mbody(self, q):
         pb = self.pelvis
         Mp = body_mass_matrix(ca.DM(pb.com), ca.DM.eye(3), ca.DM.zeros(3, 0), ca.DM.zeros(3, 0), pb.mass, pb.inertia)
-        ML, MR = legs["left"][0], legs["right"][0]
+        ML, MR = self.leg_M["left"](self._leg_q(q, "left")), self.leg_M["right"](self._leg_q(q, "right"))
         top = Mp + ML[0:6, 0:6] + MR[0:6, 0:6]
         Z = ca.MX.zeros(7, 7)
         return ca.vertcat(
@@ -316,101 +403,131 @@ class Cassie:
             ca.horzcat(MR[6:13, 0:6], Z, MR[6:13, 6:13]))
 
     @staticmethod
-    def _T(q, R):
-        """V = T(q) qd with V = [v_B, w_B, qd_joints] (pelvis-frame twist)."""
+    def _E(q):
+        """w_B = E(q) d/dt(roll, pitch, yaw): pelvis angular velocity in B."""
         r, p = q[3], q[4]
-        E = ca.vertcat(ca.horzcat(1, 0, -ca.sin(p)),
-                       ca.horzcat(0, ca.cos(r), ca.sin(r) * ca.cos(p)),
-                       ca.horzcat(0, -ca.sin(r), ca.cos(r) * ca.cos(p)))
+        return ca.vertcat(ca.horzcat(1, 0, -ca.sin(p)),
+                          ca.horzcat(0, ca.cos(r), ca.sin(r) * ca.cos(p)),
+                          ca.horzcat(0, -ca.sin(r), ca.cos(r) * ca.cos(p)))
+
+    @classmethod
+    def _T(cls, q, R):
+        """[v_B; w_B] = T(q) qd[0:6] (pelvis-frame twist)."""
+        E = cls._E(q)
         Z3 = ca.MX.zeros(3, 3)
-        top = ca.vertcat(ca.horzcat(R.T, Z3), ca.horzcat(Z3, E))
-        return top
+        return ca.vertcat(ca.horzcat(R.T, Z3), ca.horzcat(Z3, E))
 
-    def _h_B(self, legs):
-        return self.pelvis.mass * ca.DM(self.pelvis.com) + legs["left"][1] + legs["right"][1]
+    def _cols(self, blocks):
+        """3x20 Jacobian from {"base": 3x6, "left": 3x7, "right": 3x7} (missing = 0)."""
+        z = {"base": ca.MX.zeros(3, 6), "left": ca.MX.zeros(3, 7), "right": ca.MX.zeros(3, 7)}
+        z.update(blocks)
+        return ca.horzcat(z["base"], z["left"], z["right"])
 
-    def _foot_points(self, q, R, legs, s):
-        """(toe, heel, mid) in W and R_WF."""
-        g = self.legs[s]
-        pf, Rf = legs[s][2], legs[s][3]
-        pts = [q[0:3] + ca.mtimes(R, pf + ca.mtimes(Rf, ca.DM(x))) for x in (g.toe, g.heel, 0.5 * (g.toe + g.heel))]
-        return pts[0], pts[1], pts[2], ca.mtimes(R, Rf)
+    def _point(self, q, qd, R, y, Jy, ay):
+        """World point x = p + R y for y in B with per-leg Jacobians Jy {side: 3x7} and Jdot qd ay."""
+        E = self._E(q)
+        wB = ca.mtimes(E, qd[3:6])
+        dwB = ca.jtimes(wB, q, qd)
+        yd = sum((ca.mtimes(Jy[s], self._leg_q(qd, s)) for s in Jy), ca.MX.zeros(3))
+        x = q[0:3] + ca.mtimes(R, y)
+        J = self._cols(dict({"base": ca.horzcat(ca.MX.eye(3), -ca.mtimes([R, skew(y), E]))},
+                            **{s: ca.mtimes(R, Jy[s]) for s in Jy}))
+        a = ca.mtimes(R, ca.cross(dwB, y) + ca.cross(wB, ca.cross(wB, y)) + 2 * ca.cross(wB, yd) + ay)
+        return Signal(x, J, a)
+
+    def _foot_point(self, q, qd, R, k, s, r):
+        """Signal of the point r (foot frame) of foot s."""
+        Rf, Jf, af = k[s]["Rf"], k[s]["Jf"], k[s]["af"]
+        rB = ca.mtimes(Rf, ca.DM(r))
+        y = k[s]["pf"] + rB
+        Jy = Jf[0:3, :] - ca.mtimes(skew(rB), Jf[3:6, :])
+        wr = ca.mtimes(Jf[3:6, :], self._leg_q(qd, s))
+        ay = af[0:3] + ca.cross(af[3:6], rB) + ca.cross(wr, ca.cross(wr, rB))
+        return self._point(q, qd, R, y, {s: Jy}, ay)
 
     def _build(self):
         q = ca.MX.sym("q", 20)
         qd = ca.MX.sym("qd", 20)
-        p, R, legs = self._frames(q)
-        Mb = self._Mbody(legs)
+        p = q[0:3]
+        R = rpy(q[3], q[4], q[5])
+        E = self._E(q)
+        wB = ca.mtimes(E, qd[3:6])
+        dwB = ca.jtimes(wB, q, qd)
+        Mb = self._Mbody(q)
         T6 = self._T(q, R)
         Mbb, Mbj, Mjj = Mb[0:6, 0:6], Mb[0:6, 6:20], Mb[6:20, 6:20]
         tMbj = ca.mtimes(T6.T, Mbj)
         D = ca.vertcat(ca.horzcat(ca.mtimes([T6.T, Mbb, T6]), tMbj), ca.horzcat(tMbj.T, Mjj))  # D = T' M_B T
         self.D = ca.Function("mtc_model_D", [q], [D], ["q"], ["D"])
-        # C(q, qd) qd = d/dt(D qd)|qdd=0 - dT/dq  (Lagrange), by AD through the leg Functions
-        Dq = self.D(q)
-        Dqd = ca.mtimes(Dq, qd)
-        Cqd = ca.jtimes(Dqd, q, qd) - ca.gradient(0.5 * ca.dot(qd, Dqd), q)
-        self.Cqd = ca.Function("mtc_model_Cqd", [q, qd], [Cqd], ["q", "qd"], ["Cqd"])
-        hB = self._h_B(legs)
-        com = p + ca.mtimes(R, hB) / self.mass
-        U = GRAVITY * self.mass * com[2]
-        self.G = ca.Function("mtc_model_G", [q], [ca.gradient(U, q)], ["q"], ["G"])
-        self.com = ca.Function("mtc_model_com", [q], [com], ["q"], ["p_WCoM"])
-        vcom = ca.jtimes(com, q, qd)
-        self.com_vel = ca.Function("mtc_model_com_vel", [q, qd], [vcom], ["q", "qd"], ["v_WCoM"])
+        # C(q, qd) qd and G(q): Newton-Euler over the bodies at qdd = 0 (leg_bias Functions)
+        self.Cqd = ca.Function("mtc_model_Cqd", [q, qd], [self._bias(q, qd, R, 0.0)], ["q", "qd"], ["Cqd"])
+        self.G = ca.Function("mtc_model_G", [q], [self._bias(q, ca.MX.zeros(20), R, GRAVITY)], ["q"], ["G"])
+        k = self._kin(q, qd)
+        hB = self.pelvis.mass * ca.DM(self.pelvis.com) + k["left"]["h"] + k["right"]["h"]
+        com = self._point(q, qd, R, hB / self.mass, {s: k[s]["Jh"] / self.mass for s in N.SIDES},
+                          (k["left"]["ah"] + k["right"]["ah"]) / self.mass)
+        q_only = lambda ex: ca.graph_substitute(ex, [qd], [ca.MX.zeros(20)])   # noqa: E731 (qd unused)
+        self.com = ca.Function("mtc_model_com", [q], [q_only(com.x)], ["q"], ["p_WCoM"])
+        self.com_vel = ca.Function("mtc_model_com_vel", [q, qd], [ca.mtimes(com.J, qd)], ["q", "qd"], ["v_WCoM"])
         Bm = np.zeros((20, 10))
-        for k, s in enumerate(N.SIDES):
-            for i, li in enumerate(MOTOR_LEG_INDEX):
-                Bm[6 + 7 * k + li, 5 * k + i] = 1.0
+        for i, s in enumerate(N.SIDES):
+            for j, li in enumerate(MOTOR_LEG_INDEX):
+                Bm[6 + 7 * i + li, 5 * i + j] = 1.0
         self.Bmat = Bm
         self.B = ca.Function("mtc_model_B", [], [ca.DM(Bm)], [], ["B"])
-        feet = {s: self._foot_points(q, R, legs, s) for s in N.SIDES}
-        self.feet = ca.Function("mtc_model_feet", [q], [ca.vertcat(feet["left"][0], feet["left"][1], feet["right"][0], feet["right"][1])], ["q"], ["p_W"])
+        pts = {}
+        for s in N.SIDES:
+            g = self.legs[s]
+            pts[s] = {n: self._foot_point(q, qd, R, k, s, r) for n, r in
+                      (("toe", g.toe), ("heel", g.heel), ("mid", 0.5 * (g.toe + g.heel)))}
+        self.feet = ca.Function("mtc_model_feet", [q], [q_only(ca.vertcat(*[pts[s][n].x for s in N.SIDES for n in ("toe", "heel")]))], ["q"], ["p_W"])
         # momentum: spatial momentum about the pelvis origin in B: M_B[0:6, :] V
         V = ca.vertcat(ca.mtimes(T6, qd[0:6]), qd[6:20])
         mu = ca.mtimes(Mb[0:6, :], V)
         P_W, L_O = ca.mtimes(R, mu[0:3]), ca.mtimes(R, mu[3:6])
         self.contact, self.outputs, self.momentum = {}, {}, {}
         for s in N.SIDES:
-            toe, heel, mid, RWF = feet[s]
             g = self.legs[s]
-            v = ca.jtimes(mid, q, qd)
-            # angular velocity of the foot in W from dR/dt R'
-            Rd = ca.reshape(ca.jtimes(ca.vec(RWF), q, qd), 3, 3)
-            wF = ca.mtimes(RWF.T, vee(ca.mtimes(Rd, RWF.T)))       # in the foot frame
-            vel = ca.vertcat(v, ca.dot(ca.DM(g.n1), wF), ca.dot(ca.DM(g.n2), wF))
-            self._add_vel(self.contact, s, "contact", vel, q, qd)
+            mid = pts[s]["mid"]
+            # line-foot rotations: foot angular velocity along n1, n2 (foot frame)
+            Rf, Jf, af = k[s]["Rf"], k[s]["Jf"], k[s]["af"]
+            wr = ca.mtimes(Jf[3:6, :], self._leg_q(qd, s))
+            wbar = wB + wr
+            N2 = ca.mtimes(ca.DM(np.vstack([g.n1, g.n2])), Rf.T)          # 2x3, rows n_i' Rf'
+            legcols = {s: ca.mtimes(N2, Jf[3:6, :]), ("right" if s == "left" else "left"): ca.MX.zeros(2, 7)}
+            Jrot = ca.horzcat(ca.MX.zeros(2, 3), ca.mtimes(N2, E), legcols["left"], legcols["right"])
+            arot = ca.mtimes(N2, dwB + af[3:6] + ca.cross(wbar, wr))
+            self.contact[s] = ca.Function("mtc_model_contact_%s" % s, [q, qd], [ca.vertcat(mid.J, Jrot), ca.vertcat(mid.a, arot)],
+                                          ["q", "qd"], ["J", "Jdqd"])
             sw = "right" if s == "left" else "left"
-            toe_s, heel_s, mid_s, _ = feet[sw]
             i_st, i_sw = (6, 13) if s == "left" else (13, 6)
-            dv = toe_s - heel_s
-            h0 = ca.vertcat(q[4], q[3], q[i_st + 1], q[i_sw + 1], ca.norm_2(com - mid), mid_s - mid,
+            sig = [Signal(q, ca.MX.eye(20), ca.MX.zeros(20)), com, mid, pts[sw]["mid"], pts[sw]["toe"], pts[sw]["heel"]]
+            Z = ca.MX.sym("z", 35)
+            Zd = ca.MX.sym("zd", 35)
+            zq, zc, zm, zs, zt, zh = Z[0:20], Z[20:23], Z[23:26], Z[26:29], Z[29:32], Z[32:35]
+            dv = zt - zh
+            hz = ca.vertcat(zq[4], zq[3], zq[i_st + 1], zq[i_sw + 1], ca.norm_2(zc - zm), zs - zm,
                             ca.atan2(-dv[2], ca.sqrt(dv[0] ** 2 + dv[1] ** 2)))  # eq. h
-            self._add_pos(self.outputs, s, "outputs", h0, q, qd)
-            L = L_O + ca.cross(p - mid, P_W)
+            aux = ca.Function("h0", [Z, Zd], [hz, ca.jacobian(hz, Z), ca.jtimes(ca.jtimes(hz, Z, Zd), Z, Zd)])
+            zJ = ca.vertcat(*[x.J for x in sig])
+            zv, za = ca.vertcat(*[x.x for x in sig]), ca.vertcat(*[x.a for x in sig])
+            h0, Hz, second = aux(zv, ca.mtimes(zJ, qd))
+            self.outputs[s] = ca.Function("mtc_model_outputs_%s" % s, [q, qd],
+                                          [h0, ca.mtimes(Hz, zJ), ca.mtimes(Hz, za) + second], ["q", "qd"], ["h", "J", "Jdqd"])
+            L = L_O + ca.cross(p - mid.x, P_W)
             self.momentum[s] = ca.Function("mtc_model_momentum_%s" % s, [q, qd], [L], ["q", "qd"], ["L_W"])
-        hs = ca.vertcat(q[10], self.legs["left"].heel_phi(q[6:13]), q[17], self.legs["right"].heel_phi(q[13:20]))
-        self._add_pos(self.__dict__, None, "springs", hs, q, qd)
+        kl, kr = k["left"], k["right"]
+        hs = ca.vertcat(q[10], kl["phi"], q[17], kr["phi"])
+        e = ca.DM.eye(20)
+        Js = ca.vertcat(e[10, :], ca.horzcat(ca.MX.zeros(1, 6), kl["Jphi"], ca.MX.zeros(1, 7)),
+                        e[17, :], ca.horzcat(ca.MX.zeros(1, 13), kr["Jphi"]))
+        self.springs = ca.Function("mtc_model_springs", [q, qd], [hs, Js, ca.vertcat(0, kl["aphi"], 0, kr["aphi"])],
+                                   ["q", "qd"], ["h", "J", "Jdqd"])
         self.closure = {}
         ql = ca.SX.sym("q", 7)
         for s in N.SIDES:
             phi, c, r, Rr = self.legs[s].closure(ql)
             self.closure[s] = ca.Function("mtc_model_closure_%s" % s, [ql], [phi, c, r, ca.vec(Rr)], ["q_leg"], ["phi", "crank", "plantar", "R_rod"])
-
-    def _add_vel(self, store, s, name, vel, q, qd):
-        J = ca.jacobian(vel, qd)
-        Jdqd = ca.jtimes(vel, q, qd)
-        store[s] = ca.Function("mtc_model_%s_%s" % (name, s), [q, qd], [J, Jdqd], ["q", "qd"], ["J", "Jdqd"])
-
-    def _add_pos(self, store, s, name, h, q, qd):
-        J = ca.jacobian(h, q)
-        Jdqd = ca.jtimes(ca.jtimes(h, q, qd), q, qd)
-        fname = "mtc_model_%s" % name + ("_%s" % s if s else "")
-        f = ca.Function(fname, [q, qd], [h, J, Jdqd], ["q", "qd"], ["h", "J", "Jdqd"])
-        if s is None:
-            store[name] = f
-        else:
-            store[s] = f
 
     def functions(self):
         """Every Function to generate as C, in a fixed order."""

@@ -8,6 +8,8 @@ residual there, and compares:
 - the mass matrix: D(q) against J' M_mj J, with J = d qvel_mj / d qd (central differences of
   MuJoCo's own mj_differentiatePos over the mapping, so the closure Jacobian is MuJoCo's),
 - gravity: G against J' qfrc_bias_mj at qd = 0,
+- the stance-foot contact Jacobian (5 rows) against MuJoCo's site and body Jacobians mapped by J,
+- the nine outputs h0 (eq. h) of both stance legs from MuJoCo's pelvis orientation, joints, CoM and sites,
 - Coriolis and gravity: Cqd + G against J' (M_mj qacc_mj + qfrc_bias_mj) for a random qd, with MuJoCo's
   qvel and qacc of the path qpos(q + t qd) (qdd = 0) from second-order differences (step 1e-4,
   truncation and rounding about 1e-8 relative).
@@ -147,7 +149,8 @@ def compare(cm, mj, n=200, seed=0, progress=True):
     site = {nm: mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_SITE, nm) for nm in ["left_toe", "left_heel", "right_toe", "right_heel"]}
     pel = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
     err = {"mass": rel(cm.mass, float(mj.body_subtreemass[pel])), "com": 0.0, "feet": 0.0, "mass_matrix": 0.0,
-           "gravity": 0.0, "coriolis_gravity": 0.0, "closure_m": 0.0}
+           "gravity": 0.0, "coriolis_gravity": 0.0, "contact_jacobian": 0.0,
+           "outputs": 0.0, "closure_m": 0.0}
     M = np.zeros((mj.nv, mj.nv))
     for k in range(n):
         q = sample(cm, mj, rng)
@@ -163,6 +166,30 @@ def compare(cm, mj, n=200, seed=0, progress=True):
         err["mass_matrix"] = max(err["mass_matrix"], rel(np.array(cm.D(q)), J.T @ M @ J))
         # gravity: MuJoCo's qfrc_bias at qd = 0 is gravity plus nothing else (springs are passive forces)
         err["gravity"] = max(err["gravity"], rel(np.array(cm.G(q)).ravel(), J.T @ d.qfrc_bias))
+        # contact Jacobians and the paper's outputs from MuJoCo's sites and bodies
+        mids = {}
+        for sd in N.SIDES:
+            jt, jh, jr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+            mujoco.mj_jacSite(mj, d, jt, None, site[sd + "_toe"])
+            mujoco.mj_jacSite(mj, d, jh, None, site[sd + "_heel"])
+            fb = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, sd + "_foot")
+            mujoco.mj_jacBody(mj, d, None, jr, fb)
+            Rf = d.xmat[fb].reshape(3, 3)
+            g = cm.legs[sd]
+            ref = np.vstack([0.5 * (jt + jh) @ J, np.vstack([g.n1, g.n2]) @ Rf.T @ jr @ J])
+            Jc, _ = cm.contact[sd](q, np.zeros(20))
+            err["contact_jacobian"] = max(err["contact_jacobian"], rel(np.array(Jc), ref))
+            mids[sd] = 0.5 * (d.site_xpos[site[sd + "_toe"]] + d.site_xpos[site[sd + "_heel"]])
+        for st, sw in (("left", "right"), ("right", "left")):
+            i_st, i_sw = (6, 13) if st == "left" else (13, 6)
+            dv = d.site_xpos[site[sw + "_toe"]] - d.site_xpos[site[sw + "_heel"]]
+            Rp = d.xmat[pel].reshape(3, 3)
+            pitch, roll = np.arcsin(-Rp[2, 0]), np.arctan2(Rp[2, 1], Rp[2, 2])   # R = Rz Ry Rx
+            ref = np.concatenate([[pitch, roll, d.qpos[mp.adr[(st, "hip_yaw")]], d.qpos[mp.adr[(sw, "hip_yaw")]],
+                                   np.linalg.norm(d.subtree_com[pel] - mids[st])], mids[sw] - mids[st],
+                                  [np.arctan2(-dv[2], np.hypot(dv[0], dv[1]))]])
+            h0 = np.array(cm.outputs[st](q, np.zeros(20))[0]).ravel()
+            err["outputs"] = max(err["outputs"], rel(h0, ref))
         # Coriolis and gravity along a path q + t qd (qdd = 0): MuJoCo's qvel and qacc by differences
         qd = rng.uniform(-1.5, 1.5, 20)
         v, a = mp.path_derivatives(q, qd)
@@ -208,7 +235,7 @@ def main(argv=None):
     viol, finite = drop_test(mj)
     res = {"configurations": a.n, "mass_kg": cm.mass, "rel_error": err,
            "drop_test": {"max_closure_violation_m": viol, "finite": finite}}
-    rel_keys = ["mass", "com", "feet", "mass_matrix", "gravity", "coriolis_gravity"]
+    rel_keys = ["mass", "com", "feet", "mass_matrix", "gravity", "coriolis_gravity", "contact_jacobian", "outputs"]
     mx = max(err[k] for k in rel_keys)
     res["max_rel_error"] = mx
     if a.json:
@@ -217,7 +244,7 @@ def main(argv=None):
         print("configurations: %d (random, loop closures satisfied)" % a.n)
         print("total mass: %.4f kg" % cm.mass)
         for k in rel_keys:
-            print("%-12s max rel error %.3e" % (k, err[k]))
+            print("%-17s max rel error %.3e" % (k, err[k]))
         print("closure residual of the mapped configurations: %.3e m" % err["closure_m"])
         print("drop test (3 s, zero torque): max loop-closure violation %.3e m, %s" % (viol, "finite" if finite else "NOT FINITE"))
     print("max_rel_error: %.3e" % mx)

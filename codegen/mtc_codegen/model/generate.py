@@ -2,7 +2,7 @@
 from pathlib import Path
 
 from ..banner import banner, sha256_of
-from . import mjcf, paths, sdf
+from . import c_code, cassie, mjcf, paths, sdf
 from .licence import ISC
 
 
@@ -15,4 +15,5 @@ def generate(out):
     head = "<!--\n" + banner("mtc_codegen.model (codegen/mtc_codegen/model/mjcf.py)", sha, comment="  ") + "\n" + ISC + "-->"
     (out / "cassie.xml").write_text(mjcf.generate(model, head))
     (out / "LICENSE-cassie-description.txt").write_text(banner("mtc_codegen.model", sha, comment="#") + "\n" + ISC)
+    c_code.generate(cassie.Cassie(model), out, sha)
     return model
