@@ -6,6 +6,7 @@
 //! - [`gait`]: the `mtc-gait/1` gait library format (serde), grids of Bezier gaits.
 //! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
 //! - [`interp`]: clamped linear interpolation across a library's velocity grid.
+//! - [`model`]: the 20-DoF Cassie control model (generated C: D, C qd, G, contact, springs, outputs).
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
@@ -15,4 +16,5 @@ pub mod error;
 pub mod ffi;
 pub mod gait;
 pub mod interp;
+pub mod model;
 pub mod project;

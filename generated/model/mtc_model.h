@@ -163,7 +163,7 @@ int mtc_model_springs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define mtc_model_springs_SZ_ARG 6
 #define mtc_model_springs_SZ_RES 13
 #define mtc_model_springs_SZ_IW 21
-#define mtc_model_springs_SZ_W 1123
+#define mtc_model_springs_SZ_W 1203
 int mtc_model_contact_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_left_checkout(void);
 void mtc_model_contact_left_release(int mem);
@@ -181,7 +181,7 @@ int mtc_model_contact_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mtc_model_contact_left_SZ_ARG 6
 #define mtc_model_contact_left_SZ_RES 12
 #define mtc_model_contact_left_SZ_IW 21
-#define mtc_model_contact_left_SZ_W 1651
+#define mtc_model_contact_left_SZ_W 1751
 int mtc_model_outputs_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_left_checkout(void);
 void mtc_model_outputs_left_release(int mem);
@@ -199,7 +199,7 @@ int mtc_model_outputs_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mtc_model_outputs_left_SZ_ARG 8
 #define mtc_model_outputs_left_SZ_RES 13
 #define mtc_model_outputs_left_SZ_IW 36
-#define mtc_model_outputs_left_SZ_W 2574
+#define mtc_model_outputs_left_SZ_W 2754
 int mtc_model_momentum_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_left_checkout(void);
 void mtc_model_momentum_left_release(int mem);
@@ -235,7 +235,7 @@ int mtc_model_contact_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_contact_right_SZ_ARG 6
 #define mtc_model_contact_right_SZ_RES 12
 #define mtc_model_contact_right_SZ_IW 21
-#define mtc_model_contact_right_SZ_W 1684
+#define mtc_model_contact_right_SZ_W 1784
 int mtc_model_outputs_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_right_checkout(void);
 void mtc_model_outputs_right_release(int mem);
@@ -253,7 +253,7 @@ int mtc_model_outputs_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_outputs_right_SZ_ARG 8
 #define mtc_model_outputs_right_SZ_RES 13
 #define mtc_model_outputs_right_SZ_IW 36
-#define mtc_model_outputs_right_SZ_W 2553
+#define mtc_model_outputs_right_SZ_W 2733
 int mtc_model_momentum_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_right_checkout(void);
 void mtc_model_momentum_right_release(int mem);

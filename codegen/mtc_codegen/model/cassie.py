@@ -352,6 +352,11 @@ class Signal:
         self.x, self.J, self.a = x, J, a
 
 
+def public_function(name, ins, outs, in_names, out_names):
+    """A Function of the public API: dense outputs (the C writes full column-major arrays)."""
+    return ca.Function(name, ins, [ca.densify(o) for o in outs], in_names, out_names)
+
+
 class Cassie:
     """The control model: CasADi Functions (see the module doc) and the numbers they were built from."""
 
@@ -458,29 +463,29 @@ class Cassie:
         Mbb, Mbj, Mjj = Mb[0:6, 0:6], Mb[0:6, 6:20], Mb[6:20, 6:20]
         tMbj = ca.mtimes(T6.T, Mbj)
         D = ca.vertcat(ca.horzcat(ca.mtimes([T6.T, Mbb, T6]), tMbj), ca.horzcat(tMbj.T, Mjj))  # D = T' M_B T
-        self.D = ca.Function("mtc_model_D", [q], [D], ["q"], ["D"])
+        self.D = public_function("mtc_model_D", [q], [D], ["q"], ["D"])
         # C(q, qd) qd and G(q): Newton-Euler over the bodies at qdd = 0 (leg_bias Functions)
-        self.Cqd = ca.Function("mtc_model_Cqd", [q, qd], [self._bias(q, qd, R, 0.0)], ["q", "qd"], ["Cqd"])
-        self.G = ca.Function("mtc_model_G", [q], [self._bias(q, ca.MX.zeros(20), R, GRAVITY)], ["q"], ["G"])
+        self.Cqd = public_function("mtc_model_Cqd", [q, qd], [self._bias(q, qd, R, 0.0)], ["q", "qd"], ["Cqd"])
+        self.G = public_function("mtc_model_G", [q], [self._bias(q, ca.MX.zeros(20), R, GRAVITY)], ["q"], ["G"])
         k = self._kin(q, qd)
         hB = self.pelvis.mass * ca.DM(self.pelvis.com) + k["left"]["h"] + k["right"]["h"]
         com = self._point(q, qd, R, hB / self.mass, {s: k[s]["Jh"] / self.mass for s in N.SIDES},
                           (k["left"]["ah"] + k["right"]["ah"]) / self.mass)
         q_only = lambda ex: ca.graph_substitute(ex, [qd], [ca.MX.zeros(20)])   # noqa: E731 (qd unused)
-        self.com = ca.Function("mtc_model_com", [q], [q_only(com.x)], ["q"], ["p_WCoM"])
-        self.com_vel = ca.Function("mtc_model_com_vel", [q, qd], [ca.mtimes(com.J, qd)], ["q", "qd"], ["v_WCoM"])
+        self.com = public_function("mtc_model_com", [q], [q_only(com.x)], ["q"], ["p_WCoM"])
+        self.com_vel = public_function("mtc_model_com_vel", [q, qd], [ca.mtimes(com.J, qd)], ["q", "qd"], ["v_WCoM"])
         Bm = np.zeros((20, 10))
         for i, s in enumerate(N.SIDES):
             for j, li in enumerate(MOTOR_LEG_INDEX):
                 Bm[6 + 7 * i + li, 5 * i + j] = 1.0
         self.Bmat = Bm
-        self.B = ca.Function("mtc_model_B", [], [ca.DM(Bm)], [], ["B"])
+        self.B = public_function("mtc_model_B", [], [ca.DM(Bm)], [], ["B"])
         pts = {}
         for s in N.SIDES:
             g = self.legs[s]
             pts[s] = {n: self._foot_point(q, qd, R, k, s, r) for n, r in
                       (("toe", g.toe), ("heel", g.heel), ("mid", 0.5 * (g.toe + g.heel)))}
-        self.feet = ca.Function("mtc_model_feet", [q], [q_only(ca.vertcat(*[pts[s][n].x for s in N.SIDES for n in ("toe", "heel")]))], ["q"], ["p_W"])
+        self.feet = public_function("mtc_model_feet", [q], [q_only(ca.vertcat(*[pts[s][n].x for s in N.SIDES for n in ("toe", "heel")]))], ["q"], ["p_W"])
         # momentum: spatial momentum about the pelvis origin in B: M_B[0:6, :] V
         V = ca.vertcat(ca.mtimes(T6, qd[0:6]), qd[6:20])
         mu = ca.mtimes(Mb[0:6, :], V)
@@ -497,7 +502,7 @@ class Cassie:
             legcols = {s: ca.mtimes(N2, Jf[3:6, :]), ("right" if s == "left" else "left"): ca.MX.zeros(2, 7)}
             Jrot = ca.horzcat(ca.MX.zeros(2, 3), ca.mtimes(N2, E), legcols["left"], legcols["right"])
             arot = ca.mtimes(N2, dwB + af[3:6] + ca.cross(wbar, wr))
-            self.contact[s] = ca.Function("mtc_model_contact_%s" % s, [q, qd], [ca.vertcat(mid.J, Jrot), ca.vertcat(mid.a, arot)],
+            self.contact[s] = public_function("mtc_model_contact_%s" % s, [q, qd], [ca.vertcat(mid.J, Jrot), ca.vertcat(mid.a, arot)],
                                           ["q", "qd"], ["J", "Jdqd"])
             sw = "right" if s == "left" else "left"
             i_st, i_sw = (6, 13) if s == "left" else (13, 6)
@@ -512,22 +517,23 @@ class Cassie:
             zJ = ca.vertcat(*[x.J for x in sig])
             zv, za = ca.vertcat(*[x.x for x in sig]), ca.vertcat(*[x.a for x in sig])
             h0, Hz, second = aux(zv, ca.mtimes(zJ, qd))
-            self.outputs[s] = ca.Function("mtc_model_outputs_%s" % s, [q, qd],
+            self.outputs[s] = public_function("mtc_model_outputs_%s" % s, [q, qd],
                                           [h0, ca.mtimes(Hz, zJ), ca.mtimes(Hz, za) + second], ["q", "qd"], ["h", "J", "Jdqd"])
             L = L_O + ca.cross(p - mid.x, P_W)
-            self.momentum[s] = ca.Function("mtc_model_momentum_%s" % s, [q, qd], [L], ["q", "qd"], ["L_W"])
+            self.momentum[s] = public_function("mtc_model_momentum_%s" % s, [q, qd], [L], ["q", "qd"], ["L_W"])
         kl, kr = k["left"], k["right"]
         hs = ca.vertcat(q[10], kl["phi"], q[17], kr["phi"])
         e = ca.DM.eye(20)
         Js = ca.vertcat(e[10, :], ca.horzcat(ca.MX.zeros(1, 6), kl["Jphi"], ca.MX.zeros(1, 7)),
                         e[17, :], ca.horzcat(ca.MX.zeros(1, 13), kr["Jphi"]))
-        self.springs = ca.Function("mtc_model_springs", [q, qd], [hs, Js, ca.vertcat(0, kl["aphi"], 0, kr["aphi"])],
+        self.springs = public_function("mtc_model_springs", [q, qd], [hs, Js, ca.vertcat(0, kl["aphi"], 0, kr["aphi"])],
                                    ["q", "qd"], ["h", "J", "Jdqd"])
         self.closure = {}
         ql = ca.SX.sym("q", 7)
         for s in N.SIDES:
             phi, c, r, Rr = self.legs[s].closure(ql)
-            self.closure[s] = ca.Function("mtc_model_closure_%s" % s, [ql], [phi, c, r, ca.vec(Rr)], ["q_leg"], ["phi", "crank", "plantar", "R_rod"])
+            self.closure[s] = public_function("mtc_model_closure_%s" % s, [ql], [phi, c, r, ca.vec(Rr)], ["q_leg"], ["phi", "crank", "plantar", "R_rod"])
+            self.legs[s].closure_fn = ca.Function("closure_vec", [ql], [ca.vertcat(phi, c, r, ca.vec(Rr))])
 
     def functions(self):
         """Every Function to generate as C, in a fixed order."""

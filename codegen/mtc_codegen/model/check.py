@@ -101,6 +101,7 @@ def rigid_tarsus(cm, s, ql):
     x = ca.SX.sym("x", 7)
     F = ca.Function("f", [x], [f(x), ca.jacobian(f(x), x)[5]])
     q = np.array(ql, dtype=float)
+    q[5] = -q[3] - q[4]   # rigid four-bar: within 2e-4 rad of tarsus = -(knee + shin) (SDF angles)
     for _ in range(30):
         v, d = (float(z) for z in F(q))
         q[5] -= v / d
@@ -115,14 +116,19 @@ def sample(cm, mj, rng):
     q[0:3] = rng.uniform(-1, 1, 3)
     q[3:6] = rng.uniform([-0.5, -0.5, -np.pi], [0.5, 0.5, np.pi])
     for k, s in enumerate(N.SIDES):
-        ql = np.zeros(7)
-        for i, c in enumerate(N.LEG_COORDS):
-            jid = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_JOINT, "%s_%s" % (s, c))
-            lo, hi = mj.jnt_range[jid]
-            ql[i] = rng.uniform(lo, hi)
-        ql[3] = rng.uniform(-1.6, 0.0)          # knee: the rod closes over this part of the range
-        ql[4] = rng.uniform(-0.1, 0.1)          # knee spring deflection
-        ql[5] = rigid_tarsus(cm, s, ql) + rng.uniform(-0.1, 0.1)   # heel spring deflection
+        for _ in range(100):
+            ql = np.zeros(7)
+            for i, c in enumerate(N.LEG_COORDS):
+                jid = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_JOINT, "%s_%s" % (s, c))
+                lo, hi = mj.jnt_range[jid]
+                ql[i] = rng.uniform(lo, hi)
+            ql[3] = rng.uniform(-1.6, 0.0)          # knee: the rod closes over this part of the range
+            ql[4] = rng.uniform(-0.1, 0.1)          # knee spring deflection
+            ql[5] = rigid_tarsus(cm, s, ql) + rng.uniform(-0.1, 0.1)   # heel spring deflection
+            if np.isfinite(ql).all() and np.isfinite(np.array(cm.legs[s].closure_fn(ql))).all():
+                break
+        else:
+            raise RuntimeError("sample: no closable configuration of the %s leg in 100 draws" % s)
         q[6 + 7 * k: 13 + 7 * k] = ql
     return q
 
@@ -138,11 +144,22 @@ def eq_violation(mj, d):
     return out
 
 
+def worse(a, b):
+    """max(a, b) with NaN counted as inf."""
+    return float("inf") if not np.isfinite(b) else max(a, float(b))
+
+
 def rel(a, b):
-    return float(np.linalg.norm(np.asarray(a) - np.asarray(b)) / max(np.linalg.norm(b), 1e-12))
+    """Relative error; NaN or inf anywhere gives inf (so a max over errors cannot hide it)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if not (np.isfinite(a).all() and np.isfinite(b).all()):
+        return float("inf")
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-12))
 
 
-def compare(cm, mj, n=200, seed=0, progress=True):
+def compare(cm, mj, n=200, seed=0, progress=True, export=None):
+    """Max relative errors (dict); with `export` a list, appends per configuration the MuJoCo-side
+    references (q, qd and the mapped MuJoCo quantities) for checking the compiled C."""
     rng = np.random.default_rng(seed)
     mp = Mapping(cm, mj)
     d = mujoco.MjData(mj)
@@ -157,15 +174,18 @@ def compare(cm, mj, n=200, seed=0, progress=True):
         d.qpos[:] = mp.qpos(q)
         d.qvel[:] = 0
         mujoco.mj_forward(mj, d)
-        err["closure_m"] = max(err["closure_m"], eq_violation(mj, d))
-        err["com"] = max(err["com"], rel(np.array(cm.com(q)).ravel(), d.subtree_com[pel]))
+        err["closure_m"] = worse(err["closure_m"], eq_violation(mj, d))
+        err["com"] = worse(err["com"], rel(np.array(cm.com(q)).ravel(), d.subtree_com[pel]))
         feet_mj = np.concatenate([d.site_xpos[site[nm]] for nm in ["left_toe", "left_heel", "right_toe", "right_heel"]])
-        err["feet"] = max(err["feet"], rel(np.array(cm.feet(q)).ravel(), feet_mj))
+        err["feet"] = worse(err["feet"], rel(np.array(cm.feet(q)).ravel(), feet_mj))
         mujoco.mj_fullM(mj, d, M)
         J = mp.jacobian(q)
-        err["mass_matrix"] = max(err["mass_matrix"], rel(np.array(cm.D(q)), J.T @ M @ J))
+        DJ = J.T @ M @ J
+        err["mass_matrix"] = worse(err["mass_matrix"], rel(np.array(cm.D(q)), DJ))
+        rec = {"com": d.subtree_com[pel].tolist(), "feet": feet_mj.tolist(), "D": DJ.ravel(order="F").tolist(),
+               "G": (J.T @ d.qfrc_bias).tolist()}
         # gravity: MuJoCo's qfrc_bias at qd = 0 is gravity plus nothing else (springs are passive forces)
-        err["gravity"] = max(err["gravity"], rel(np.array(cm.G(q)).ravel(), J.T @ d.qfrc_bias))
+        err["gravity"] = worse(err["gravity"], rel(np.array(cm.G(q)).ravel(), J.T @ d.qfrc_bias))
         # contact Jacobians and the paper's outputs from MuJoCo's sites and bodies
         mids = {}
         for sd in N.SIDES:
@@ -178,7 +198,8 @@ def compare(cm, mj, n=200, seed=0, progress=True):
             g = cm.legs[sd]
             ref = np.vstack([0.5 * (jt + jh) @ J, np.vstack([g.n1, g.n2]) @ Rf.T @ jr @ J])
             Jc, _ = cm.contact[sd](q, np.zeros(20))
-            err["contact_jacobian"] = max(err["contact_jacobian"], rel(np.array(Jc), ref))
+            err["contact_jacobian"] = worse(err["contact_jacobian"], rel(np.array(Jc), ref))
+            rec["contact_" + sd] = ref.ravel(order="F").tolist()
             mids[sd] = 0.5 * (d.site_xpos[site[sd + "_toe"]] + d.site_xpos[site[sd + "_heel"]])
         for st, sw in (("left", "right"), ("right", "left")):
             i_st, i_sw = (6, 13) if st == "left" else (13, 6)
@@ -189,7 +210,8 @@ def compare(cm, mj, n=200, seed=0, progress=True):
                                    np.linalg.norm(d.subtree_com[pel] - mids[st])], mids[sw] - mids[st],
                                   [np.arctan2(-dv[2], np.hypot(dv[0], dv[1]))]])
             h0 = np.array(cm.outputs[st](q, np.zeros(20))[0]).ravel()
-            err["outputs"] = max(err["outputs"], rel(h0, ref))
+            err["outputs"] = worse(err["outputs"], rel(h0, ref))
+            rec["outputs_" + st] = ref.tolist()
         # Coriolis and gravity along a path q + t qd (qdd = 0): MuJoCo's qvel and qacc by differences
         qd = rng.uniform(-1.5, 1.5, 20)
         v, a = mp.path_derivatives(q, qd)
@@ -197,7 +219,10 @@ def compare(cm, mj, n=200, seed=0, progress=True):
         mujoco.mj_forward(mj, d)
         mujoco.mj_fullM(mj, d, M)
         ref = J.T @ (M @ a + d.qfrc_bias)
-        err["coriolis_gravity"] = max(err["coriolis_gravity"], rel(np.array(cm.Cqd(q, qd) + cm.G(q)).ravel(), ref))
+        err["coriolis_gravity"] = worse(err["coriolis_gravity"], rel(np.array(cm.Cqd(q, qd) + cm.G(q)).ravel(), ref))
+        if export is not None:
+            rec.update({"q": q.tolist(), "qd": qd.tolist(), "CqdG": ref.tolist()})
+            export.append(rec)
         if progress and (k + 1) % 50 == 0:
             print("check: %d/%d configurations" % (k + 1, n), file=sys.stderr, flush=True)
     return err
@@ -215,7 +240,7 @@ def drop_test(mj, seconds=3.0, height=0.2):
         mujoco.mj_step(mj, d)
         if not np.isfinite(d.qpos).all():
             return worst, False
-        worst = max(worst, eq_violation(mj, d))
+        worst = worse(worst, eq_violation(mj, d))
     return worst, True
 
 
@@ -224,6 +249,7 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--n", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--export", metavar="FILE", help="also write the configurations and MuJoCo references (JSON)")
     a = ap.parse_args(argv)
     try:
         cm = cassie.load()
@@ -231,13 +257,17 @@ def main(argv=None):
         print("mtc model check: error: %s" % e, file=sys.stderr)
         return 2
     mj = mujoco_model.load(meshes=False)
-    err = compare(cm, mj, a.n, a.seed)
+    exp = [] if a.export else None
+    err = compare(cm, mj, a.n, a.seed, export=exp)
     viol, finite = drop_test(mj)
     res = {"configurations": a.n, "mass_kg": cm.mass, "rel_error": err,
            "drop_test": {"max_closure_violation_m": viol, "finite": finite}}
     rel_keys = ["mass", "com", "feet", "mass_matrix", "gravity", "coriolis_gravity", "contact_jacobian", "outputs"]
     mx = max(err[k] for k in rel_keys)
     res["max_rel_error"] = mx
+    if a.export:
+        with open(a.export, "w") as fh:
+            json.dump({"mass_kg": float(mj.body_subtreemass[1]), "configurations": exp}, fh)
     if a.json:
         print(json.dumps(res, indent=2, sort_keys=True))
     else:

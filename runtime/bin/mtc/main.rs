@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod bench;
 mod gait;
 mod gen;
+mod model;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -23,6 +24,8 @@ enum Cmd {
     Bench(bench::Args),
     /// Regenerate generated/ from trajectories/ (C code, tables), or --check it.
     Gen(gen::Args),
+    /// The Cassie model: `check` against MuJoCo, `show` its coordinates and motors.
+    Model(model::Args),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
         Cmd::Bench(a) => bench::run(a),
         Cmd::Gait(a) => gait::run(a),
         Cmd::Gen(a) => gen::run(a),
+        Cmd::Model(a) => model::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
