@@ -7,6 +7,7 @@
 //! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
 //! - [`interp`]: clamped linear interpolation across a library's velocity grid.
 //! - [`cassie_udp`]: Cassie's UDP robot link (`cassie_out_t`, `cassie_user_in_t`), allocation-free.
+//! - [`model`]: the 20-DoF Cassie control model (generated C: D, C qd, G, contact, springs, outputs).
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
@@ -17,4 +18,5 @@ pub mod error;
 pub mod ffi;
 pub mod gait;
 pub mod interp;
+pub mod model;
 pub mod project;

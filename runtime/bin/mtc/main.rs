@@ -7,6 +7,7 @@ mod bench;
 mod gait;
 mod gen;
 mod sim;
+mod model;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -26,6 +27,8 @@ enum Cmd {
     Gen(gen::Args),
     /// MuJoCo simulator speaking Cassie's UDP protocol: serve, scenes, metrics, drop.
     Sim(sim::Args),
+    /// The Cassie model: `check` against MuJoCo, `show` its coordinates and motors.
+    Model(model::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +38,7 @@ fn main() -> ExitCode {
         Cmd::Gait(a) => gait::run(a),
         Cmd::Gen(a) => gen::run(a),
         Cmd::Sim(a) => sim::run(a),
+        Cmd::Model(a) => model::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
