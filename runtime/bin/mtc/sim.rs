@@ -290,7 +290,7 @@ fn recv_spin(sock: &UdpSocket, buf: &mut [u8], spin_us: u64) -> std::io::Result<
                 if t0.elapsed().as_micros() >= u128::from(spin_us) {
                     break;
                 }
-                std::hint::spin_loop()
+                std::thread::yield_now() // let the simulator (or anyone waiting) run
             }
             Err(e) => return Err(e),
         }
