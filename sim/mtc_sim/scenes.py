@@ -6,7 +6,8 @@ terrain height there), facing +x. Every terrain geom is named ``terrain_*`` and 
 A scene uses the random generator it is given and nothing else, so the same seed gives the same scene.
 
 Contact parameters (MuJoCo ``solref = [timeconst, dampratio]``, ``solimp = [dmin, dmax, width]``):
-hard ground uses MuJoCo's defaults; compliant ground (sand, gravel bed) uses a longer time constant and a
+hard ground uses the robot model's collision values (solref 0.005 s, condim 4: torsional friction
+for the line feet); compliant ground (sand, gravel bed) uses a longer time constant and a
 lower ``dmin`` so the foot sinks a few centimetres.
 Moving belts are static geoms with a tangential ``surfacevel`` (local frame), MuJoCo's conveyor model.
 """
@@ -20,10 +21,10 @@ import numpy as np
 
 TERRAIN_GROUP = 5
 
-HARD = dict(friction=[1.0, 0.005, 0.0001])
-SAND = dict(friction=[0.6, 0.005, 0.0001], solref=[0.04, 1.2], solimp=[0.3, 0.95, 0.03, 0.5, 2.0])
-GRAVEL_BED = dict(friction=[0.8, 0.005, 0.0001], solref=[0.02, 1.0], solimp=[0.6, 0.95, 0.01, 0.5, 2.0])
-WET_GRASS = dict(friction=[0.35, 0.005, 0.0001], solref=[0.01, 1.0], solimp=[0.8, 0.95, 0.005, 0.5, 2.0])
+HARD = dict(friction=[1.0, 0.005, 0.0001], solref=[0.005, 1.0], condim=4)  # the robot model's own contact
+SAND = dict(condim=4, friction=[0.6, 0.005, 0.0001], solref=[0.04, 1.2], solimp=[0.3, 0.95, 0.03, 0.5, 2.0])
+GRAVEL_BED = dict(condim=4, friction=[0.8, 0.005, 0.0001], solref=[0.02, 1.0], solimp=[0.6, 0.95, 0.01, 0.5, 2.0])
+WET_GRASS = dict(condim=4, friction=[0.35, 0.005, 0.0001], solref=[0.01, 1.0], solimp=[0.8, 0.95, 0.005, 0.5, 2.0])
 
 
 @dataclass
