@@ -27,11 +27,14 @@ enum Cmd {
         #[arg(long, default_value_t = 21)]
         batches: usize,
     },
+    /// Simulator in lockstep over loopback UDP with a PD controller; last line `realtime_factor: X`.
+    Sim(crate::sim::BenchArgs),
 }
 
 pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Footplace { terrain, per_batch, batches } => footplace_bench(terrain, per_batch, batches),
+        Cmd::Sim(b) => crate::sim::bench(b),
     }
 }
 

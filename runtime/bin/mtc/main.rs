@@ -8,6 +8,8 @@ mod footplace;
 mod gait;
 mod gait_design;
 mod gen;
+mod sim;
+mod model;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -27,6 +29,10 @@ enum Cmd {
     Gen(gen::Args),
     /// Lateral foot placement from angular momentum (lut or direct method), or the table's ranges.
     Footplace(footplace::Args),
+    /// MuJoCo simulator speaking Cassie's UDP protocol: serve, scenes, metrics, drop.
+    Sim(sim::Args),
+    /// The Cassie model: `check` against MuJoCo, `show` its coordinates and motors.
+    Model(model::Args),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +42,8 @@ fn main() -> ExitCode {
         Cmd::Gait(a) => gait::run(a),
         Cmd::Gen(a) => gen::run(a),
         Cmd::Footplace(a) => footplace::run(a),
+        Cmd::Sim(a) => sim::run(a),
+        Cmd::Model(a) => model::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
