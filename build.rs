@@ -8,7 +8,9 @@
 //!
 //! Per-terrain firmware: `MTC_TERRAINS=flat,incline-8 cargo build --release` compiles only
 //! those terrain folders (plus `model/`, which is always needed). Unset: every folder.
-//! For each compiled folder the build sets `cfg(mtc_gen = "<ident>")`.
+//! For each compiled folder the build sets `cfg(mtc_gen = "<ident>")`. Folders holding the MPC
+//! codegen (`mtc_<ident>_mpc_data.c`) are listed in `$OUT_DIR/mpc_registry.rs`, the terrain
+//! registry of `mtc::mpc::registry` (so terrains not compiled in are simply absent).
 //! Reruns only when `generated/` or `MTC_TERRAINS` changes.
 use std::env;
 use std::fs;
@@ -48,6 +50,9 @@ fn main() {
 
     let mut mods = String::new();
     let mut compiled = Vec::new();
+    // Terrain MPC registry (runtime/mpc/registry.rs): one entry per compiled folder that holds
+    // the MPC codegen's `mtc_<ident>_mpc_data.c`.
+    let mut mpc_registry = String::from("&[\n");
     for dir in dirs {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         let always = ALWAYS.contains(&name.as_str());
@@ -93,11 +98,24 @@ fn main() {
             "#[allow(non_camel_case_types, non_snake_case, non_upper_case_globals, dead_code, clippy::all)]\npub mod {ident} {{ include!(concat!(env!(\"OUT_DIR\"), \"/gen_{ident}.rs\")); }}\n"
         ));
         println!("cargo:rustc-cfg=mtc_gen=\"{ident}\"");
+        if dir.join(format!("mtc_{ident}_mpc_data.c")).is_file() {
+            let f = |s: &str| format!("mtc_{ident}_mpc_{s}");
+            mpc_registry.push_str(&format!(
+                "    mpc_entry!({ident}, {name:?}, {}, {}, {}, {}, {}),\n",
+                f("consts"),
+                f("data"),
+                f("data_work"),
+                f("ref"),
+                f("ref_work")
+            ));
+        }
         compiled.push(name);
     }
     let list: Vec<String> = compiled.iter().map(|n| format!("{n:?}")).collect();
     mods.push_str(&format!("/// Folders of `generated/` compiled into this build.\npub const COMPILED: &[&str] = &[{}];\n", list.join(", ")));
     fs::write(out.join("generated_mods.rs"), mods).expect("write generated_mods.rs");
+    mpc_registry.push_str("]\n");
+    fs::write(out.join("mpc_registry.rs"), mpc_registry).expect("write mpc_registry.rs");
 }
 
 fn regex_escape(s: &str) -> String {

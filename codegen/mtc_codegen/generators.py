@@ -14,4 +14,5 @@ Each must be deterministic (byte-identical output for the same inputs), open eve
 
 # Module names under mtc_codegen, run in this order.
 GENERATORS = [
+    "mpc",
 ]

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod bench;
 mod gait;
 mod gen;
+mod mpc;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -21,6 +22,8 @@ enum Cmd {
     Gait(gait::Args),
     /// Benchmarks (medians, ratios against the reference in the same run).
     Bench(bench::Args),
+    /// Stance-ankle MPC: solve once for a terrain and state (torques, predicted states, the QP).
+    Mpc(mpc::Args),
     /// Regenerate generated/ from trajectories/ (C code, tables), or --check it.
     Gen(gen::Args),
 }
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
         Cmd::Bench(a) => bench::run(a),
         Cmd::Gait(a) => gait::run(a),
         Cmd::Gen(a) => gen::run(a),
+        Cmd::Mpc(a) => mpc::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,400 @@
+//! The `default` solver: the QP of [`QpData`] (eq. QP) solved exactly by an active-set method on
+//! the input bounds whose every subproblem is one Riccati sweep (O(N), ~2 kflop).
+//!
+//! The impact is folded into the stage model: stage `k_imp` becomes
+//! `x_{k+1} = A_k M x_k + b_k u_k + A_k c` and node `k_imp` carries the extra cost
+//! `(M x + c − x_imp_des)ᵀ Q_imp (M x + c − x_imp_des)`. With some inputs fixed at bounds, the
+//! equality-constrained subproblem is an LQ problem with affine terms: backward Riccati sweep
+//! (value function `xᵀ P_k x + 2 p_kᵀ x`), forward rollout, and the gradient of the cost in each
+//! fixed input `g_k = 2 (H u_k + b_kᵀ (P_{k+1} x_{k+1} + p_{k+1}))` (the bound multiplier).
+//!
+//! 1. Primal-dual active set (Hintermüller-Ito-Kunisch): next set from `u_k − g_k / (2 S_k)`
+//!    against the bounds, until the set repeats; the result is then checked against the full KKT
+//!    conditions (free inputs inside the bounds, multipliers with the right sign).
+//! 2. If that does not settle in [`PDAS_ITERS`], a primal active-set method (feasible iterates,
+//!    one bound added or dropped per iteration, finite termination for strictly convex QPs)
+//!    finishes from the projected iterate.
+//!
+//! Workspace sized at construction, no allocation and no panic in [`Solver::solve`]; failures
+//! are a [`Status`] (the returned `tau` is then the projected best iterate, or zero).
+use super::problem::QpData;
+use super::Status;
+
+/// Iterations of the primal-dual active-set phase.
+pub const PDAS_ITERS: usize = 30;
+/// Tolerance on the KKT conditions, relative to the gradient scale.
+const TOL: f64 = 1e-11;
+
+type M2 = [[f64; 2]; 2];
+type V2 = [f64; 2];
+
+#[inline]
+fn mv(a: &M2, x: &V2) -> V2 {
+    [a[0][0] * x[0] + a[0][1] * x[1], a[1][0] * x[0] + a[1][1] * x[1]]
+}
+#[inline]
+fn mtv(a: &M2, x: &V2) -> V2 {
+    [a[0][0] * x[0] + a[1][0] * x[1], a[0][1] * x[0] + a[1][1] * x[1]]
+}
+#[inline]
+fn mm(a: &M2, b: &M2) -> M2 {
+    [
+        [a[0][0] * b[0][0] + a[0][1] * b[1][0], a[0][0] * b[0][1] + a[0][1] * b[1][1]],
+        [a[1][0] * b[0][0] + a[1][1] * b[1][0], a[1][0] * b[0][1] + a[1][1] * b[1][1]],
+    ]
+}
+#[inline]
+fn mtm(a: &M2, b: &M2) -> M2 {
+    // aᵀ b
+    [
+        [a[0][0] * b[0][0] + a[1][0] * b[1][0], a[0][0] * b[0][1] + a[1][0] * b[1][1]],
+        [a[0][1] * b[0][0] + a[1][1] * b[1][0], a[0][1] * b[0][1] + a[1][1] * b[1][1]],
+    ]
+}
+#[inline]
+fn dot(a: &V2, b: &V2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Workspace and result of the default solver.
+pub struct Solver {
+    n: usize,
+    at: Vec<M2>,
+    d: Vec<V2>,
+    ww: Vec<M2>,
+    wv: Vec<V2>,
+    pm: Vec<M2>,
+    pv: Vec<V2>,
+    kf: Vec<V2>,
+    kff: Vec<f64>,
+    s: Vec<f64>,
+    /// −1 fixed at u_min, +1 fixed at u_max, 0 free.
+    set: Vec<i8>,
+    next: Vec<i8>,
+    grad: Vec<f64>,
+    ufeas: Vec<f64>,
+    /// Optimal torques `τ_0..τ_{N−1}` (N m).
+    pub tau: Vec<f64>,
+    /// Predicted states `x_0..x_N` (`x_{k_imp}` is the pre-impact state).
+    pub x: Vec<V2>,
+    /// Predicted state just after impact.
+    pub x_imp: V2,
+    /// Riccati sweeps used by the last solve.
+    pub iterations: usize,
+}
+
+impl Solver {
+    /// Workspace for `n` intervals (allocates; call at set-up).
+    pub fn new(n: usize) -> Solver {
+        Solver {
+            n,
+            at: vec![[[0.0; 2]; 2]; n],
+            d: vec![[0.0; 2]; n],
+            ww: vec![[[0.0; 2]; 2]; n + 1],
+            wv: vec![[0.0; 2]; n + 1],
+            pm: vec![[[0.0; 2]; 2]; n + 1],
+            pv: vec![[0.0; 2]; n + 1],
+            kf: vec![[0.0; 2]; n],
+            kff: vec![0.0; n],
+            s: vec![0.0; n],
+            set: vec![0; n],
+            next: vec![0; n],
+            grad: vec![0.0; n],
+            ufeas: vec![0.0; n],
+            tau: vec![0.0; n],
+            x: vec![[0.0; 2]; n + 1],
+            x_imp: [0.0; 2],
+            iterations: 0,
+        }
+    }
+
+    /// Solves the QP of `qp` (whose sizes must match). Never panics, never allocates.
+    pub fn solve(&mut self, qp: &QpData) -> Status {
+        let n = self.n;
+        self.iterations = 0;
+        if qp.n != n || qp.a.len() != n || qp.b.len() != n || qp.x_des.len() != n + 1 || qp.k_imp == 0 || qp.k_imp > n {
+            self.zero();
+            return Status::BadInput;
+        }
+        if !(qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
+            self.zero();
+            return Status::BadInput;
+        }
+        if qp.u_min > qp.u_max {
+            self.zero();
+            return Status::Infeasible;
+        }
+        if !(qp.h > 0.0) {
+            self.zero();
+            return Status::BadInput;
+        }
+        self.stage_model(qp);
+        // Phase 1: primal-dual active set from the unconstrained solution.
+        for v in self.set.iter_mut() {
+            *v = 0;
+        }
+        let mut settled = false;
+        for _ in 0..PDAS_ITERS {
+            if !self.eqp(qp, false) {
+                self.zero();
+                return Status::NumericalError;
+            }
+            let scale = self.grad_scale(qp);
+            for k in 0..n {
+                let v = self.tau[k] - self.grad[k] / (2.0 * self.s[k]);
+                let lo = qp.u_min + TOL * (1.0 + qp.u_min.abs());
+                let hi = qp.u_max - TOL * (1.0 + qp.u_max.abs());
+                self.next[k] = match self.set[k] {
+                    // stay at a bound while its multiplier has the right sign (with tolerance)
+                    -1 if self.grad[k] >= -TOL * scale => -1,
+                    1 if self.grad[k] <= TOL * scale => 1,
+                    _ if v < lo => -1,
+                    _ if v > hi => 1,
+                    _ => 0,
+                };
+            }
+            if self.next == self.set && self.kkt_ok(qp) {
+                settled = true;
+                break;
+            }
+            std::mem::swap(&mut self.set, &mut self.next);
+        }
+        if settled {
+            self.finish(qp);
+            return Status::Optimal;
+        }
+        self.primal_active_set(qp)
+    }
+
+    fn zero(&mut self) {
+        for t in self.tau.iter_mut() {
+            *t = 0.0;
+        }
+    }
+
+    /// Impact folded into the stages; node weights `W_k`, `w_k` (cost `xᵀWx + 2wᵀx`).
+    fn stage_model(&mut self, qp: &QpData) {
+        let n = self.n;
+        let q = [[qp.q[0], 0.0], [0.0, qp.q[1]]];
+        let qi = [[qp.q_imp[0], 0.0], [0.0, qp.q_imp[1]]];
+        for k in 0..n {
+            if k == qp.k_imp {
+                self.at[k] = mm(&qp.a[k], &qp.map.m);
+                self.d[k] = mv(&qp.a[k], &qp.map.c);
+            } else {
+                self.at[k] = qp.a[k];
+                self.d[k] = [0.0; 2];
+            }
+        }
+        self.ww[0] = [[0.0; 2]; 2];
+        self.wv[0] = [0.0; 2];
+        for k in 1..=n {
+            self.ww[k] = q;
+            let xd = qp.x_des[k];
+            self.wv[k] = [-qp.q[0] * xd[0], -qp.q[1] * xd[1]];
+        }
+        let k = qp.k_imp;
+        let m = &qp.map.m;
+        let mqm = mtm(m, &mm(&qi, m));
+        let e = [qp.map.c[0] - qp.x_imp_des[0], qp.map.c[1] - qp.x_imp_des[1]];
+        let mqe = mtv(m, &mv(&qi, &e));
+        for i in 0..2 {
+            for j in 0..2 {
+                self.ww[k][i][j] += mqm[i][j];
+            }
+            self.wv[k][i] += mqe[i];
+        }
+    }
+
+    /// One equality-constrained solve with `set` fixed (at the bound, or at `ufeas` when
+    /// `at_ufeas`): fills tau, x, grad, s. False on non-finite numbers.
+    fn eqp(&mut self, qp: &QpData, at_ufeas: bool) -> bool {
+        self.iterations += 1;
+        let n = self.n;
+        self.pm[n] = self.ww[n];
+        self.pv[n] = self.wv[n];
+        for k in (0..n).rev() {
+            let a = self.at[k];
+            let b = qp.b[k];
+            let d = self.d[k];
+            let pn = self.pm[k + 1];
+            let pnv = self.pv[k + 1];
+            let pb = mv(&pn, &b);
+            let s = qp.h + dot(&b, &pb);
+            self.s[k] = s;
+            let apa = mtm(&a, &mm(&pn, &a));
+            let (mut pk, mut pvk);
+            if self.set[k] != 0 {
+                let u = if at_ufeas { self.ufeas[k] } else if self.set[k] < 0 { qp.u_min } else { qp.u_max };
+                self.kff[k] = u;
+                self.kf[k] = [0.0; 2];
+                let xn = [b[0] * u + d[0], b[1] * u + d[1]];
+                let e2 = mv(&pn, &xn);
+                pk = apa;
+                pvk = mtv(&a, &[e2[0] + pnv[0], e2[1] + pnv[1]]);
+            } else {
+                if !(s > 0.0) {
+                    return false;
+                }
+                let e = mv(&pn, &d);
+                let e = [e[0] + pnv[0], e[1] + pnv[1]];
+                let apb = mtv(&a, &pb);
+                let be = dot(&b, &e);
+                self.kf[k] = [-apb[0] / s, -apb[1] / s];
+                self.kff[k] = -be / s;
+                pk = apa;
+                for i in 0..2 {
+                    for j in 0..2 {
+                        pk[i][j] -= apb[i] * apb[j] / s;
+                    }
+                }
+                let ae = mtv(&a, &e);
+                pvk = [ae[0] - apb[0] * be / s, ae[1] - apb[1] * be / s];
+            }
+            for i in 0..2 {
+                for j in 0..2 {
+                    pk[i][j] += self.ww[k][i][j];
+                }
+                pvk[i] += self.wv[k][i];
+            }
+            self.pm[k] = pk;
+            self.pv[k] = pvk;
+        }
+        self.x[0] = qp.x0;
+        for k in 0..n {
+            let x = self.x[k];
+            let u = if self.set[k] != 0 { self.kff[k] } else { dot(&self.kf[k], &x) + self.kff[k] };
+            self.tau[k] = u;
+            let ax = mv(&self.at[k], &x);
+            let b = qp.b[k];
+            self.x[k + 1] = [ax[0] + b[0] * u + self.d[k][0], ax[1] + b[1] * u + self.d[k][1]];
+        }
+        let mut ok = true;
+        for k in 0..n {
+            let b = qp.b[k];
+            let v = mv(&self.pm[k + 1], &self.x[k + 1]);
+            let lam = [v[0] + self.pv[k + 1][0], v[1] + self.pv[k + 1][1]];
+            self.grad[k] = 2.0 * (qp.h * self.tau[k] + dot(&b, &lam));
+            ok &= self.grad[k].is_finite() && self.tau[k].is_finite();
+        }
+        ok
+    }
+
+    fn grad_scale(&self, qp: &QpData) -> f64 {
+        let mut s: f64 = 1.0;
+        for k in 0..self.n {
+            s = s.max(2.0 * self.s[k] * (qp.u_max - qp.u_min).abs().max(1.0));
+        }
+        s
+    }
+
+    /// Full KKT check of the current iterate: free inputs within bounds, multipliers' signs.
+    fn kkt_ok(&self, qp: &QpData) -> bool {
+        let scale = self.grad_scale(qp);
+        let ut = TOL * (1.0 + qp.u_min.abs().max(qp.u_max.abs()));
+        (0..self.n).all(|k| match self.set[k] {
+            0 => self.tau[k] >= qp.u_min - ut && self.tau[k] <= qp.u_max + ut,
+            -1 => self.grad[k] >= -TOL * scale,
+            _ => self.grad[k] <= TOL * scale,
+        })
+    }
+
+    /// Clamps tau into the bounds (removes round-off) and re-simulates x and x_imp.
+    fn finish(&mut self, qp: &QpData) {
+        self.x[0] = qp.x0;
+        for k in 0..self.n {
+            let u = self.tau[k].clamp(qp.u_min, qp.u_max);
+            self.tau[k] = u;
+            let xs = if k == qp.k_imp { qp.map.apply(self.x[k]) } else { self.x[k] };
+            let ax = mv(&qp.a[k], &xs);
+            self.x[k + 1] = [ax[0] + qp.b[k][0] * u, ax[1] + qp.b[k][1] * u];
+        }
+        self.x_imp = qp.map.apply(self.x[qp.k_imp]);
+    }
+
+    /// Phase 2: primal active set from the projection of the current iterate.
+    fn primal_active_set(&mut self, qp: &QpData) -> Status {
+        let n = self.n;
+        for k in 0..n {
+            let u = self.tau[k].clamp(qp.u_min, qp.u_max);
+            self.ufeas[k] = u;
+            self.set[k] = if u <= qp.u_min { -1 } else if u >= qp.u_max { 1 } else { 0 };
+        }
+        let max_iter = 6 * n + 20;
+        for _ in 0..max_iter {
+            // EQP with the working set fixed at its current (bound) values.
+            if !self.eqp(qp, true) {
+                self.tau.copy_from_slice(&self.ufeas);
+                self.finish(qp);
+                return Status::NumericalError;
+            }
+            // Step p = tau - ufeas on the free inputs.
+            let mut alpha: f64 = 1.0;
+            let mut block = usize::MAX;
+            let mut pmax: f64 = 0.0;
+            for k in 0..n {
+                if self.set[k] != 0 {
+                    continue;
+                }
+                let p = self.tau[k] - self.ufeas[k];
+                pmax = pmax.max(p.abs());
+                if p < 0.0 {
+                    let a = (qp.u_min - self.ufeas[k]) / p;
+                    if a < alpha {
+                        alpha = a;
+                        block = k;
+                    }
+                } else if p > 0.0 {
+                    let a = (qp.u_max - self.ufeas[k]) / p;
+                    if a < alpha {
+                        alpha = a;
+                        block = k;
+                    }
+                }
+            }
+            let ut = TOL * (1.0 + qp.u_min.abs().max(qp.u_max.abs()));
+            if pmax <= ut {
+                // Stationary on the working set: drop the worst multiplier, or done.
+                let scale = self.grad_scale(qp);
+                let mut worst = usize::MAX;
+                let mut wv = TOL * scale;
+                for k in 0..n {
+                    let viol = match self.set[k] {
+                        -1 => -self.grad[k],
+                        1 => self.grad[k],
+                        _ => 0.0,
+                    };
+                    if viol > wv {
+                        wv = viol;
+                        worst = k;
+                    }
+                }
+                if worst == usize::MAX {
+                    for k in 0..n {
+                        if self.set[k] == 0 {
+                            self.ufeas[k] = self.tau[k];
+                        }
+                    }
+                    self.tau.copy_from_slice(&self.ufeas);
+                    self.finish(qp);
+                    return Status::Optimal;
+                }
+                self.set[worst] = 0;
+                continue;
+            }
+            for k in 0..n {
+                if self.set[k] == 0 {
+                    self.ufeas[k] += alpha * (self.tau[k] - self.ufeas[k]);
+                }
+            }
+            if block != usize::MAX {
+                let sgn = if (self.ufeas[block] - qp.u_min).abs() <= (qp.u_max - self.ufeas[block]).abs() { -1 } else { 1 };
+                self.set[block] = sgn;
+                self.ufeas[block] = if sgn < 0 { qp.u_min } else { qp.u_max };
+            }
+        }
+        self.tau.copy_from_slice(&self.ufeas);
+        self.finish(qp);
+        Status::IterationLimit
+    }
+}
