@@ -1,0 +1,101 @@
+//! Impact maps against the paper's equations (eqs. rcminuscos, LAplus, thetacPlusImpact,
+//! LAplusImpact), including the first-order agreement of the linearized map (error ~ delta²).
+use mtc::impact::{linearized, reduced_order, reduced_order_affine, Nominal};
+
+/// A nominal that is consistent with eq. LAplus: plus = LAplus(minus), built from geometry.
+fn nominal() -> Nominal {
+    let m: f64 = 31.9;
+    let (tm, rm, rdm, lm): (f64, f64, f64, f64) = (0.13, 0.92, 0.05, 14.0);
+    let thdm = lm / (m * rm * rm);
+    let (px, pz): (f64, f64) = (0.27, 0.06);
+    // geometry: new stance foot at P; CoM about it
+    let (xc, zc) = (rm * tm.sin() - px, rm * tm.cos() - pz);
+    let rp = (xc * xc + zc * zc).sqrt();
+    let tp = (xc / zc).atan();
+    let xdot = rm * tm.cos() * thdm + rdm * tm.sin();
+    let zdot = -rm * tm.sin() * thdm + rdm * tm.cos();
+    let lp = lm + m * (pz * xdot - px * zdot);
+    Nominal { minus: [tm, lm, rm, rdm, thdm], plus: [tp, lp, rp, 0.0, lp / (m * rp * rp)], p_st_sw: [px, pz], m }
+}
+
+#[test]
+fn reduced_order_is_eq_laplus() {
+    let n = nominal();
+    // at the nominal it reproduces the geometric plus state (angle from eq. rcminuscos with the
+    // sign of the nominal, momentum from the transfer of L to the new contact point)
+    let xp = reduced_order([n.minus[0], n.minus[1]], &n);
+    assert!((xp[0] - n.plus[0]).abs() < 1e-12, "{} vs {}", xp[0], n.plus[0]);
+    assert!((xp[1] - n.plus[1]).abs() < 1e-10);
+    // eq. rcminuscos holds for a perturbed state: r- cos th- = r+ cos th+ + h
+    let th = n.minus[0] + 0.03;
+    let xp = reduced_order([th, n.minus[1]], &n);
+    assert!((n.minus[2] * th.cos() - (n.plus[2] * xp[0].cos() + n.p_st_sw[1])).abs() < 1e-12);
+    // L line: L+ = L- + m (P^z xdot - P^x zdot), xdot/zdot by differentiating x = r sin th, z = r cos th
+    let (l, rm, rdm) = (16.0, n.minus[2], n.minus[3]);
+    let thd = l / (n.m * rm * rm);
+    let h = 1e-6;
+    let pos = |s: f64| ((rm + rdm * s) * (th + thd * s).sin(), (rm + rdm * s) * (th + thd * s).cos());
+    let (a, b) = (pos(h), pos(-h));
+    let (xdot, zdot) = ((a.0 - b.0) / (2.0 * h), (a.1 - b.1) / (2.0 * h));
+    let want = l + n.m * (n.p_st_sw[1] * xdot - n.p_st_sw[0] * zdot);
+    let got = reduced_order([th, l], &n)[1];
+    assert!((got - want).abs() < 1e-6, "{got} vs {want}");
+}
+
+#[test]
+fn linearized_is_eqs_thetacplus_laplusimpact() {
+    let n = nominal();
+    let a = linearized(&n);
+    let (tm, rm, rp, tp) = (n.minus[0], n.minus[2], n.plus[2], n.plus[0]);
+    // eq. thetacPlusImpact: theta+ = (r- sin th-)/(r+ sin th+) dtheta- + th+
+    let d = 0.01;
+    let x = a.apply([tm + d, n.minus[1]]);
+    assert!((x[0] - ((rm * tm.sin()) / (rp * tp.sin()) * d + tp)).abs() < 1e-14);
+    // at the nominal: x+ = nominal plus
+    let x = a.apply([tm, n.minus[1]]);
+    assert!((x[0] - tp).abs() < 1e-12 && (x[1] - n.plus[1]).abs() < 1e-10);
+    // eq. LAplusImpact's dtheta- coefficient (paper's expression, theta_dot held at nominal)
+    let (rdm, thdm) = (n.minus[3], n.minus[4]);
+    let [px, pz] = n.p_st_sw;
+    let coef = n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
+    assert!((a.m[1][0] - coef).abs() < 1e-12);
+}
+
+/// Linearized map = nonlinear eq. LAplus to first order: the error shrinks as delta².
+#[test]
+fn linearized_error_shrinks_as_delta_squared() {
+    let n = nominal();
+    let a = linearized(&n);
+    for dir in [[1.0, 0.0], [0.0, 40.0], [1.0, -30.0], [-1.0, 25.0]] {
+        let mut prev = f64::NAN;
+        for i in 0..5 {
+            let d = 0.04 / 2f64.powi(i);
+            let x = [n.minus[0] + d * dir[0], n.minus[1] + d * dir[1]];
+            let (lin, non) = (a.apply(x), reduced_order(x, &n));
+            let err = ((lin[0] - non[0]) * 100.0).hypot(lin[1] - non[1]);
+            if i > 0 && err > 1e-9 {
+                let ratio = prev / err;
+                assert!((3.5..4.6).contains(&ratio), "dir {dir:?} delta {d}: error ratio {ratio} (want ~4)");
+            }
+            prev = err;
+        }
+        let dmin = 0.04 / 16.0;
+        assert!(prev / (dmin * dmin) < 500.0, "dir {dir:?}: error {prev} at delta {dmin} is not O(delta^2)");
+    }
+    // the paper's literal L line (no d theta_dot term) is only first-order accurate in dL
+    let x = [n.minus[0], n.minus[1] + 1.0];
+    let lit = a.apply(x)[1] - (a.m[1][1] - 1.0) * 1.0;
+    assert!((lit - reduced_order(x, &n)[1]).abs() > 1e-3, "the d theta_dot term matters (else remove it)");
+}
+
+#[test]
+fn reduced_order_affine_is_tangent() {
+    let n = nominal();
+    let x0 = [n.minus[0] + 0.02, n.minus[1] - 2.0];
+    let a = reduced_order_affine(x0, &n);
+    let (y, f) = (a.apply(x0), reduced_order(x0, &n));
+    assert!((y[0] - f[0]).abs() < 1e-9 && (y[1] - f[1]).abs() < 1e-7);
+    let x1 = [x0[0] + 1e-3, x0[1] + 0.1];
+    let (y, f) = (a.apply(x1), reduced_order(x1, &n));
+    assert!((y[0] - f[0]).abs() < 1e-5 && (y[1] - f[1]).abs() < 1e-3);
+}

@@ -1,0 +1,181 @@
+//! Stance-ankle MPC: default vs reference (both compiled generated C, called through FFI),
+//! bounds, bad inputs, and the generated stage data against the Rust ALIP discretization.
+use mtc::alip;
+use mtc::impact::{self, ImpactMap};
+use mtc::mpc::{random_cases, registry, Mpc, SolverKind, Status};
+
+fn terrains() -> Vec<&'static str> {
+    let t: Vec<&str> = registry::TERRAINS.iter().map(|e| e.name).collect();
+    assert!(!t.is_empty(), "no terrain MPC compiled in (run `mtc gen`; MTC_TERRAINS must include one)");
+    t
+}
+
+/// >= 1000 random feasible cases on the first terrain (and 150 on every other), incl. active bounds.
+#[test]
+fn default_matches_reference_on_random_cases() {
+    for (i, name) in terrains().into_iter().enumerate() {
+        let mut mpc = Mpc::new(name).unwrap();
+        let count = if i == 0 { 1000 } else { 150 };
+        let cases = random_cases(&mpc.consts, count, 11 + i as u64);
+        let (mut worst, mut with_active, mut with_free) = (0.0f64, 0usize, 0usize);
+        for (j, p) in cases.iter().enumerate() {
+            let sr = mpc.solve(SolverKind::Reference, p);
+            assert_eq!(sr, Status::Optimal, "{name} case {j}: reference {sr:?} for {p:?}");
+            let tr = mpc.reference.tau.clone();
+            let sd = mpc.solve(SolverKind::Default, p);
+            assert_eq!(sd, Status::Optimal, "{name} case {j}: default {sd:?}");
+            let td = &mpc.default.tau;
+            let mut active = false;
+            for k in 0..td.len() {
+                let d = (td[k] - tr[k]).abs();
+                worst = worst.max(d);
+                assert!(d <= 1e-6, "{name} case {j} k {k}: default {} vs reference {} (|d| {d:e})", td[k], tr[k]);
+                assert!(td[k] >= p.u_min && td[k] <= p.u_max, "{name} case {j}: default tau {} outside bounds", td[k]);
+                assert!(tr[k] >= p.u_min - 1e-9 && tr[k] <= p.u_max + 1e-9, "{name} case {j}: reference outside bounds");
+                if td[k] == p.u_min || td[k] == p.u_max {
+                    active = true;
+                }
+            }
+            if active {
+                with_active += 1;
+            } else {
+                with_free += 1;
+            }
+            // predicted states agree too (same dynamics)
+            for k in 0..mpc.default.x.len() {
+                for c in 0..2 {
+                    let (a, b) = (mpc.default.x[k][c], mpc.reference.x[k][c]);
+                    assert!((a - b).abs() <= 1e-6 * (1.0 + a.abs()), "{name} case {j} x[{k}][{c}]: {a} vs {b}");
+                }
+            }
+        }
+        eprintln!("{name}: {count} cases, {with_active} with active bounds, max |dtau| {worst:e}");
+        assert!(with_active >= count / 5, "{name}: only {with_active} of {count} cases have active bounds");
+        assert!(with_free >= count / 10, "{name}: only {with_free} of {count} cases are unconstrained");
+    }
+}
+
+#[test]
+fn bad_inputs_give_a_status() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let good = mpc.params(-0.1, 12.0, 0.2, ImpactMap::Linearized, None);
+    for kind in [SolverKind::Default, SolverKind::Reference] {
+        assert_eq!(mpc.solve(kind, &good), Status::Optimal);
+        let mut p = good;
+        p.theta_c = f64::NAN;
+        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "NaN theta");
+        assert!(mpc.tau(kind).iter().all(|&t| t == 0.0), "tau zeroed on bad input");
+        let mut p = good;
+        p.l = f64::INFINITY;
+        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "inf L");
+        let mut p = good;
+        p.t_imp = -0.01;
+        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "negative time to impact");
+        let mut p = good;
+        p.t_imp = f64::NAN;
+        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "NaN time to impact");
+        let mut p = good;
+        p.map.m[1][0] = f64::NAN;
+        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "NaN impact map");
+        let mut p = good;
+        p.u_min = 10.0;
+        p.u_max = -10.0;
+        assert_eq!(mpc.solve(kind, &p), Status::Infeasible, "empty bounds");
+        // zero time to impact and beyond the step are clamped, still solvable
+        let mut p = good;
+        p.t_imp = 0.0;
+        assert_eq!(mpc.solve(kind, &p), Status::Optimal, "t_imp = 0");
+        p.t_imp = 10.0;
+        assert_eq!(mpc.solve(kind, &p), Status::Optimal, "t_imp > T");
+        // equal bounds: tau is pinned
+        let mut p = good;
+        p.u_min = 3.0;
+        p.u_max = 3.0;
+        assert_eq!(mpc.solve(kind, &p), Status::Optimal, "u_min == u_max");
+        assert!(mpc.tau(kind).iter().all(|&t| (t - 3.0).abs() < 1e-9));
+    }
+}
+
+/// The generated data (C from CasADi) against the Rust ZOH of eq. newALIP and the grid rule.
+#[test]
+fn generated_stage_data_matches_alip_zoh_and_grid() {
+    for name in terrains() {
+        let mut mpc = Mpc::new(name).unwrap();
+        let c = mpc.consts;
+        for &t_imp in &[0.0005, 0.013, 0.1, 0.2, 0.333, c.t_step, 2.0 * c.t_step] {
+            let p = mpc.params(0.0, 0.0, t_imp, ImpactMap::Linearized, None);
+            assert_eq!(mpc.eval_data(&p), Status::Optimal);
+            let qp = &mpc.qp;
+            let n = qp.n;
+            let tc = t_imp.clamp(c.t_imp_min, c.t_step);
+            let kimp = ((n as f64 * tc / c.t_step + 0.5).floor() as usize).clamp(1, n);
+            assert_eq!(qp.k_imp, kimp, "{name} t_imp {t_imp}");
+            let pre: f64 = qp.dt[..kimp].iter().sum();
+            let all: f64 = qp.dt.iter().sum();
+            assert!((pre - tc).abs() < 1e-12, "{name}: intervals before impact sum to {pre}, want {tc}");
+            if kimp < n {
+                assert!((all - c.t_step).abs() < 1e-12, "{name}: horizon {all}, want one step {}", c.t_step);
+            }
+            for k in 0..n {
+                let (a, b) = alip::zoh(qp.r_c[k], qp.dt[k], c.m, c.g);
+                for i in 0..2 {
+                    assert!((qp.b[k][i] - b[i]).abs() <= 1e-12 * (1.0 + b[i].abs()), "{name} b[{k}]");
+                    for j in 0..2 {
+                        assert!((qp.a[k][i][j] - a[i][j]).abs() <= 1e-12 * (1.0 + a[i][j].abs()), "{name} A[{k}]");
+                    }
+                }
+            }
+            // node k_imp is the pre-impact state of the orbit; the impact target is its plus state
+            let xm = [c.nominal.minus[0], c.nominal.minus[1]];
+            assert!((qp.x_des[kimp][0] - xm[0]).abs() < 1e-9 && (qp.x_des[kimp][1] - xm[1]).abs() < 1e-6, "{name}: x_des at k_imp");
+            assert_eq!(qp.x_imp_des, [c.nominal.plus[0], c.nominal.plus[1]]);
+        }
+    }
+}
+
+/// ZOH of eq. newALIP against a fine RK4 integration of the continuous model (r_c constant).
+#[test]
+fn zoh_matches_rk4() {
+    let (m, g, r, dt, tau) = (31.9, 9.81, 0.9, 0.01, 7.0);
+    let (a, b) = alip::zoh(r, dt, m, g);
+    let mut x = [0.05, 3.0];
+    let x0 = x;
+    let steps = 1000;
+    let h = dt / steps as f64;
+    for _ in 0..steps {
+        let k1 = alip::rhs(x, tau, r, m, g);
+        let k2 = alip::rhs([x[0] + h / 2.0 * k1[0], x[1] + h / 2.0 * k1[1]], tau, r, m, g);
+        let k3 = alip::rhs([x[0] + h / 2.0 * k2[0], x[1] + h / 2.0 * k2[1]], tau, r, m, g);
+        let k4 = alip::rhs([x[0] + h * k3[0], x[1] + h * k3[1]], tau, r, m, g);
+        for i in 0..2 {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    for i in 0..2 {
+        let z = a[i][0] * x0[0] + a[i][1] * x0[1] + b[i] * tau;
+        assert!((z - x[i]).abs() < 1e-10 * (1.0 + x[i].abs()), "ZOH {z} vs RK4 {}", x[i]);
+    }
+}
+
+/// The generated linearized-map constants (Python) equal the Rust implementation.
+#[test]
+fn generated_impact_constants_match_runtime() {
+    for name in terrains() {
+        let mpc = Mpc::new(name).unwrap();
+        let lin = impact::linearized(&mpc.consts.nominal);
+        let g = mpc.consts.linearized;
+        for i in 0..2 {
+            assert!((lin.c[i] - g.c[i]).abs() < 1e-9 * (1.0 + g.c[i].abs()), "{name} c[{i}]");
+            for j in 0..2 {
+                assert!((lin.m[i][j] - g.m[i][j]).abs() < 1e-9 * (1.0 + g.m[i][j].abs()), "{name} M[{i}][{j}]");
+            }
+        }
+    }
+}
+
+#[test]
+fn unknown_terrain_is_a_clear_error() {
+    let e = Mpc::new("no-such-terrain").err().expect("must fail");
+    assert!(e.contains("no-such-terrain") && e.contains("compiled"), "{e}");
+}
