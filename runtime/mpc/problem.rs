@@ -196,12 +196,6 @@ impl CasadiCall {
         }
     }
 
-    /// Zeroes the work arrays (so a call cannot depend on what an earlier call left there).
-    pub fn clear_work(&mut self) {
-        self.iw.fill(0);
-        self.w.fill(0.0);
-    }
-
     /// Calls the function; `inputs`/`outputs` are dense buffers of the generated sizes.
     /// Returns the function's return code (0 = success).
     pub fn call(&mut self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> i32 {

@@ -7,6 +7,9 @@ use super::problem::{CasadiCall, QpData};
 use super::registry::Entry;
 use super::Status;
 
+/// Serializes calls into the generated reference solvers (static solver memory in the C).
+static REF_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Length of the NLP parameter vector for `n` intervals.
 pub fn npd(n: usize) -> usize {
     2 + 4 * n + 2 * n + 2 * (n + 1) + 2 + (n + 1) + 4 + 2
@@ -123,9 +126,9 @@ impl Reference {
         let rc = {
             let ins: [&[f64]; 8] = [&self.z0, &self.pd, &self.lbx, &self.ubx, &self.lbg, &self.ubg, &self.lam_x0, &self.lam_g0];
             let mut outs: [&mut [f64]; 6] = [&mut self.z, &mut self.f, &mut self.g, &mut self.lam_x, &mut self.lam_g, &mut self.lam_p];
-            // The generated sqpmethod+qrqp reads work memory an earlier call left behind (found:
-            // failures after a previous solve, none from a zeroed buffer), so start clean.
-            self.call.clear_work();
+            // The generated sqpmethod keeps its solver struct in static memory (one slot,
+            // CASADI_MAX_NUM_THREADS = 1): calls from several threads must not overlap.
+            let _guard = REF_LOCK.lock().unwrap_or_else(|e| e.into_inner());
             self.call.call(&ins, &mut outs)
         };
         for k in 0..=n {
@@ -139,7 +142,6 @@ impl Reference {
         let finite = self.z.iter().all(|v| v.is_finite());
         let scale = 1.0 + qp.x0[1].abs() + qp.u_max.abs().max(qp.u_min.abs());
         let in_bounds = self.tau.iter().all(|&t| t >= qp.u_min - 1e-9 * scale && t <= qp.u_max + 1e-9 * scale);
-        if std::env::var_os("MTC_DEBUG_REF").is_some() { eprintln!("ref rc {rc} gmax {gmax:e} finite {finite} in_bounds {in_bounds} f {}", self.f[0]); }
         if rc != 0 || !finite || !(gmax <= 1e-6 * scale) || !in_bounds {
             return Status::NumericalError;
         }
