@@ -7,7 +7,7 @@
 //! prefix to stay unique in the final binary.
 //!
 //! Per-terrain firmware: `MTC_TERRAINS=flat,incline-8 cargo build --release` compiles only
-//! those terrain folders (plus `model/`, which is always needed). Unset: every folder.
+//! those terrain folders (plus `model/` and `mpc/`, the shared reference MPC solver, which are always needed). Unset: every folder.
 //! For each compiled folder the build sets `cfg(mtc_gen = "<ident>")`. Folders holding the MPC
 //! codegen (`mtc_<ident>_mpc_data.c`) are listed in `$OUT_DIR/mpc_registry.rs`, the terrain
 //! registry of `mtc::mpc::registry` (so terrains not compiled in are simply absent).
@@ -17,7 +17,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// Folders compiled whatever `MTC_TERRAINS` says.
-const ALWAYS: &[&str] = &["model"];
+const ALWAYS: &[&str] = &["model", "mpc"];
 
 fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(dir)
@@ -101,12 +101,10 @@ fn main() {
         if dir.join(format!("mtc_{ident}_mpc_data.c")).is_file() {
             let f = |s: &str| format!("mtc_{ident}_mpc_{s}");
             mpc_registry.push_str(&format!(
-                "    mpc_entry!({ident}, {name:?}, {}, {}, {}, {}, {}),\n",
+                "    mpc_entry!({ident}, {name:?}, {}, {}, {}),\n",
                 f("consts"),
                 f("data"),
-                f("data_work"),
-                f("ref"),
-                f("ref_work")
+                f("data_work")
             ));
         }
         compiled.push(name);

@@ -2,11 +2,12 @@
 
 Per terrain this writes into generated/<terrain>/ (all symbols prefixed `mtc_<ident>_mpc_`):
 
-- `mpc_data.c/.h`: CasADi function `mtc_<ident>_mpc_data(p) -> (A, b, x_des, x_imp_des, k_imp, dt, r_c)`,
+- `mtc_<ident>_mpc_data.c/.h`: CasADi function `mtc_<ident>_mpc_data(p) -> (A, b, x_des, x_imp_des, k_imp, dt, r_c)`,
   the problem data of one tick (used by the `default` solver in Rust, runtime/mpc/).
-- `mpc_ref.c/.h`: CasADi `nlpsol` sqpmethod + qrqp (the paper's configuration) over the same
-  problem, `mtc_<ident>_mpc_ref(x0, p, lbx, ubx, lbg, ubg, lam_x0, lam_g0) -> (x, f, g, lam_x, lam_g, lam_p)`:
-  the `reference` solver.
+- generated/mpc/`mtc_mpc_ref.c/.h` (once, `generate_global`): CasADi `nlpsol` sqpmethod + qrqp
+  (the paper's configuration) over the same problem, parametrized by the tick's problem data
+  (so one solver serves all terrains), `mtc_mpc_ref(x0, p, lbx, ubx, lbg, ubg, lam_x0, lam_g0)
+  -> (x, f, g, lam_x, lam_g, lam_p)`: the `reference` solver.
 - `mpc_consts.c/.h`: sizes, weights, default bounds, step time, m, g, nominal impact states and the
   linearized impact map constants (`mtc_<ident>_mpc_consts`, layout in the header).
 
@@ -142,7 +143,8 @@ class Problem:
              self.kimp, ca.vertcat(*self.dt), ca.vertcat(*self.rc), ca.vertcat(*self.sel)],
             ["p"], ["A", "b", "x_des", "x_imp_des", "k_imp", "dt", "r_c", "sel"])
 
-    def nlp(self):
+    @staticmethod
+    def nlp_of(N):
         """The reference NLP (it is the QP) over z = [x_0..x_N, u_0..u_{N-1}], with
         x_imp = M x_{k_imp} + c eliminated (keeps the KKT system banded for qrqp; the same QP as
         the one over [x_0..x_N, x_imp, u] with the impact equality, see the module doc).
@@ -150,9 +152,10 @@ class Problem:
         Its parameter vector is the tick's problem data (output of the data function), so the
         reference and the default solver solve the identical problem:
         pd = [x_init (2), A (2x2N, column-major), b (2N), x_des (2(N+1)), x_imp_des (2),
-              sel (N+1, 1 at k_imp), M (4, row-major), c (2)].
+              sel (N+1, 1 at k_imp), M (4, row-major), c (2), diag Q (2), diag Q_imp (2), H (1)].
+        Nothing in it is terrain-specific, so one reference solver serves every terrain with
+        the same N (generated once into generated/mpc/).
         """
-        N = self.N
         X = ca.SX.sym("X", 2, N + 1)
         U = ca.SX.sym("U", N)
         z = ca.vertcat(ca.vec(X), U)
@@ -166,15 +169,18 @@ class Problem:
         sel = pd[o:o + N + 1]; o += N + 1
         M = ca.reshape(pd[o:o + 4], 2, 2).T; o += 4
         c = pd[o:o + 2]; o += 2
+        Q = ca.diag(pd[o:o + 2]); o += 2
+        Qimp = ca.diag(pd[o:o + 2]); o += 2
+        H = pd[o]; o += 1
         assert o == npd(N)
         f = 0
         for k in range(N):
-            f += self.H * U[k] ** 2
+            f += H * U[k] ** 2
         for k in range(1, N + 1):
             e = X[:, k] - xd[:, k]
-            f += ca.mtimes([e.T, self.Q, e])
+            f += ca.mtimes([e.T, Q, e])
             ei = ca.mtimes(M, X[:, k]) + c - xid  # x_imp - x_imp_des if k == k_imp
-            f += sel[k] * ca.mtimes([ei.T, self.Qimp, ei])
+            f += sel[k] * ca.mtimes([ei.T, Qimp, ei])
         g = [X[:, 0] - x_init]
         for k in range(N):
             # xs_k = x_imp = M x_k + c at k == k_imp, else x_k (banded: x_imp eliminated)
@@ -182,7 +188,8 @@ class Problem:
             g.append(X[:, k + 1] - (ca.mtimes(A[:, 2 * k:2 * k + 2], xs) + b[:, k] * U[k]))
         return {"x": z, "p": pd, "f": f, "g": ca.vertcat(*g)}
 
-    def reference_solver(self):
+    @staticmethod
+    def reference_solver(N):
         opts = {
             "qpsol": "qrqp",
             "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
@@ -196,12 +203,12 @@ class Problem:
             "tol_du": 1e-10,
             "max_iter": 20,
         }
-        return ca.nlpsol("mtc_%s_mpc_ref" % self.ident, "sqpmethod", self.nlp(), opts)
+        return ca.nlpsol("mtc_mpc_ref", "sqpmethod", Problem.nlp_of(N), opts)
 
 
 def npd(N):
     """Length of the reference NLP's parameter vector (see Problem.nlp)."""
-    return 2 + 4 * N + 2 * N + 2 * (N + 1) + 2 + (N + 1) + 4 + 2
+    return 2 + 4 * N + 2 * N + 2 * (N + 1) + 2 + (N + 1) + 4 + 2 + 5
 
 
 def impact_constants(o):
@@ -270,7 +277,22 @@ def generate_terrain(gait_path, out_dir, terrain):
     prob = Problem(lib, cfg, ident)
     ban = lambda a, b: "".join("%s %s%s\n" % (a, l[3:], b) for l in bn.banner(GENERATOR, sha).splitlines(True) for l in [l.rstrip("\n")])
     write_c(prob.data_function(), out_dir, "mtc_%s_mpc_data" % ident, ban)
-    write_c(prob.reference_solver(), out_dir, "mtc_%s_mpc_ref" % ident, ban)
     h, src = consts_files(prob, ident, sha)
     (out_dir / "mpc_consts.h").write_text(h)
     (out_dir / "mpc_consts.c").write_text(src)
+
+
+def generate_global(root, out_dir):
+    """generated/mpc/: the reference solver (sqpmethod + qrqp), shared by all terrains."""
+    out = Path(out_dir) / "mpc"
+    out.mkdir(parents=True, exist_ok=True)
+    N = int(config("default")["N"])
+    sha = bn.sha256_of([CONFIG] + SOURCES)
+    ban = lambda a, b: "".join("%s %s%s\n" % (a, l[3:], b) for l in bn.banner(GENERATOR, sha).splitlines())
+    write_c(Problem.reference_solver(N), out, "mtc_mpc_ref", ban)
+    h = bn.banner(GENERATOR, sha) + "#ifndef MTC_MPC_REF_CONSTS_H\n#define MTC_MPC_REF_CONSTS_H\n"
+    h += "/* [N, length of the NLP parameter vector] of mtc_mpc_ref */\nextern const double mtc_mpc_ref_consts[2];\n#endif\n"
+    (out / "mtc_mpc_ref_consts.h").write_text(h)
+    src = bn.banner(GENERATOR, sha) + '#include "mtc_mpc_ref_consts.h"\n'
+    src += "const double mtc_mpc_ref_consts[2] = {%d, %d};\n" % (N, npd(N))
+    (out / "mtc_mpc_ref_consts.c").write_text(src)

@@ -81,7 +81,7 @@ impl Mpc {
             data: DataEval::new(e, consts.n),
             qp: QpData::new(&consts),
             default: active_set::Solver::new(consts.n),
-            reference: reference::Reference::new(e, consts.n),
+            reference: reference::Reference::new(e, consts.n).map_err(|m| format!("terrain {terrain:?}: {m}"))?,
         })
     }
 

@@ -1,5 +1,6 @@
 //! The `reference` solver: the paper's configuration, CasADi `sqpmethod` + `qrqp`, as generated C
-//! (`mtc_<ident>_mpc_ref`), over the same [`QpData`] as the default solver. Its NLP parameter is
+//! (`mtc_mpc_ref` in generated/mpc/, one for all terrains), over the same [`QpData`] as the
+//! default solver. Its NLP parameter is
 //! the tick's problem data (layout in codegen/mtc_codegen/mpc.py `Problem.nlp`), so both solvers
 //! solve the identical problem. The NLP's variables are `[x_0..x_N, u_0..u_{N−1}]` (x_imp
 //! eliminated, `x_imp = M x_{k_imp} + c`). Buffers are allocated once; a solve allocates nothing.
@@ -12,7 +13,7 @@ static REF_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Length of the NLP parameter vector for `n` intervals.
 pub fn npd(n: usize) -> usize {
-    2 + 4 * n + 2 * n + 2 * (n + 1) + 2 + (n + 1) + 4 + 2
+    2 + 4 * n + 2 * n + 2 * (n + 1) + 2 + (n + 1) + 4 + 2 + 5
 }
 
 /// Workspace and result of the reference solver.
@@ -42,11 +43,16 @@ pub struct Reference {
 }
 
 impl Reference {
-    /// Buffers for terrain `e` with `n` intervals (allocates; call at set-up).
-    pub fn new(e: &Entry, n: usize) -> Reference {
+    /// Buffers for terrain `e` with `n` intervals (allocates; call at set-up). Fails when the
+    /// shared reference solver was generated for another N.
+    pub fn new(e: &Entry, n: usize) -> Result<Reference, String> {
+        let rc = (e.reference_consts)();
+        if rc.len() != 2 || rc[0] as usize != n || rc[1] as usize != npd(n) {
+            return Err(format!("the reference solver (generated/mpc) is for N = {}, the terrain has N = {n} (regenerate with `mtc gen`)", rc.first().copied().unwrap_or(f64::NAN)));
+        }
         let nz = 2 * (n + 1) + n;
         let ng = 2 * n + 2;
-        Reference {
+        Ok(Reference {
             n,
             call: CasadiCall::new(e.reference, e.reference_work),
             z0: vec![0.0; nz],
@@ -66,7 +72,7 @@ impl Reference {
             tau: vec![0.0; n],
             x: vec![[0.0; 2]; n + 1],
             x_imp: [0.0; 2],
-        }
+        })
     }
 
     /// Solves; `NumericalError` when the solver fails or its result violates the constraints.
@@ -115,6 +121,11 @@ impl Reference {
         put(pd, qp.map.m[1][1]);
         put(pd, qp.map.c[0]);
         put(pd, qp.map.c[1]);
+        put(pd, qp.q[0]);
+        put(pd, qp.q[1]);
+        put(pd, qp.q_imp[0]);
+        put(pd, qp.q_imp[1]);
+        put(pd, qp.h);
         let iu = 2 * (n + 1);
         for k in 0..n {
             self.lbx[iu + k] = qp.u_min;

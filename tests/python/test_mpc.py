@@ -64,7 +64,9 @@ def test_solution_matches_independent_qp(theta, L, t_imp, extra, solver):
     tau_ind = z[i:i + n]
     tau = np.array(d["tau"])
     assert np.max(np.abs(tau - tau_ind)) < 1e-6, (solver, np.max(np.abs(tau - tau_ind)))
-    assert np.all(tau >= d["qp"]["u_min"]) and np.all(tau <= d["qp"]["u_max"])
+    # the default never leaves the bounds; qrqp's result may by round-off
+    slack = 0.0 if solver == "default" else 1e-9
+    assert np.all(tau >= d["qp"]["u_min"] - slack) and np.all(tau <= d["qp"]["u_max"] + slack)
     x = np.array(d["x"])
     assert np.max(np.abs(x.ravel() - z[:2 * (n + 1)])) < 1e-5 * (1 + np.max(np.abs(x)))
 
@@ -185,8 +187,18 @@ def test_generation_is_deterministic(tmp_path):
     mpc.generate_terrain(gait, a, TERRAIN)
     mpc.generate_terrain(gait, b, TERRAIN)
     names = sorted(p.name for p in a.iterdir())
-    assert names == sorted(p.name for p in b.iterdir()) and len(names) == 6
+    assert names == sorted(p.name for p in b.iterdir()) and len(names) == 4
     for n in names:
         assert (a / n).read_bytes() == (b / n).read_bytes(), n
         text = (a / n).read_text()
         assert "DO NOT EDIT" in text.splitlines()[0] and "inputs sha256:" in text.splitlines()[1]
+
+
+def test_global_reference_generation_is_deterministic(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    mpc.generate_global(ROOT, a)
+    mpc.generate_global(ROOT, b)
+    names = sorted(p.name for p in (a / "mpc").iterdir())
+    assert names == ["mtc_mpc_ref.c", "mtc_mpc_ref.h", "mtc_mpc_ref_consts.c", "mtc_mpc_ref_consts.h"]
+    for n in names:
+        assert (a / "mpc" / n).read_bytes() == (b / "mpc" / n).read_bytes(), n
