@@ -179,3 +179,22 @@ fn unknown_terrain_is_a_clear_error() {
     let e = Mpc::new("no-such-terrain").err().expect("must fail");
     assert!(e.contains("no-such-terrain") && e.contains("compiled"), "{e}");
 }
+
+/// The earlier map (eq. LAplus linearized at a pre-impact state) runs through both solvers alike.
+#[test]
+fn reduced_order_map_in_the_horizon() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let c = mpc.consts;
+    let x_pre = [c.nominal.minus[0] + 0.02, c.nominal.minus[1] - 1.0];
+    let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::ReducedOrder, Some(x_pre));
+    assert_ne!(p.map, c.linearized);
+    assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
+    let tr = mpc.reference.tau.clone();
+    assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
+    let d = tr.iter().zip(&mpc.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(d <= 1e-6, "max |dtau| {d}");
+    // the post-impact prediction is eq. LAplus's tangent at x_pre applied to the pre-impact state
+    let xi = p.map.apply(mpc.default.x[mpc.qp.k_imp]);
+    assert_eq!(xi, mpc.default.x_imp);
+}
