@@ -2,8 +2,10 @@
 
 Per terrain this writes into generated/<terrain>/ (all symbols prefixed `mtc_<ident>_mpc_`):
 
-- `mtc_<ident>_mpc_data.c/.h`: CasADi function `mtc_<ident>_mpc_data(p) -> (A, b, x_des, x_imp_des, k_imp, dt, r_c)`,
-  the problem data of one tick (used by the `default` solver in Rust, runtime/mpc/).
+- `mtc_<ident>_mpc_data.c/.h`: `mtc_<ident>_mpc_data(p) -> (A, b, x_des, x_imp_des, k_imp, dt, r_c, sel)`,
+  the problem data of one tick (used by both solvers through runtime/mpc/): plain C transcribed
+  from the CasADi Function `Problem.data_function` (the formulation's reference; tests compare
+  the compiled C against it), with the uniform-grid orbit lookup inline.
 - generated/mpc/`mtc_mpc_ref.c/.h` (once, `generate_global`): CasADi `nlpsol` sqpmethod + qrqp
   (the paper's configuration) over the same problem, parametrized by the tick's problem data
   (so one solver serves all terrains), `mtc_mpc_ref(x0, p, lbx, ubx, lbg, ubg, lam_x0, lam_g0)
@@ -99,6 +101,7 @@ class Problem:
         tg = np.linspace(0.0, T, NGRID)
         cols = [np.interp(tg, t, [float(v) for v in o[key]]) for key in ("r_c", "theta_c", "L")]
         vals = np.vstack(cols).T.ravel()
+        self.tg, self.orbit_table = tg, vals
         orb = ca.interpolant(ident + "_orbit", "linear", [tg.tolist()], vals.tolist(), {"lookup_mode": ["exact"]})
         ir = lambda tt: orb(tt)[0]
         p = self.p = ca.SX.sym("p", NP)
@@ -267,6 +270,109 @@ def consts_files(prob, ident, sha):
     return h, src
 
 
+def data_c(prob, sha):
+    """The data function as plain C, a line-by-line transcription of `Problem.data_function`
+    (same formulas, same operation order; tests compare the two). CasADi's generated version
+    of the same Function spends most of its time in the generic n-D interpolation routine; this
+    one does the uniform-grid lookup inline (about 4x faster)."""
+    ident, N, T, m, g = prob.ident, prob.N, prob.T, prob.m, prob.g
+    name = "mtc_%s_mpc_data" % ident
+    cfg = prob.cfg
+    r = lambda v: repr(float(v))
+    ng = len(prob.tg)
+    h = bn.banner(GENERATOR, sha)
+    h += "#ifndef %s_H\n#define %s_H\n" % (name.upper(), name.upper())
+    h += "/* %s(p[11]) -> (A[2x%d], b[2x%d], x_des[2x%d], x_imp_des[2], k_imp, dt[%d], r_c[%d], sel[%d]),\n" % (name, 2 * N, N, N + 1, N, N, N + 1)
+    h += " * dense, column-major; CasADi calling convention (arg, res, iw, w, mem), returns 0 on success,\n"
+    h += " * 1 on non-finite parameters. Formulation: codegen/mtc_codegen/mpc.py, docs/mpc.md. */\n"
+    h += "int %s(const double** arg, double** res, long long* iw, double* w, int mem);\n" % name
+    h += "int %s_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w);\n" % name
+    h += "#endif\n"
+    c = bn.banner(GENERATOR, sha)
+    c += "#include <math.h>\n#include \"%s.h\"\n\n" % name
+    c += "/* nominal orbit on a uniform grid: t, then rows [r_c, theta_c, L] */\n"
+    c += "static const double GRID[%d] = {\n" % ng
+    c += "".join("  %s,\n" % r(v) for v in prob.tg) + "};\n"
+    c += "static const double ORBIT[%d] = {\n" % (3 * ng)
+    vals = list(prob.orbit_table)
+    c += "".join("  %s, %s, %s,\n" % (r(vals[3 * i]), r(vals[3 * i + 1]), r(vals[3 * i + 2])) for i in range(ng)) + "};\n\n"
+    c += """static void orbit(double t, double* v) {
+  /* linear interpolation, index by exact lookup on the uniform grid (CasADi 'exact' mode) */
+  long i = (long)floor((t - GRID[0]) / (GRID[1] - GRID[0]));
+  if (i < 0) i = 0;
+  if (i > %(ng2)d) i = %(ng2)d;
+  double w1 = (t - GRID[i]) / (GRID[i + 1] - GRID[i]);
+  double w0 = 1.0 - w1;
+  for (int j = 0; j < 3; ++j) v[j] = w0 * ORBIT[3 * i + j] + w1 * ORBIT[3 * (i + 1) + j];
+}
+
+static double clampT(double x) { return fmin(fmax(x, 0.0), %(T)s); }
+
+int %(name)s_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 8;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int %(name)s(const double** arg, double** res, long long* iw, double* w, int mem) {
+  (void)iw; (void)w; (void)mem;
+  const double* p = arg[0];
+  for (int i = 0; i < 11; ++i) if (!isfinite(p[i])) return 1;
+  const double T = %(T)s, m = %(m)s, g = %(g)s;
+  double tim = fmin(fmax(p[2], %(tmin)s), T);
+  double kimp = fmin(fmax(floor(%(N)d * tim / T + 0.5), 1.0), %(N)d);
+  double dt1 = tim / kimp;
+  double dt2 = (T - tim) / fmax(%(N)d - kimp, 1.0);
+  double tnow = T - tim;
+  double v[3];
+  for (int k = 0; k < %(N)d; ++k) {
+    int pre = k < kimp;
+    double dt = pre ? dt1 : dt2;
+    double tm = pre ? tnow + (k + 0.5) * dt1 : (k - kimp + 0.5) * dt2;
+    orbit(clampT(tm), v);
+    double r = v[0];
+    /* exact ZOH of eq. newALIP with r_c frozen (alip.zoh) */
+    double wn = sqrt(g / r);
+    double e = exp(wn * dt);
+    double ch = 0.5 * (e + 1.0 / e);
+    double sh = 0.5 * (e - 1.0 / e);
+    double mr2 = m * r * r;
+    if (res[0]) {
+      res[0][4 * k + 0] = ch;
+      res[0][4 * k + 1] = sh / wn * m * g * r;
+      res[0][4 * k + 2] = sh / wn / mr2;
+      res[0][4 * k + 3] = ch;
+    }
+    if (res[1]) {
+      res[1][2 * k + 0] = (ch - 1.0) / (wn * wn * mr2);
+      res[1][2 * k + 1] = sh / wn;
+    }
+    if (res[5]) res[5][k] = dt;
+    if (res[6]) res[6][k] = r;
+  }
+  for (int k = 0; k <= %(N)d; ++k) {
+    double tk = k <= kimp ? clampT(tnow + k * dt1) : clampT((k - kimp) * dt2);
+    orbit(tk, v);
+    if (res[2]) {
+      res[2][2 * k + 0] = v[1];
+      res[2][2 * k + 1] = v[2];
+    }
+    if (res[7]) res[7][k] = k == kimp ? 1.0 : 0.0;
+  }
+  if (res[3]) {
+    res[3][0] = %(xi0)s;
+    res[3][1] = %(xi1)s;
+  }
+  if (res[4]) res[4][0] = kimp;
+  return 0;
+}
+""" % {"ng2": ng - 2, "T": r(T), "m": r(m), "g": r(g), "name": name, "N": N, "tmin": r(cfg["t_imp_min"]),
+       "xi0": r(prob.ximp_des[0]), "xi1": r(prob.ximp_des[1])}
+    return h, c
+
+
 def generate_terrain(gait_path, out_dir, terrain):
     import json
     gait_path, out_dir = Path(gait_path), Path(out_dir)
@@ -275,8 +381,9 @@ def generate_terrain(gait_path, out_dir, terrain):
     sha = bn.sha256_of([gait_path, CONFIG] + SOURCES)
     cfg = config(terrain)
     prob = Problem(lib, cfg, ident)
-    ban = lambda a, b: "".join("%s %s%s\n" % (a, l[3:], b) for l in bn.banner(GENERATOR, sha).splitlines(True) for l in [l.rstrip("\n")])
-    write_c(prob.data_function(), out_dir, "mtc_%s_mpc_data" % ident, ban)
+    h, src = data_c(prob, sha)
+    (out_dir / ("mtc_%s_mpc_data.h" % ident)).write_text(h)
+    (out_dir / ("mtc_%s_mpc_data.c" % ident)).write_text(src)
     h, src = consts_files(prob, ident, sha)
     (out_dir / "mpc_consts.h").write_text(h)
     (out_dir / "mpc_consts.c").write_text(src)

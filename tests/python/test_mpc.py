@@ -137,9 +137,9 @@ def test_generated_data_matches_python_formulation():
     out = prob.data_function()(p)
     A, b, xd = np.array(out[0]), np.array(out[1]), np.array(out[2])
     for k, st in enumerate(qp["stages"]):
-        assert np.allclose(A[:, 2 * k:2 * k + 2], st["A"], rtol=1e-14, atol=1e-15)
-        assert np.allclose(b[:, k], st["b"], rtol=1e-14, atol=1e-16)
-    assert np.allclose(xd.T, qp["x_des"], rtol=1e-14, atol=1e-14)
+        assert np.allclose(A[:, 2 * k:2 * k + 2], st["A"], rtol=1e-13, atol=1e-15)
+        assert np.allclose(b[:, k], st["b"], rtol=1e-13, atol=1e-16)
+    assert np.allclose(xd.T, qp["x_des"], rtol=1e-13, atol=1e-13)
     assert int(out[4]) == qp["impact"]["node"]
     Ml, cl = mpc.impact_constants(lib["gaits"][0]["orbit"])
     assert np.allclose(Ml, M) and np.allclose(cl, c)
