@@ -16,4 +16,5 @@ Each must be deterministic (byte-identical output for the same inputs), open eve
 GENERATORS = [
     "model",
     "footplace",
+    "mpc",
 ]

@@ -29,12 +29,26 @@ enum Cmd {
     },
     /// Simulator in lockstep over loopback UDP with a PD controller; last line `realtime_factor: X`.
     Sim(crate::sim::BenchArgs),
+    /// Stance-ankle MPC: reference (sqpmethod+qrqp) vs default solver, median/p99, speedup.
+    #[command(after_help = "Example:\n  mtc bench mpc --terrain flat --cases 1000")]
+    Mpc {
+        /// Terrain (compiled in).
+        #[arg(long, default_value = "flat")]
+        terrain: String,
+        /// Random feasible cases (same inputs for both solvers).
+        #[arg(long, default_value_t = 1000)]
+        cases: usize,
+        /// JSON summary (the last line stays `speedup: X`).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Footplace { terrain, per_batch, batches } => footplace_bench(terrain, per_batch, batches),
         Cmd::Sim(b) => crate::sim::bench(b),
+        Cmd::Mpc { terrain, cases, json } => crate::mpc::bench(&terrain, cases, json),
     }
 }
 

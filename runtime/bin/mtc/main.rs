@@ -10,6 +10,7 @@ mod gait_design;
 mod gen;
 mod sim;
 mod model;
+mod mpc;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -25,6 +26,8 @@ enum Cmd {
     Gait(gait::Args),
     /// Benchmarks (medians, ratios against the reference in the same run).
     Bench(bench::Args),
+    /// Stance-ankle MPC: solve once for a terrain and state (torques, predicted states, the QP).
+    Mpc(mpc::Args),
     /// Regenerate generated/ from trajectories/ (C code, tables), or --check it.
     Gen(gen::Args),
     /// Lateral foot placement from angular momentum (lut or direct method), or the table's ranges.
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         Cmd::Footplace(a) => footplace::run(a),
         Cmd::Sim(a) => sim::run(a),
         Cmd::Model(a) => model::run(a),
+        Cmd::Mpc(a) => mpc::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
