@@ -244,10 +244,11 @@ pub fn generated_shapes() -> Vec<(&'static str, Vec<(usize, usize, usize)>, Vec<
             // SAFETY: the generated sparsity getters return pointers to static arrays
             // [nrow, ncol, ...] for indices below n_in / n_out.
             unsafe {
-                // (rows, cols, nnz): nnz = colind[ncol]
+                // (rows, cols, nnz). CasADi's compressed column format [nrow, ncol, colind.., row..]
+                // has colind[0] = 0; a 1 there marks the compact form of a dense pattern.
                 let sp = |p: *const c_longlong| {
                     let (r, k) = (*p as usize, *p.add(1) as usize);
-                    (r, k, *p.add(2 + k) as usize)
+                    if *p.add(2) == 1 { (r, k, r * k) } else { (r, k, *p.add(2 + k) as usize) }
                 };
                 let ins = (0..c::$nin()).map(|i| sp(c::$spin(i))).collect();
                 let outs = (0..c::$nout()).map(|i| sp(c::$spout(i))).collect();

@@ -37,7 +37,7 @@ int mtc_model_D_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *s
 #define mtc_model_D_SZ_ARG 4
 #define mtc_model_D_SZ_RES 2
 #define mtc_model_D_SZ_IW 0
-#define mtc_model_D_SZ_W 3760
+#define mtc_model_D_SZ_W 3756
 int mtc_model_Cqd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_Cqd_checkout(void);
 void mtc_model_Cqd_release(int mem);
@@ -109,7 +109,7 @@ int mtc_model_com_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define mtc_model_com_SZ_ARG 4
 #define mtc_model_com_SZ_RES 11
 #define mtc_model_com_SZ_IW 0
-#define mtc_model_com_SZ_W 1058
+#define mtc_model_com_SZ_W 1051
 int mtc_model_com_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_com_vel_checkout(void);
 void mtc_model_com_vel_release(int mem);
@@ -127,7 +127,7 @@ int mtc_model_com_vel_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define mtc_model_com_vel_SZ_ARG 6
 #define mtc_model_com_vel_SZ_RES 11
 #define mtc_model_com_vel_SZ_IW 0
-#define mtc_model_com_vel_SZ_W 1186
+#define mtc_model_com_vel_SZ_W 1179
 int mtc_model_feet(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_feet_checkout(void);
 void mtc_model_feet_release(int mem);
@@ -145,7 +145,7 @@ int mtc_model_feet_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define mtc_model_feet_SZ_ARG 4
 #define mtc_model_feet_SZ_RES 11
 #define mtc_model_feet_SZ_IW 0
-#define mtc_model_feet_SZ_W 1058
+#define mtc_model_feet_SZ_W 1051
 int mtc_model_springs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_springs_checkout(void);
 void mtc_model_springs_release(int mem);
@@ -163,7 +163,7 @@ int mtc_model_springs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define mtc_model_springs_SZ_ARG 6
 #define mtc_model_springs_SZ_RES 13
 #define mtc_model_springs_SZ_IW 21
-#define mtc_model_springs_SZ_W 1203
+#define mtc_model_springs_SZ_W 1196
 int mtc_model_contact_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_left_checkout(void);
 void mtc_model_contact_left_release(int mem);
@@ -181,7 +181,7 @@ int mtc_model_contact_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mtc_model_contact_left_SZ_ARG 6
 #define mtc_model_contact_left_SZ_RES 12
 #define mtc_model_contact_left_SZ_IW 21
-#define mtc_model_contact_left_SZ_W 1751
+#define mtc_model_contact_left_SZ_W 1744
 int mtc_model_outputs_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_left_checkout(void);
 void mtc_model_outputs_left_release(int mem);
@@ -199,7 +199,7 @@ int mtc_model_outputs_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mtc_model_outputs_left_SZ_ARG 8
 #define mtc_model_outputs_left_SZ_RES 13
 #define mtc_model_outputs_left_SZ_IW 36
-#define mtc_model_outputs_left_SZ_W 2754
+#define mtc_model_outputs_left_SZ_W 2747
 int mtc_model_momentum_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_left_checkout(void);
 void mtc_model_momentum_left_release(int mem);
@@ -217,7 +217,7 @@ int mtc_model_momentum_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_momentum_left_SZ_ARG 5
 #define mtc_model_momentum_left_SZ_RES 11
 #define mtc_model_momentum_left_SZ_IW 0
-#define mtc_model_momentum_left_SZ_W 3183
+#define mtc_model_momentum_left_SZ_W 3176
 int mtc_model_contact_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_right_checkout(void);
 void mtc_model_contact_right_release(int mem);
@@ -235,7 +235,7 @@ int mtc_model_contact_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_contact_right_SZ_ARG 6
 #define mtc_model_contact_right_SZ_RES 12
 #define mtc_model_contact_right_SZ_IW 21
-#define mtc_model_contact_right_SZ_W 1784
+#define mtc_model_contact_right_SZ_W 1777
 int mtc_model_outputs_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_right_checkout(void);
 void mtc_model_outputs_right_release(int mem);
@@ -253,7 +253,7 @@ int mtc_model_outputs_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_outputs_right_SZ_ARG 8
 #define mtc_model_outputs_right_SZ_RES 13
 #define mtc_model_outputs_right_SZ_IW 36
-#define mtc_model_outputs_right_SZ_W 2733
+#define mtc_model_outputs_right_SZ_W 2726
 int mtc_model_momentum_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_right_checkout(void);
 void mtc_model_momentum_right_release(int mem);
@@ -271,7 +271,7 @@ int mtc_model_momentum_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define mtc_model_momentum_right_SZ_ARG 5
 #define mtc_model_momentum_right_SZ_RES 11
 #define mtc_model_momentum_right_SZ_IW 0
-#define mtc_model_momentum_right_SZ_W 3195
+#define mtc_model_momentum_right_SZ_W 3188
 void mtc_model_casadi_version(int* major, int* minor, int* patch);
 int mtc_model_casadi_int_size(void);
 int mtc_model_casadi_real_size(void);

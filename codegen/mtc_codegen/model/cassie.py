@@ -49,6 +49,7 @@ from . import mjcf, names as N, paths, sdf as sdfmod
 GRAVITY = 9.81
 LEG_BODIES = [b for b, _, _ in N.LEG_TREE]
 MOTOR_LEG_INDEX = [0, 1, 2, 3, 6]  # motors among the 7 leg coordinates
+TOE_REF = -1.5                     # rad, mid-range toe where the plantar four-bar branch is chosen
 
 
 def skew(v):
@@ -74,22 +75,25 @@ def rpy(r, p, y):
 
 
 def solve_trig(A, B, C, psi0, sign, k):
-    """A cos(x) + B sin(x) = C on the branch x = psi + sign*acos(C/rho) - 2 pi k, psi kept near psi0."""
+    """A cos(x) + B sin(x) = C on the branch x = psi + sign*acos(C/rho) - 2 pi k, psi kept near psi0
+    (rho = sqrt(A^2 + B^2); psi = atan2(B, A) unwrapped about psi0, so no branch cut near the SDF pose)."""
     rho = ca.sqrt(A * A + B * B)
     c0, s0 = np.cos(psi0), np.sin(psi0)
     psi = psi0 + ca.atan2(B * c0 - A * s0, A * c0 + B * s0)
-    return psi + sign * ca.acos(ca.fmin(ca.fmax(C / rho, -1), 1)) - 2 * np.pi * k
+    # no clamping: where the rod cannot close (|C/rho| > 1) the result is NaN, which the runtime reports
+    return psi + sign * ca.acos(C / rho) - 2 * np.pi * k
 
 
-def branch(A, B, C):
-    """Branch (psi0, sign, k) of solve_trig that gives the root nearest 0 for numeric A, B, C."""
+def branch(A, B, C, target=0.0):
+    """Branch (psi0, sign, k) of solve_trig that gives the root nearest `target` for numeric A, B, C."""
     psi0 = float(np.arctan2(B, A))
     al = float(np.arccos(np.clip(C / np.hypot(A, B), -1, 1)))
     best = None
     for sg in (1.0, -1.0):
         x = psi0 + sg * al
         k = round(x / (2 * np.pi))
-        r = abs(x - 2 * np.pi * k)
+        k = round((x - target) / (2 * np.pi))
+        r = abs(x - 2 * np.pi * k - target)
         if best is None or r < best[0]:
             best = (r, sg, k)
     return psi0, best[1], best[2]
@@ -184,11 +188,17 @@ class LegGeometry:
         return A, B, C, F
 
     def _branches(self):
+        """The assembly branches of the two closures. Heel: the root through the SDF pose (phi = 0).
+        Plantar four-bar: the SDF pose is its flat, singular configuration (crank, rod and foot
+        collinear), where the parallelogram and the crossed branch meet; the branch is chosen at
+        mid-range toe (-1.5 rad) as the parallelogram one (crank angle = toe angle within 1e-2)."""
         z = ca.DM.zeros(7)
         A, B, C = (float(x) for x in self._heel_coeffs(z)[:3])
         hb = branch(A, B, C)
-        A, B, C = (float(x) for x in self._crank_coeffs(z)[:3])
-        return hb, branch(A, B, C)
+        zr = ca.DM.zeros(7)
+        zr[6] = TOE_REF
+        A, B, C = (float(x) for x in self._crank_coeffs(zr)[:3])
+        return hb, branch(A, B, C, TOE_REF)
 
     def heel_phi(self, q):
         A, B, C, _, _ = self._heel_coeffs(q)
@@ -546,3 +556,30 @@ class Cassie:
 def load(path=None):
     """Parses the SDF (default: the installed package's cassie_v2.sdf) and builds the model."""
     return Cassie(sdfmod.parse(path or paths.sdf_path()))
+
+
+def stand_pose(m, knee=-1.2):
+    """A symmetric standing configuration (20): knees at `knee`, springs at rest (shin 0, heel phi 0),
+    feet flat (toe-heel line level), CoM above the foot-line midpoints in x, foot lines 0.0168 m
+    (the capsule radius) above z = 0. Newton on hip pitch, tarsus, toe per leg and the base height."""
+    x = ca.SX.sym("x", 4)      # hip pitch, tarsus, toe, base z (both legs alike)
+    q = ca.SX.zeros(20)
+    q[2] = x[3]
+    for i in (6, 13):
+        q[i + 2], q[i + 3], q[i + 5], q[i + 6] = x[0], knee, x[1], x[2]
+    f = m.feet(q)
+    tl, hl = f[0:3], f[3:6]
+    c = m.com(q)
+    r = ca.vertcat(m.legs["left"].heel_phi(q[6:13]), tl[2] - hl[2], c[0] - 0.5 * (tl[0] + hl[0]),
+                   0.5 * (tl[2] + hl[2]) - m.legs["left"].foot_radius)
+    rf = ca.rootfinder("stand", "newton", ca.Function("r", [x], [r]))
+    sol = np.array(rf(ca.DM([0.5, -knee, -1.5, 0.9]))).ravel()
+    qn = np.array(ca.Function("q", [x], [q])(sol)).ravel()
+    # the right leg: its own rigid tarsus and flat-foot toe (the SDF's legs differ slightly)
+    xr = ca.SX.sym("t", 2)
+    qr = ca.SX(qn)
+    qr[18], qr[19] = xr[0], xr[1]
+    fr = m.feet(qr)
+    rr = ca.rootfinder("stand_r", "newton", ca.Function("r", [xr], [ca.vertcat(m.legs["right"].heel_phi(qr[13:20]), fr[8] - fr[11])]))
+    qn[18:20] = np.array(rr(qn[18:20])).ravel()
+    return qn

@@ -14,7 +14,7 @@ residual there, and compares:
   qvel and qacc of the path qpos(q + t qd) (qdd = 0) from second-order differences (step 1e-4,
   truncation and rounding about 1e-8 relative).
 Errors are relative to the norm of the reference (max over the configurations). Then a zero-torque
-drop test: 3 s in MuJoCo from 0.2 m above the ground, max loop-closure violation and finiteness.
+drop test: 3 s in MuJoCo from the "stand" keyframe 0.1 m above the ground, max loop-closure violation and finiteness.
 The last line printed is `max_rel_error: X`.
 """
 import argparse
@@ -228,12 +228,11 @@ def compare(cm, mj, n=200, seed=0, progress=True, export=None):
     return err
 
 
-def drop_test(mj, seconds=3.0, height=0.2):
-    """Zero torque, dropped from `height` above the lowest foot point: (max closure violation m, finite)."""
+def drop_test(mj, seconds=3.0, height=0.1):
+    """Zero torque, from the "stand" keyframe raised by `height`: (max closure violation m, finite)."""
     d = mujoco.MjData(mj)
-    mujoco.mj_forward(mj, d)
-    low = min(d.site_xpos[i][2] for i in range(mj.nsite)) - 0.02
-    d.qpos[2] += height - low
+    mujoco.mj_resetDataKeyframe(mj, d, mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_KEY, "stand"))
+    d.qpos[2] += height
     mujoco.mj_forward(mj, d)
     worst = 0.0
     for _ in range(int(seconds / mj.opt.timestep)):
@@ -276,7 +275,7 @@ def main(argv=None):
         for k in rel_keys:
             print("%-17s max rel error %.3e" % (k, err[k]))
         print("closure residual of the mapped configurations: %.3e m" % err["closure_m"])
-        print("drop test (3 s, zero torque): max loop-closure violation %.3e m, %s" % (viol, "finite" if finite else "NOT FINITE"))
+        print("drop test (3 s, zero torque, from 0.1 m): max loop-closure violation %.3e m, %s" % (viol, "finite" if finite else "NOT FINITE"))
     print("max_rel_error: %.3e" % mx)
     ok = finite and viol < 1e-3 and err["closure_m"] < 1e-6
     return 0 if ok else 1

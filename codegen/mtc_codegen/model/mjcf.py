@@ -214,3 +214,9 @@ def leg_xml(sdf, s, motors):
     for body, joint in children["pelvis"]:
         emit(body, joint, pel, 3)
     return out
+
+
+def add_keyframe(xml, name, qpos):
+    """The MJCF with a <keyframe> holding `qpos` (before </mujoco>)."""
+    key = '  <keyframe>\n    <key name="%s" qpos="%s"/>\n  </keyframe>\n' % (name, fv(qpos))
+    return xml.replace("</mujoco>\n", key + "</mujoco>\n")
