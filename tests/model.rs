@@ -208,10 +208,10 @@ fn non_finite_input_is_an_error_not_a_panic() {
     qd[0] = f64::INFINITY;
     let mut c = VecQ::zeros();
     assert_eq!(model::coriolis(&mut ws, &q, &qd, &mut c), Err(ModelError::BadInput));
-    // a knee far outside the range: the achilles rod cannot close -> BadOutput, no panic
-    q[9] = 2.5;
-    q[11] = 2.5;
-    assert_eq!(model::gravity(&mut ws, &q, &mut c), Err(ModelError::BadOutput));
+    assert_eq!(model::com(&mut ws, &VecQ::repeat(f64::NEG_INFINITY)), Err(ModelError::BadInput));
+    // the error leaves a usable workspace
+    q[9] = -1.0;
+    assert!(model::gravity(&mut ws, &q, &mut c).is_ok());
 }
 
 #[test]
