@@ -13,8 +13,9 @@
 //! The closed chains (achilles rod, plantar rod), rods and crank included in the inertia, are solved
 //! exactly in the generated code; the heel-spring deflection is a function of knee, shin and tarsus.
 //!
-//! Usage: free functions over a [`Workspace`] (about 30 kB, allocate it once); every function checks
-//! its inputs and outputs for NaN/inf and returns [`ModelError`] instead of panicking.
+//! Usage: free functions over a [`Workspace`] (about 60 kB, allocate it once); every function checks
+//! its inputs and outputs for NaN/inf and returns [`ModelError`] instead of panicking. Each function
+//! evaluates the legs once; the controller should call [`evaluate`] (everything, one pass) per tick.
 use crate::ffi::model as c;
 use nalgebra::{SMatrix, SVector, Vector3};
 use std::os::raw::{c_int, c_longlong};
@@ -49,8 +50,8 @@ pub const TORQUE_LIMIT: [f64; NU] = [112.5, 112.5, 195.2, 195.2, 45.0, 112.5, 11
 /// Which foot is on the ground.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stance {
-    Left,
-    Right,
+    Left = 0,
+    Right = 1,
 }
 
 /// Why a model function returned no result.
@@ -236,6 +237,98 @@ pub fn angular_momentum(ws: &mut Workspace, stance: Stance, q: &VecQ, qd: &VecQ)
     Ok(l)
 }
 
+/// Everything the controller needs in one tick, from one evaluation of each leg
+/// ([`evaluate`]: about 25 us on the 2-core VM, against about 12 us for [`mass_matrix`] alone).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dynamics {
+    /// Mass matrix D(q).
+    pub d: MatQ,
+    /// Bias C(q, qd) qd + G(q).
+    pub bias: VecQ,
+    /// CoM position and velocity (W).
+    pub com: Vector3<f64>,
+    pub com_vel: Vector3<f64>,
+    /// Toe and heel points.
+    pub feet: Feet,
+    /// The four spring constraints.
+    pub springs: Kinematics<4>,
+    /// Line-foot contact of the left and right foot (`h` zero).
+    pub contact: [Kinematics<5>; 2],
+    /// The nine outputs for left and right stance.
+    pub outputs: [Kinematics<9>; 2],
+    /// Angular momentum about the left and right foot-line midpoints (W).
+    pub momentum: [Vector3<f64>; 2],
+}
+
+impl Default for Dynamics {
+    fn default() -> Self {
+        let z = Vector3::zeros();
+        Dynamics {
+            d: MatQ::zeros(),
+            bias: VecQ::zeros(),
+            com: z,
+            com_vel: z,
+            feet: Feet { toe_left: z, heel_left: z, toe_right: z, heel_right: z },
+            springs: Kinematics::default(),
+            contact: [Kinematics::default(); 2],
+            outputs: [Kinematics::default(); 2],
+            momentum: [z; 2],
+        }
+    }
+}
+
+impl Dynamics {
+    /// Contact of the stance foot.
+    pub fn contact_of(&self, st: Stance) -> &Kinematics<5> {
+        &self.contact[st as usize]
+    }
+    /// Outputs for a stance leg.
+    pub fn outputs_of(&self, st: Stance) -> &Kinematics<9> {
+        &self.outputs[st as usize]
+    }
+}
+
+/// Evaluates every quantity at (q, qd) into `out` (no allocation).
+pub fn evaluate(ws: &mut Workspace, q: &VecQ, qd: &VecQ, out: &mut Dynamics) -> Result<(), ModelError> {
+    let mut feet = SVector::<f64, 12>::zeros();
+    let [cl, cr] = &mut out.contact;
+    let [ol, or] = &mut out.outputs;
+    let [ml, mr] = &mut out.momentum;
+    cl.h.fill(0.0);
+    cr.h.fill(0.0);
+    // order of mtc_model_all's outputs (cassie.Cassie.all_names)
+    call(
+        ws,
+        c::mtc_model_all,
+        &[q.as_slice(), qd.as_slice()],
+        &mut [
+            out.d.as_mut_slice(),
+            out.bias.as_mut_slice(),
+            out.com.as_mut_slice(),
+            out.com_vel.as_mut_slice(),
+            feet.as_mut_slice(),
+            out.springs.h.as_mut_slice(),
+            out.springs.j.as_mut_slice(),
+            out.springs.jdqd.as_mut_slice(),
+            cl.j.as_mut_slice(),
+            cl.jdqd.as_mut_slice(),
+            ol.h.as_mut_slice(),
+            ol.j.as_mut_slice(),
+            ol.jdqd.as_mut_slice(),
+            ml.as_mut_slice(),
+            cr.j.as_mut_slice(),
+            cr.jdqd.as_mut_slice(),
+            or.h.as_mut_slice(),
+            or.j.as_mut_slice(),
+            or.jdqd.as_mut_slice(),
+            mr.as_mut_slice(),
+        ],
+    )?;
+    let v = |i: usize| Vector3::new(feet[i], feet[i + 1], feet[i + 2]);
+    out.feet = Feet { toe_left: v(0), heel_left: v(3), toe_right: v(6), heel_right: v(9) };
+    Ok(())
+}
+
 /// Shapes (rows, cols, nonzeros) of every input and output of every wrapped function, from the generated C
 /// (for tests: the wrappers above must pass buffers of exactly these sizes).
 pub fn generated_shapes() -> Vec<(&'static str, Vec<(usize, usize, usize)>, Vec<(usize, usize, usize)>)> {
@@ -270,6 +363,7 @@ pub fn generated_shapes() -> Vec<(&'static str, Vec<(usize, usize, usize)>, Vec<
         shapes!("outputs_right", mtc_model_outputs_right_n_in, mtc_model_outputs_right_n_out, mtc_model_outputs_right_sparsity_in, mtc_model_outputs_right_sparsity_out),
         shapes!("momentum_left", mtc_model_momentum_left_n_in, mtc_model_momentum_left_n_out, mtc_model_momentum_left_sparsity_in, mtc_model_momentum_left_sparsity_out),
         shapes!("momentum_right", mtc_model_momentum_right_n_in, mtc_model_momentum_right_n_out, mtc_model_momentum_right_sparsity_in, mtc_model_momentum_right_sparsity_out),
+        shapes!("all", mtc_model_all_n_in, mtc_model_all_n_out, mtc_model_all_sparsity_in, mtc_model_all_sparsity_out),
     ]
 }
 

@@ -54,6 +54,9 @@ fn generated_shapes_match_the_wrappers() {
         ("outputs_right", 2, &[(9, 1), (9, 20), (9, 1)]),
         ("momentum_left", 2, &[(3, 1)]),
         ("momentum_right", 2, &[(3, 1)]),
+        ("all", 2, &[(20, 20), (20, 1), (3, 1), (3, 1), (12, 1), (4, 1), (4, 20), (4, 1),
+                     (5, 20), (5, 1), (9, 1), (9, 20), (9, 1), (3, 1),
+                     (5, 20), (5, 1), (9, 1), (9, 20), (9, 1), (3, 1)]),
     ];
     let got = model::generated_shapes();
     assert_eq!(got.len(), expect.len());
@@ -177,6 +180,42 @@ fn jacobians_and_jdot_qd_by_differences() {
         let v = model::com_velocity(&mut ws, &q, &qd).unwrap();
         let fd = (model::com(&mut ws, &(q + qd * h)).unwrap() - model::com(&mut ws, &(q - qd * h)).unwrap()) / (2.0 * h);
         assert!((v - fd).abs().max() < 1e-7);
+    }
+}
+
+#[test]
+fn evaluate_all_equals_the_single_functions() {
+    let mut ws = Workspace::new();
+    let mut r = Lcg(6);
+    let q = config(&mut r);
+    let qd = velocity(&mut r);
+    let mut all = model::Dynamics::default();
+    model::evaluate(&mut ws, &q, &qd, &mut all).unwrap();
+    let mut d = MatQ::zeros();
+    model::mass_matrix(&mut ws, &q, &mut d).unwrap();
+    let (mut c, mut g) = (VecQ::zeros(), VecQ::zeros());
+    model::coriolis(&mut ws, &q, &qd, &mut c).unwrap();
+    model::gravity(&mut ws, &q, &mut g).unwrap();
+    assert!((all.d - d).abs().max() < 1e-12);
+    assert!((all.bias - (c + g)).abs().max() < 1e-9);
+    assert_eq!(all.feet, model::feet(&mut ws, &q).unwrap());
+    assert!((all.com - model::com(&mut ws, &q).unwrap()).abs().max() < 1e-14);
+    assert!((all.com_vel - model::com_velocity(&mut ws, &q, &qd).unwrap()).abs().max() < 1e-12);
+    let mut s = Kinematics::<4>::default();
+    model::springs(&mut ws, &q, &qd, &mut s).unwrap();
+    assert!((all.springs.j - s.j).abs().max() < 1e-12 && (all.springs.jdqd - s.jdqd).abs().max() < 1e-12);
+    for st in [Stance::Left, Stance::Right] {
+        let mut k5 = Kinematics::<5>::default();
+        model::contact(&mut ws, st, &q, &qd, &mut k5).unwrap();
+        assert!((all.contact_of(st).j - k5.j).abs().max() < 1e-12);
+        assert!((all.contact_of(st).jdqd - k5.jdqd).abs().max() < 1e-10);
+        let mut k9 = Kinematics::<9>::default();
+        model::outputs(&mut ws, st, &q, &qd, &mut k9).unwrap();
+        assert!((all.outputs_of(st).h - k9.h).abs().max() < 1e-12);
+        assert!((all.outputs_of(st).j - k9.j).abs().max() < 1e-12);
+        assert!((all.outputs_of(st).jdqd - k9.jdqd).abs().max() < 1e-10);
+        let l = model::angular_momentum(&mut ws, st, &q, &qd).unwrap();
+        assert!((all.momentum[st as usize] - l).abs().max() < 1e-10);
     }
 }
 

@@ -34,10 +34,10 @@ const casadi_int* mtc_model_D_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_D_sparsity_out(casadi_int i);
 int mtc_model_D_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_D_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_D_SZ_ARG 4
-#define mtc_model_D_SZ_RES 2
+#define mtc_model_D_SZ_ARG 6
+#define mtc_model_D_SZ_RES 13
 #define mtc_model_D_SZ_IW 0
-#define mtc_model_D_SZ_W 3756
+#define mtc_model_D_SZ_W 4682
 int mtc_model_Cqd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_Cqd_checkout(void);
 void mtc_model_Cqd_release(int mem);
@@ -53,9 +53,9 @@ const casadi_int* mtc_model_Cqd_sparsity_out(casadi_int i);
 int mtc_model_Cqd_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_Cqd_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define mtc_model_Cqd_SZ_ARG 7
-#define mtc_model_Cqd_SZ_RES 2
+#define mtc_model_Cqd_SZ_RES 13
 #define mtc_model_Cqd_SZ_IW 4
-#define mtc_model_Cqd_SZ_W 1197
+#define mtc_model_Cqd_SZ_W 1695
 int mtc_model_G(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_G_checkout(void);
 void mtc_model_G_release(int mem);
@@ -71,27 +71,9 @@ const casadi_int* mtc_model_G_sparsity_out(casadi_int i);
 int mtc_model_G_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_G_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define mtc_model_G_SZ_ARG 6
-#define mtc_model_G_SZ_RES 2
+#define mtc_model_G_SZ_RES 13
 #define mtc_model_G_SZ_IW 0
-#define mtc_model_G_SZ_W 1178
-int mtc_model_B(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int mtc_model_B_checkout(void);
-void mtc_model_B_release(int mem);
-void mtc_model_B_incref(void);
-void mtc_model_B_decref(void);
-casadi_int mtc_model_B_n_in(void);
-casadi_int mtc_model_B_n_out(void);
-casadi_real mtc_model_B_default_in(casadi_int i);
-const char* mtc_model_B_name_in(casadi_int i);
-const char* mtc_model_B_name_out(casadi_int i);
-const casadi_int* mtc_model_B_sparsity_in(casadi_int i);
-const casadi_int* mtc_model_B_sparsity_out(casadi_int i);
-int mtc_model_B_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int mtc_model_B_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_B_SZ_ARG 0
-#define mtc_model_B_SZ_RES 1
-#define mtc_model_B_SZ_IW 0
-#define mtc_model_B_SZ_W 0
+#define mtc_model_G_SZ_W 1685
 int mtc_model_com(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_com_checkout(void);
 void mtc_model_com_release(int mem);
@@ -106,10 +88,10 @@ const casadi_int* mtc_model_com_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_com_sparsity_out(casadi_int i);
 int mtc_model_com_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_com_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_com_SZ_ARG 4
-#define mtc_model_com_SZ_RES 11
+#define mtc_model_com_SZ_ARG 6
+#define mtc_model_com_SZ_RES 13
 #define mtc_model_com_SZ_IW 0
-#define mtc_model_com_SZ_W 1051
+#define mtc_model_com_SZ_W 1556
 int mtc_model_com_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_com_vel_checkout(void);
 void mtc_model_com_vel_release(int mem);
@@ -124,10 +106,10 @@ const casadi_int* mtc_model_com_vel_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_com_vel_sparsity_out(casadi_int i);
 int mtc_model_com_vel_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_com_vel_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_com_vel_SZ_ARG 6
-#define mtc_model_com_vel_SZ_RES 11
-#define mtc_model_com_vel_SZ_IW 0
-#define mtc_model_com_vel_SZ_W 1179
+#define mtc_model_com_vel_SZ_ARG 7
+#define mtc_model_com_vel_SZ_RES 13
+#define mtc_model_com_vel_SZ_IW 4
+#define mtc_model_com_vel_SZ_W 1698
 int mtc_model_feet(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_feet_checkout(void);
 void mtc_model_feet_release(int mem);
@@ -142,10 +124,10 @@ const casadi_int* mtc_model_feet_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_feet_sparsity_out(casadi_int i);
 int mtc_model_feet_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_feet_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_feet_SZ_ARG 4
-#define mtc_model_feet_SZ_RES 11
+#define mtc_model_feet_SZ_ARG 6
+#define mtc_model_feet_SZ_RES 13
 #define mtc_model_feet_SZ_IW 0
-#define mtc_model_feet_SZ_W 1051
+#define mtc_model_feet_SZ_W 1556
 int mtc_model_springs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_springs_checkout(void);
 void mtc_model_springs_release(int mem);
@@ -160,10 +142,10 @@ const casadi_int* mtc_model_springs_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_springs_sparsity_out(casadi_int i);
 int mtc_model_springs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_springs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_springs_SZ_ARG 6
-#define mtc_model_springs_SZ_RES 13
+#define mtc_model_springs_SZ_ARG 7
+#define mtc_model_springs_SZ_RES 15
 #define mtc_model_springs_SZ_IW 21
-#define mtc_model_springs_SZ_W 1196
+#define mtc_model_springs_SZ_W 1736
 int mtc_model_contact_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_left_checkout(void);
 void mtc_model_contact_left_release(int mem);
@@ -178,10 +160,10 @@ const casadi_int* mtc_model_contact_left_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_contact_left_sparsity_out(casadi_int i);
 int mtc_model_contact_left_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_contact_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_contact_left_SZ_ARG 6
-#define mtc_model_contact_left_SZ_RES 12
+#define mtc_model_contact_left_SZ_ARG 7
+#define mtc_model_contact_left_SZ_RES 14
 #define mtc_model_contact_left_SZ_IW 21
-#define mtc_model_contact_left_SZ_W 1744
+#define mtc_model_contact_left_SZ_W 2247
 int mtc_model_outputs_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_left_checkout(void);
 void mtc_model_outputs_left_release(int mem);
@@ -197,9 +179,9 @@ const casadi_int* mtc_model_outputs_left_sparsity_out(casadi_int i);
 int mtc_model_outputs_left_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_outputs_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define mtc_model_outputs_left_SZ_ARG 8
-#define mtc_model_outputs_left_SZ_RES 13
+#define mtc_model_outputs_left_SZ_RES 15
 #define mtc_model_outputs_left_SZ_IW 36
-#define mtc_model_outputs_left_SZ_W 2747
+#define mtc_model_outputs_left_SZ_W 3223
 int mtc_model_momentum_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_left_checkout(void);
 void mtc_model_momentum_left_release(int mem);
@@ -214,10 +196,10 @@ const casadi_int* mtc_model_momentum_left_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_momentum_left_sparsity_out(casadi_int i);
 int mtc_model_momentum_left_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_momentum_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_momentum_left_SZ_ARG 5
-#define mtc_model_momentum_left_SZ_RES 11
-#define mtc_model_momentum_left_SZ_IW 0
-#define mtc_model_momentum_left_SZ_W 3176
+#define mtc_model_momentum_left_SZ_ARG 7
+#define mtc_model_momentum_left_SZ_RES 13
+#define mtc_model_momentum_left_SZ_IW 4
+#define mtc_model_momentum_left_SZ_W 3701
 int mtc_model_contact_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_right_checkout(void);
 void mtc_model_contact_right_release(int mem);
@@ -232,10 +214,10 @@ const casadi_int* mtc_model_contact_right_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_contact_right_sparsity_out(casadi_int i);
 int mtc_model_contact_right_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_contact_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_contact_right_SZ_ARG 6
-#define mtc_model_contact_right_SZ_RES 12
+#define mtc_model_contact_right_SZ_ARG 7
+#define mtc_model_contact_right_SZ_RES 14
 #define mtc_model_contact_right_SZ_IW 21
-#define mtc_model_contact_right_SZ_W 1777
+#define mtc_model_contact_right_SZ_W 2280
 int mtc_model_outputs_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_right_checkout(void);
 void mtc_model_outputs_right_release(int mem);
@@ -251,9 +233,9 @@ const casadi_int* mtc_model_outputs_right_sparsity_out(casadi_int i);
 int mtc_model_outputs_right_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_outputs_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define mtc_model_outputs_right_SZ_ARG 8
-#define mtc_model_outputs_right_SZ_RES 13
+#define mtc_model_outputs_right_SZ_RES 15
 #define mtc_model_outputs_right_SZ_IW 36
-#define mtc_model_outputs_right_SZ_W 2726
+#define mtc_model_outputs_right_SZ_W 3202
 int mtc_model_momentum_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_right_checkout(void);
 void mtc_model_momentum_right_release(int mem);
@@ -268,10 +250,28 @@ const casadi_int* mtc_model_momentum_right_sparsity_in(casadi_int i);
 const casadi_int* mtc_model_momentum_right_sparsity_out(casadi_int i);
 int mtc_model_momentum_right_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int mtc_model_momentum_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mtc_model_momentum_right_SZ_ARG 5
-#define mtc_model_momentum_right_SZ_RES 11
-#define mtc_model_momentum_right_SZ_IW 0
-#define mtc_model_momentum_right_SZ_W 3188
+#define mtc_model_momentum_right_SZ_ARG 7
+#define mtc_model_momentum_right_SZ_RES 13
+#define mtc_model_momentum_right_SZ_IW 4
+#define mtc_model_momentum_right_SZ_W 3701
+int mtc_model_all(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int mtc_model_all_checkout(void);
+void mtc_model_all_release(int mem);
+void mtc_model_all_incref(void);
+void mtc_model_all_decref(void);
+casadi_int mtc_model_all_n_in(void);
+casadi_int mtc_model_all_n_out(void);
+casadi_real mtc_model_all_default_in(casadi_int i);
+const char* mtc_model_all_name_in(casadi_int i);
+const char* mtc_model_all_name_out(casadi_int i);
+const casadi_int* mtc_model_all_sparsity_in(casadi_int i);
+const casadi_int* mtc_model_all_sparsity_out(casadi_int i);
+int mtc_model_all_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int mtc_model_all_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define mtc_model_all_SZ_ARG 8
+#define mtc_model_all_SZ_RES 32
+#define mtc_model_all_SZ_IW 36
+#define mtc_model_all_SZ_W 7550
 void mtc_model_casadi_version(int* major, int* minor, int* patch);
 int mtc_model_casadi_int_size(void);
 int mtc_model_casadi_real_size(void);

@@ -6,7 +6,7 @@
 #ifndef MTC_MODEL_SIZES_H
 #define MTC_MODEL_SIZES_H
 #define MTC_MODEL_SZ_ARG 8
-#define MTC_MODEL_SZ_RES 13
+#define MTC_MODEL_SZ_RES 32
 #define MTC_MODEL_SZ_IW 36
-#define MTC_MODEL_SZ_W 3789
+#define MTC_MODEL_SZ_W 7624
 #endif

@@ -304,14 +304,17 @@ def rot_jacobian(R, q):
     return ca.horzcat(*cols)
 
 
-def leg_functions(geo):
-    """The three SX Functions of one leg (all in the pelvis frame B):
+LEG_OUTPUTS = ["M", "Q", "p_foot", "R_foot", "J_foot", "a_foot", "h", "J_h", "a_h", "phi", "J_phi", "a_phi"]
 
-    `mtc_model_leg_<side>_M(q7) -> M 13x13`: the leg's kinetic-energy matrix on
-        [v_B (3), w_B (3), qd_leg (7)] (v_B: pelvis-origin velocity, w_B: pelvis angular velocity, in B),
-        rotor inertia included.
-    `mtc_model_leg_<side>_bias(q7, qd7, w_B, dw_B, g_B) -> Q 13`: generalized inertial + gravity forces
-        at qdd = 0 on the same velocities (dw_B: pelvis angular acceleration at qdd = 0, g_B: gravity in B).
+
+def leg_function(geo):
+    """`mtc_model_leg_<side>(q7, qd7, w_B, dw_B, g_B)`: everything of one leg, in the pelvis frame B,
+    from one pass over its kinematics (outputs `LEG_OUTPUTS`):
+
+    M 13x13: the leg's kinetic-energy matrix on [v_B (3), w_B (3), qd_leg (7)] (v_B: pelvis-origin
+        velocity, w_B: pelvis angular velocity, in B), rotor inertia included.
+    Q 13: generalized inertial + gravity forces at qdd = 0 on the same velocities (dw_B: pelvis angular
+        acceleration at qdd = 0, g_B: gravity in B).
     `mtc_model_leg_<side>_kin(q7) -> (p_foot 3, R_foot 3x3, h 3)`: foot pose, h = sum m c (kg m).
     """
     q = ca.SX.sym("q", 7)
@@ -347,12 +350,9 @@ def leg_functions(geo):
     Jphi = ca.jacobian(phi, q)
     acc = ca.jtimes(ca.vertcat(ca.mtimes(Jf, qd), ca.mtimes(Jh, qd), ca.mtimes(Jphi, qd)), q, qd)   # one sweep
     af, ah, aphi = acc[0:6], acc[6:9], acc[9]
-    pre = "mtc_model_leg_%s" % geo.side
-    opts = {"cse": True}
-    return (ca.Function(pre + "_M", [q], [M], ["q"], ["M"], opts),
-            ca.Function(pre + "_bias", [q, qd, wB, dwB, gB], [Q], ["q", "qd", "w_B", "dw_B", "g_B"], ["Q"], opts),
-            ca.Function(pre + "_kin", [q, qd], [pf, Rf, Jf, af, h, Jh, ah, phi, Jphi, aphi], ["q", "qd"],
-                        ["p_foot", "R_foot", "J_foot", "a_foot", "h", "J_h", "a_h", "phi", "J_phi", "a_phi"], opts))
+    outs = [M, Q, pf, Rf, Jf, af, h, Jh, ah, phi, Jphi, aphi]
+    return ca.Function("mtc_model_leg_%s" % geo.side, [q, qd, wB, dwB, gB], outs,
+                       ["q", "qd", "w_B", "dw_B", "g_B"], LEG_OUTPUTS, {"cse": True})
 
 
 class Signal:
@@ -373,49 +373,17 @@ class Cassie:
     def __init__(self, sdf):
         self.sdf = sdf
         self.legs = {s: LegGeometry(sdf, s) for s in N.SIDES}
-        fns = {s: leg_functions(self.legs[s]) for s in N.SIDES}
-        self.leg_M = {s: fns[s][0] for s in N.SIDES}
-        self.leg_bias = {s: fns[s][1] for s in N.SIDES}
-        self.leg_kin = {s: fns[s][2] for s in N.SIDES}
+        self.leg = {s: leg_function(self.legs[s]) for s in N.SIDES}
         pel = sdf.links["pelvis"].inertial
         self.pelvis = Body("pelvis", pel.mass, pel.com, pel.inertia)
         self.mass = float(sdf.total_mass())
         self.nq = 20
         self._build()
 
-    # ---- helpers on MX ----------------------------------------------------------------------
-    def _leg_q(self, q, s):
+    @staticmethod
+    def _leg_q(q, s):
         i = 6 if s == "left" else 13
         return q[i:i + 7]
-
-    def _kin(self, q, qd):
-        return {s: dict(zip(["pf", "Rf", "Jf", "af", "h", "Jh", "ah", "phi", "Jphi", "aphi"],
-                            self.leg_kin[s](self._leg_q(q, s), self._leg_q(qd, s)))) for s in N.SIDES}
-
-    def _bias(self, q, qd, R, g):
-        """Generalized inertial + gravity forces at qdd = 0 (gravity g m/s^2 along -z of W)."""
-        E = self._E(q)
-        wB = ca.mtimes(E, qd[3:6])
-        dwB = ca.jtimes(wB, q, qd)   # dE/dt * d(rpy)/dt: the pelvis angular acceleration at qdd = 0
-        gB = ca.mtimes(R.T, ca.DM([0, 0, -g]))
-        pb = self.pelvis
-        Qb = body_bias(ca.DM(pb.com), ca.DM.eye(3), ca.DM.zeros(3, 0), ca.DM.zeros(3, 0), ca.DM.zeros(3), ca.DM.zeros(3),
-                       ca.DM.zeros(0), wB, dwB, gB, pb.mass, pb.inertia)
-        QL = self.leg_bias["left"](self._leg_q(q, "left"), self._leg_q(qd, "left"), wB, dwB, gB)
-        QR = self.leg_bias["right"](self._leg_q(q, "right"), self._leg_q(qd, "right"), wB, dwB, gB)
-        T6 = self._T(q, R)
-        return ca.vertcat(ca.mtimes(T6.T, Qb + QL[0:6] + QR[0:6]), QL[6:13], QR[6:13])
-
-    def _Mbody(self, q):
-        pb = self.pelvis
-        Mp = body_mass_matrix(ca.DM(pb.com), ca.DM.eye(3), ca.DM.zeros(3, 0), ca.DM.zeros(3, 0), pb.mass, pb.inertia)
-        ML, MR = self.leg_M["left"](self._leg_q(q, "left")), self.leg_M["right"](self._leg_q(q, "right"))
-        top = Mp + ML[0:6, 0:6] + MR[0:6, 0:6]
-        Z = ca.MX.zeros(7, 7)
-        return ca.vertcat(
-            ca.horzcat(top, ML[0:6, 6:13], MR[0:6, 6:13]),
-            ca.horzcat(ML[6:13, 0:6], ML[6:13, 6:13], Z),
-            ca.horzcat(MR[6:13, 0:6], Z, MR[6:13, 6:13]))
 
     @staticmethod
     def _E(q):
@@ -425,119 +393,129 @@ class Cassie:
                           ca.horzcat(0, ca.cos(r), ca.sin(r) * ca.cos(p)),
                           ca.horzcat(0, -ca.sin(r), ca.cos(r) * ca.cos(p)))
 
-    @classmethod
-    def _T(cls, q, R):
-        """[v_B; w_B] = T(q) qd[0:6] (pelvis-frame twist)."""
-        E = cls._E(q)
-        Z3 = ca.MX.zeros(3, 3)
-        return ca.vertcat(ca.horzcat(R.T, Z3), ca.horzcat(Z3, E))
-
     def _cols(self, blocks):
         """3x20 Jacobian from {"base": 3x6, "left": 3x7, "right": 3x7} (missing = 0)."""
         z = {"base": ca.MX.zeros(3, 6), "left": ca.MX.zeros(3, 7), "right": ca.MX.zeros(3, 7)}
         z.update(blocks)
         return ca.horzcat(z["base"], z["left"], z["right"])
 
-    def _point(self, q, qd, R, y, Jy, ay):
-        """World point x = p + R y for y in B with per-leg Jacobians Jy {side: 3x7} and Jdot qd ay."""
+    def quantities(self, q, qd, g):
+        """Every model quantity as MX expressions of q, qd with one call of each leg Function.
+
+        g: gravity (m/s^2) in the bias; pass qd = 0 and/or g = 0 for the parts that need them zero.
+        """
+        X = {}
+        R = rpy(q[3], q[4], q[5])
         E = self._E(q)
         wB = ca.mtimes(E, qd[3:6])
-        dwB = ca.jtimes(wB, q, qd)
-        yd = sum((ca.mtimes(Jy[s], self._leg_q(qd, s)) for s in Jy), ca.MX.zeros(3))
-        x = q[0:3] + ca.mtimes(R, y)
-        J = self._cols(dict({"base": ca.horzcat(ca.MX.eye(3), -ca.mtimes([R, skew(y), E]))},
-                            **{s: ca.mtimes(R, Jy[s]) for s in Jy}))
-        a = ca.mtimes(R, ca.cross(dwB, y) + ca.cross(wB, ca.cross(wB, y)) + 2 * ca.cross(wB, yd) + ay)
-        return Signal(x, J, a)
+        dwB = ca.jtimes(wB, q, qd)   # dE/dt * d(rpy)/dt: the pelvis angular acceleration at qdd = 0
+        gB = ca.mtimes(R.T, ca.DM([0, 0, -1])) * g
+        k = {s: dict(zip(LEG_OUTPUTS, self.leg[s](self._leg_q(q, s), self._leg_q(qd, s), wB, dwB, gB))) for s in N.SIDES}
+        pb = self.pelvis
+        # mass matrix: D = T' M_B T, M_B on [v_B, w_B, qd_joints]
+        Mp = body_mass_matrix(ca.DM(pb.com), ca.DM.eye(3), ca.DM.zeros(3, 0), ca.DM.zeros(3, 0), pb.mass, pb.inertia)
+        ML, MR = k["left"]["M"], k["right"]["M"]
+        Z = ca.MX.zeros(7, 7)
+        Mb = ca.vertcat(ca.horzcat(Mp + ML[0:6, 0:6] + MR[0:6, 0:6], ML[0:6, 6:13], MR[0:6, 6:13]),
+                        ca.horzcat(ML[6:13, 0:6], ML[6:13, 6:13], Z),
+                        ca.horzcat(MR[6:13, 0:6], Z, MR[6:13, 6:13]))
+        Z3 = ca.MX.zeros(3, 3)
+        T6 = ca.vertcat(ca.horzcat(R.T, Z3), ca.horzcat(Z3, E))     # [v_B; w_B] = T6 qd[0:6]
+        tMbj = ca.mtimes(T6.T, Mb[0:6, 6:20])
+        X["D"] = ca.vertcat(ca.horzcat(ca.mtimes([T6.T, Mb[0:6, 0:6], T6]), tMbj), ca.horzcat(tMbj.T, Mb[6:20, 6:20]))
+        # bias C qd + g G: Newton-Euler over the bodies at qdd = 0
+        Qb = body_bias(ca.DM(pb.com), ca.DM.eye(3), ca.DM.zeros(3, 0), ca.DM.zeros(3, 0), ca.DM.zeros(3), ca.DM.zeros(3),
+                       ca.DM.zeros(0), wB, dwB, gB, pb.mass, pb.inertia)
+        QL, QR = k["left"]["Q"], k["right"]["Q"]
+        X["bias"] = ca.vertcat(ca.mtimes(T6.T, Qb + QL[0:6] + QR[0:6]), QL[6:13], QR[6:13])
 
-    def _foot_point(self, q, qd, R, k, s, r):
-        """Signal of the point r (foot frame) of foot s."""
-        Rf, Jf, af = k[s]["Rf"], k[s]["Jf"], k[s]["af"]
-        rB = ca.mtimes(Rf, ca.DM(r))
-        y = k[s]["pf"] + rB
-        Jy = Jf[0:3, :] - ca.mtimes(skew(rB), Jf[3:6, :])
-        wr = ca.mtimes(Jf[3:6, :], self._leg_q(qd, s))
-        ay = af[0:3] + ca.cross(af[3:6], rB) + ca.cross(wr, ca.cross(wr, rB))
-        return self._point(q, qd, R, y, {s: Jy}, ay)
+        def point(y, Jy, ay):
+            """World point x = p + R y, y in B with per-leg Jacobians Jy {side: 3x7}, Jdot qd ay (B)."""
+            yd = sum((ca.mtimes(Jy[s], self._leg_q(qd, s)) for s in Jy), ca.MX.zeros(3))
+            J = self._cols(dict({"base": ca.horzcat(ca.MX.eye(3), -ca.mtimes([R, skew(y), E]))},
+                                **{s: ca.mtimes(R, Jy[s]) for s in Jy}))
+            a = ca.mtimes(R, ca.cross(dwB, y) + ca.cross(wB, ca.cross(wB, y)) + 2 * ca.cross(wB, yd) + ay)
+            return Signal(q[0:3] + ca.mtimes(R, y), J, a)
+
+        def foot_point(s, r):
+            Rf, Jf, af = k[s]["R_foot"], k[s]["J_foot"], k[s]["a_foot"]
+            rB = ca.mtimes(Rf, ca.DM(r))
+            wr = ca.mtimes(Jf[3:6, :], self._leg_q(qd, s))
+            ay = af[0:3] + ca.cross(af[3:6], rB) + ca.cross(wr, ca.cross(wr, rB))
+            return point(k[s]["p_foot"] + rB, {s: Jf[0:3, :] - ca.mtimes(skew(rB), Jf[3:6, :])}, ay)
+
+        hB = pb.mass * ca.DM(pb.com) + k["left"]["h"] + k["right"]["h"]
+        com = point(hB / self.mass, {s: k[s]["J_h"] / self.mass for s in N.SIDES}, (k["left"]["a_h"] + k["right"]["a_h"]) / self.mass)
+        X["com"], X["com_vel"] = com.x, ca.mtimes(com.J, qd)
+        pts = {s: {n: foot_point(s, r) for n, r in (("toe", self.legs[s].toe), ("heel", self.legs[s].heel),
+                                                    ("mid", 0.5 * (self.legs[s].toe + self.legs[s].heel)))} for s in N.SIDES}
+        X["feet"] = ca.vertcat(*[pts[s][n].x for s in N.SIDES for n in ("toe", "heel")])
+        # momentum: spatial momentum about the pelvis origin in B is M_B[0:6, :] V
+        mu = ca.mtimes(Mb[0:6, :], ca.vertcat(ca.mtimes(T6, qd[0:6]), qd[6:20]))
+        P_W, L_O = ca.mtimes(R, mu[0:3]), ca.mtimes(R, mu[3:6])
+        for s in N.SIDES:
+            g_ = self.legs[s]
+            mid = pts[s]["mid"]
+            # line foot: midpoint velocity (3) and the foot's angular velocity along n1, n2 (foot frame)
+            Rf, Jf, af = k[s]["R_foot"], k[s]["J_foot"], k[s]["a_foot"]
+            wr = ca.mtimes(Jf[3:6, :], self._leg_q(qd, s))
+            N2 = ca.mtimes(ca.DM(np.vstack([g_.n1, g_.n2])), Rf.T)          # rows n_i' Rf'
+            legcols = {s: ca.mtimes(N2, Jf[3:6, :]), ("right" if s == "left" else "left"): ca.MX.zeros(2, 7)}
+            Jrot = ca.horzcat(ca.MX.zeros(2, 3), ca.mtimes(N2, E), legcols["left"], legcols["right"])
+            arot = ca.mtimes(N2, dwB + af[3:6] + ca.cross(wB + wr, wr))
+            X["contact_J_" + s], X["contact_a_" + s] = ca.vertcat(mid.J, Jrot), ca.vertcat(mid.a, arot)
+            # the paper's outputs (eq. h) for stance s, by the chain rule over world signals
+            sw = "right" if s == "left" else "left"
+            i_st, i_sw = (6, 13) if s == "left" else (13, 6)
+            sig = [Signal(q, ca.MX.eye(20), ca.MX.zeros(20)), com, mid, pts[sw]["mid"], pts[sw]["toe"], pts[sw]["heel"]]
+            Zs, Zd = ca.MX.sym("z", 35), ca.MX.sym("zd", 35)
+            zq, zc, zm, zs, zt, zh = Zs[0:20], Zs[20:23], Zs[23:26], Zs[26:29], Zs[29:32], Zs[32:35]
+            dv = zt - zh
+            hz = ca.vertcat(zq[4], zq[3], zq[i_st + 1], zq[i_sw + 1], ca.norm_2(zc - zm), zs - zm,
+                            ca.atan2(-dv[2], ca.sqrt(dv[0] ** 2 + dv[1] ** 2)))  # eq. h
+            aux = ca.Function("mtc_model_h0_%s" % s, [Zs, Zd], [hz, ca.jacobian(hz, Zs), ca.jtimes(ca.jtimes(hz, Zs, Zd), Zs, Zd)])
+            zJ = ca.vertcat(*[x.J for x in sig])
+            h0, Hz, second = aux(ca.vertcat(*[x.x for x in sig]), ca.mtimes(zJ, qd))
+            X["h_" + s], X["h_J_" + s], X["h_a_" + s] = h0, ca.mtimes(Hz, zJ), ca.mtimes(Hz, ca.vertcat(*[x.a for x in sig])) + second
+            X["L_" + s] = L_O + ca.cross(q[0:3] - mid.x, P_W)
+        kl, kr = k["left"], k["right"]
+        e = ca.DM.eye(20)
+        X["springs"] = ca.vertcat(q[10], kl["phi"], q[17], kr["phi"])
+        X["springs_J"] = ca.vertcat(e[10, :], ca.horzcat(ca.MX.zeros(1, 6), kl["J_phi"], ca.MX.zeros(1, 7)),
+                                    e[17, :], ca.horzcat(ca.MX.zeros(1, 13), kr["J_phi"]))
+        X["springs_a"] = ca.vertcat(0, kl["a_phi"], 0, kr["a_phi"])
+        return X
 
     def _build(self):
         q = ca.MX.sym("q", 20)
         qd = ca.MX.sym("qd", 20)
-        p = q[0:3]
-        R = rpy(q[3], q[4], q[5])
-        E = self._E(q)
-        wB = ca.mtimes(E, qd[3:6])
-        dwB = ca.jtimes(wB, q, qd)
-        Mb = self._Mbody(q)
-        T6 = self._T(q, R)
-        Mbb, Mbj, Mjj = Mb[0:6, 0:6], Mb[0:6, 6:20], Mb[6:20, 6:20]
-        tMbj = ca.mtimes(T6.T, Mbj)
-        D = ca.vertcat(ca.horzcat(ca.mtimes([T6.T, Mbb, T6]), tMbj), ca.horzcat(tMbj.T, Mjj))  # D = T' M_B T
-        self.D = public_function("mtc_model_D", [q], [D], ["q"], ["D"])
-        # C(q, qd) qd and G(q): Newton-Euler over the bodies at qdd = 0 (leg_bias Functions)
-        self.Cqd = public_function("mtc_model_Cqd", [q, qd], [self._bias(q, qd, R, 0.0)], ["q", "qd"], ["Cqd"])
-        self.G = public_function("mtc_model_G", [q], [self._bias(q, ca.MX.zeros(20), R, GRAVITY)], ["q"], ["G"])
-        k = self._kin(q, qd)
-        hB = self.pelvis.mass * ca.DM(self.pelvis.com) + k["left"]["h"] + k["right"]["h"]
-        com = self._point(q, qd, R, hB / self.mass, {s: k[s]["Jh"] / self.mass for s in N.SIDES},
-                          (k["left"]["ah"] + k["right"]["ah"]) / self.mass)
-        q_only = lambda ex: ca.graph_substitute(ex, [qd], [ca.MX.zeros(20)])   # noqa: E731 (qd unused)
-        self.com = public_function("mtc_model_com", [q], [q_only(com.x)], ["q"], ["p_WCoM"])
-        self.com_vel = public_function("mtc_model_com_vel", [q, qd], [ca.mtimes(com.J, qd)], ["q", "qd"], ["v_WCoM"])
+        z = ca.MX.zeros(20)
+        A = self.quantities(q, qd, GRAVITY)     # everything (the runtime's one call per tick)
+        V = self.quantities(q, qd, 0.0)         # velocity terms, no gravity
+        P = self.quantities(q, z, 0.0)          # position terms
+        F = lambda name, ins, outs, inn, outn: public_function("mtc_model_" + name, ins, outs, inn, outn)  # noqa: E731
+        self.D = F("D", [q], [P["D"]], ["q"], ["D"])
+        self.Cqd = F("Cqd", [q, qd], [V["bias"]], ["q", "qd"], ["Cqd"])
+        self.G = F("G", [q], [self.quantities(q, z, GRAVITY)["bias"]], ["q"], ["G"])
+        self.com = F("com", [q], [P["com"]], ["q"], ["p_WCoM"])
+        self.com_vel = F("com_vel", [q, qd], [V["com_vel"]], ["q", "qd"], ["v_WCoM"])
+        self.feet = F("feet", [q], [P["feet"]], ["q"], ["p_W"])
+        self.springs = F("springs", [q, qd], [V["springs"], V["springs_J"], V["springs_a"]], ["q", "qd"], ["h", "J", "Jdqd"])
+        self.contact, self.outputs, self.momentum = {}, {}, {}
+        for s in N.SIDES:
+            self.contact[s] = F("contact_" + s, [q, qd], [V["contact_J_" + s], V["contact_a_" + s]], ["q", "qd"], ["J", "Jdqd"])
+            self.outputs[s] = F("outputs_" + s, [q, qd], [V["h_" + s], V["h_J_" + s], V["h_a_" + s]], ["q", "qd"], ["h", "J", "Jdqd"])
+            self.momentum[s] = F("momentum_" + s, [q, qd], [V["L_" + s]], ["q", "qd"], ["L_W"])
+        names = ["D", "bias", "com", "com_vel", "feet", "springs", "springs_J", "springs_a"] + \
+            ["%s%s" % (n, s) for s in N.SIDES for n in ("contact_J_", "contact_a_", "h_", "h_J_", "h_a_", "L_")]
+        self.all_names = names
+        self.all = F("all", [q, qd], [A[n] for n in names], ["q", "qd"], names)
         Bm = np.zeros((20, 10))
         for i, s in enumerate(N.SIDES):
             for j, li in enumerate(MOTOR_LEG_INDEX):
                 Bm[6 + 7 * i + li, 5 * i + j] = 1.0
         self.Bmat = Bm
-        self.B = public_function("mtc_model_B", [], [ca.DM(Bm)], [], ["B"])
-        pts = {}
-        for s in N.SIDES:
-            g = self.legs[s]
-            pts[s] = {n: self._foot_point(q, qd, R, k, s, r) for n, r in
-                      (("toe", g.toe), ("heel", g.heel), ("mid", 0.5 * (g.toe + g.heel)))}
-        self.feet = public_function("mtc_model_feet", [q], [q_only(ca.vertcat(*[pts[s][n].x for s in N.SIDES for n in ("toe", "heel")]))], ["q"], ["p_W"])
-        # momentum: spatial momentum about the pelvis origin in B: M_B[0:6, :] V
-        V = ca.vertcat(ca.mtimes(T6, qd[0:6]), qd[6:20])
-        mu = ca.mtimes(Mb[0:6, :], V)
-        P_W, L_O = ca.mtimes(R, mu[0:3]), ca.mtimes(R, mu[3:6])
-        self.contact, self.outputs, self.momentum = {}, {}, {}
-        for s in N.SIDES:
-            g = self.legs[s]
-            mid = pts[s]["mid"]
-            # line-foot rotations: foot angular velocity along n1, n2 (foot frame)
-            Rf, Jf, af = k[s]["Rf"], k[s]["Jf"], k[s]["af"]
-            wr = ca.mtimes(Jf[3:6, :], self._leg_q(qd, s))
-            wbar = wB + wr
-            N2 = ca.mtimes(ca.DM(np.vstack([g.n1, g.n2])), Rf.T)          # 2x3, rows n_i' Rf'
-            legcols = {s: ca.mtimes(N2, Jf[3:6, :]), ("right" if s == "left" else "left"): ca.MX.zeros(2, 7)}
-            Jrot = ca.horzcat(ca.MX.zeros(2, 3), ca.mtimes(N2, E), legcols["left"], legcols["right"])
-            arot = ca.mtimes(N2, dwB + af[3:6] + ca.cross(wbar, wr))
-            self.contact[s] = public_function("mtc_model_contact_%s" % s, [q, qd], [ca.vertcat(mid.J, Jrot), ca.vertcat(mid.a, arot)],
-                                          ["q", "qd"], ["J", "Jdqd"])
-            sw = "right" if s == "left" else "left"
-            i_st, i_sw = (6, 13) if s == "left" else (13, 6)
-            sig = [Signal(q, ca.MX.eye(20), ca.MX.zeros(20)), com, mid, pts[sw]["mid"], pts[sw]["toe"], pts[sw]["heel"]]
-            Z = ca.MX.sym("z", 35)
-            Zd = ca.MX.sym("zd", 35)
-            zq, zc, zm, zs, zt, zh = Z[0:20], Z[20:23], Z[23:26], Z[26:29], Z[29:32], Z[32:35]
-            dv = zt - zh
-            hz = ca.vertcat(zq[4], zq[3], zq[i_st + 1], zq[i_sw + 1], ca.norm_2(zc - zm), zs - zm,
-                            ca.atan2(-dv[2], ca.sqrt(dv[0] ** 2 + dv[1] ** 2)))  # eq. h
-            aux = ca.Function("h0", [Z, Zd], [hz, ca.jacobian(hz, Z), ca.jtimes(ca.jtimes(hz, Z, Zd), Z, Zd)])
-            zJ = ca.vertcat(*[x.J for x in sig])
-            zv, za = ca.vertcat(*[x.x for x in sig]), ca.vertcat(*[x.a for x in sig])
-            h0, Hz, second = aux(zv, ca.mtimes(zJ, qd))
-            self.outputs[s] = public_function("mtc_model_outputs_%s" % s, [q, qd],
-                                          [h0, ca.mtimes(Hz, zJ), ca.mtimes(Hz, za) + second], ["q", "qd"], ["h", "J", "Jdqd"])
-            L = L_O + ca.cross(p - mid.x, P_W)
-            self.momentum[s] = public_function("mtc_model_momentum_%s" % s, [q, qd], [L], ["q", "qd"], ["L_W"])
-        kl, kr = k["left"], k["right"]
-        hs = ca.vertcat(q[10], kl["phi"], q[17], kr["phi"])
-        e = ca.DM.eye(20)
-        Js = ca.vertcat(e[10, :], ca.horzcat(ca.MX.zeros(1, 6), kl["Jphi"], ca.MX.zeros(1, 7)),
-                        e[17, :], ca.horzcat(ca.MX.zeros(1, 13), kr["Jphi"]))
-        self.springs = public_function("mtc_model_springs", [q, qd], [hs, Js, ca.vertcat(0, kl["aphi"], 0, kr["aphi"])],
-                                   ["q", "qd"], ["h", "J", "Jdqd"])
+        self.B = ca.Function("mtc_model_B", [], [ca.DM(Bm)], [], ["B"])
         self.closure = {}
         ql = ca.SX.sym("q", 7)
         for s in N.SIDES:
@@ -547,10 +525,10 @@ class Cassie:
 
     def functions(self):
         """Every Function to generate as C, in a fixed order."""
-        fs = [self.D, self.Cqd, self.G, self.B, self.com, self.com_vel, self.feet, self.springs]
+        fs = [self.D, self.Cqd, self.G, self.com, self.com_vel, self.feet, self.springs]
         for s in N.SIDES:
             fs += [self.contact[s], self.outputs[s], self.momentum[s]]
-        return fs
+        return fs + [self.all]
 
 
 def load(path=None):

@@ -11,8 +11,8 @@ residual there, and compares:
 - the stance-foot contact Jacobian (5 rows) against MuJoCo's site and body Jacobians mapped by J,
 - the nine outputs h0 (eq. h) of both stance legs from MuJoCo's pelvis orientation, joints, CoM and sites,
 - Coriolis and gravity: Cqd + G against J' (M_mj qacc_mj + qfrc_bias_mj) for a random qd, with MuJoCo's
-  qvel and qacc of the path qpos(q + t qd) (qdd = 0) from second-order differences (step 1e-4,
-  truncation and rounding about 1e-8 relative).
+  qvel and qacc of the path qpos(q + t qd) (qdd = 0) from Richardson-extrapolated central
+  differences (steps 2e-4 and 1e-4).
 Errors are relative to the norm of the reference (max over the configurations). Then a zero-torque
 drop test: 3 s in MuJoCo from the "stand" keyframe 0.1 m above the ground, max loop-closure violation and finiteness.
 The last line printed is `max_rel_error: X`.
@@ -73,13 +73,18 @@ class Mapping:
             x[a:a + 4] = qb
         return x
 
-    def path_derivatives(self, q, qd, h=1e-4):
-        """MuJoCo qvel and qacc along qpos(q + t qd) at t = 0 (second-order differences)."""
-        xm, x0, xp = self.qpos(q - h * qd), self.qpos(q), self.qpos(q + h * qd)
-        vp, vm = np.zeros(self.mj.nv), np.zeros(self.mj.nv)
-        mujoco.mj_differentiatePos(self.mj, vp, h, x0, xp)
-        mujoco.mj_differentiatePos(self.mj, vm, h, xm, x0)
-        return 0.5 * (vp + vm), (vp - vm) / h
+    def path_derivatives(self, q, qd, h=2e-4):
+        """MuJoCo qvel and qacc along qpos(q + t qd) at t = 0: central differences at steps h and h/2,
+        Richardson-extrapolated (error O(h^4) plus rounding)."""
+        def at(h):
+            xm, x0, xp = self.qpos(q - h * qd), self.qpos(q), self.qpos(q + h * qd)
+            vp, vm = np.zeros(self.mj.nv), np.zeros(self.mj.nv)
+            mujoco.mj_differentiatePos(self.mj, vp, h, x0, xp)
+            mujoco.mj_differentiatePos(self.mj, vm, h, xm, x0)
+            return 0.5 * (vp + vm), (vp - vm) / h
+        v1, a1 = at(h)
+        v2, a2 = at(h / 2)
+        return (4 * v2 - v1) / 3, (4 * a2 - a1) / 3
 
     def jacobian(self, q, eps=1e-6):
         """d qvel_mj / d qd (nv x 20) by central differences of the mapping."""
