@@ -267,3 +267,28 @@ fn mtc_model_check_against_mujoco() {
     assert!(text.contains("compiled C model"), "{text}");
     assert!(text.contains("drop test"), "{text}");
 }
+
+#[test]
+fn mtc_model_check_json_and_show() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtc"))
+        .args(["model", "check", "--json", "--n", "5"])
+        .output()
+        .expect("run mtc model check --json");
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let mx = v["max_rel_error"].as_f64().unwrap();
+    assert!(mx < 1e-6);
+    assert!(v["compiled_c_vs_mujoco"]["rel_error"]["mass_matrix"].as_f64().unwrap() <= mx);
+    let drop = v["casadi_vs_mujoco"]["drop_test"]["max_closure_violation_m"].as_f64().unwrap();
+    assert!(drop < 1e-3 && drop > 0.0);
+    let show = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["model", "show"]).output().unwrap();
+    assert!(show.status.success());
+    let text = String::from_utf8_lossy(&show.stdout);
+    for name in model::COORDS.iter().chain(model::MOTORS.iter()) {
+        assert!(text.contains(name), "{name} missing:\n{text}");
+    }
+    assert!(text.contains(&format!("total mass {:.3} kg", model::info().total_mass)));
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["model", "check", "--n", "0"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().count(), 1);
+}

@@ -15,7 +15,7 @@ residual there, and compares:
   differences (steps 2e-4 and 1e-4).
 Errors are relative to the norm of the reference (max over the configurations). Then a zero-torque
 drop test: 3 s in MuJoCo from the "stand" keyframe 0.1 m above the ground, max loop-closure violation and finiteness.
-The last line printed is `max_rel_error: X`.
+The last line printed is `max_rel_error: X` (`--json`: one JSON object with key `max_rel_error`).
 """
 import argparse
 import json
@@ -281,7 +281,7 @@ def main(argv=None):
             print("%-17s max rel error %.3e" % (k, err[k]))
         print("closure residual of the mapped configurations: %.3e m" % err["closure_m"])
         print("drop test (3 s, zero torque, from 0.1 m): max loop-closure violation %.3e m, %s" % (viol, "finite" if finite else "NOT FINITE"))
-    print("max_rel_error: %.3e" % mx)
+        print("max_rel_error: %.3e" % mx)
     ok = finite and viol < 1e-3 and err["closure_m"] < 1e-6
     return 0 if ok else 1
 
