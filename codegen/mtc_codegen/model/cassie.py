@@ -235,7 +235,9 @@ class LegGeometry:
     def bodies(self, q):
         """Per leg body, in the pelvis frame B, for symbolic leg coordinates q (SX, 7):
         (p, R, c, Jc, Jw): origin, orientation, COM, and the COM-velocity and angular-velocity
-        Jacobians wrt q (3x7), from the joint axes on the body's path and the closure gradients."""
+        Jacobians wrt q (3x7), from the joint axes on the body's path and the closure gradients.
+        `self.paths[b]`: that path, [(axis in B, point on the axis in B, d angle / d q (1x7))]."""
+        self.paths = {}
         phi, th_c, th_r, R_rod = self.closure(q)
         dq = {k: ca.DM.eye(7)[k, :] for k in range(7)}
         ang = {"hip_roll": (q[0], dq[0]), "hip_yaw": (q[1], dq[1]), "hip_pitch": (q[2], dq[2]),
@@ -263,6 +265,7 @@ class LegGeometry:
             Jc = sum((ca.mtimes(ca.cross(a, c - o), d) for a, o, d in path), ca.SX.zeros(3, 7))
             Jw = sum((ca.mtimes(a, d) for a, o, d in path), ca.SX.zeros(3, 7))
             out[b] = (p, R, c, Jc, Jw)
+            self.paths[b] = path
         return out
 
 
@@ -330,8 +333,16 @@ def leg_function(geo):
         M += body_mass_matrix(c, R, Jc, Jw, bd.mass, bd.inertia)
         vel += [ca.mtimes(Jc, qd), ca.mtimes(Jw, qd)]
         h += bd.mass * c
-    # one forward sweep for every body's Jdot qd (shares the chain's derivatives)
+    # the foot origin, on the toe axis, and the heel-spring deflection
+    pf = bodies["foot"][0]
+    Jvf = sum((ca.mtimes(ca.cross(a, pf - o), d) for a, o, d in geo.paths["foot"]), ca.SX.zeros(3, 7))
+    phi0 = geo.heel_phi(q)
+    vel += [ca.mtimes(Jvf, qd), ca.mtimes(ca.jacobian(phi0, q), qd)]
+    # one forward sweep for every Jdot qd (shares the chain's derivatives)
     acc = ca.jtimes(ca.vertcat(*vel), q, qd)
+    nb = 6 * len(LEG_BODIES)
+    af = ca.vertcat(acc[nb:nb + 3], acc[6 * LEG_BODIES.index("foot") + 3:6 * LEG_BODIES.index("foot") + 6])
+    aphi = acc[nb + 3]
     Q = ca.SX.zeros(13)
     for k, b in enumerate(LEG_BODIES):
         p, R, c, Jc, Jw = bodies[b]
@@ -342,14 +353,12 @@ def leg_function(geo):
             M[6 + i, 6 + i] += a
     M = ca.triu(M) + ca.triu(M, False).T   # symmetric by construction: only the upper triangle is computed
     pf, Rf, _, _, Jw = bodies["foot"]
-    # the foot origin lies on the toe joint axis: its velocity comes from the joints above the foot
-    Jv = ca.jacobian(pf, q)
+    Jv = sum((ca.mtimes(ca.cross(a, pf - o), d) for a, o, d in geo.paths["foot"]), ca.SX.zeros(3, 7))
     Jf = ca.vertcat(Jv, Jw)
     Jh = sum((geo.body[b].mass * bodies[b][3] for b in LEG_BODIES), ca.SX.zeros(3, 7))
+    ah = sum((geo.body[b].mass * acc[6 * k:6 * k + 3] for k, b in enumerate(LEG_BODIES)), ca.SX.zeros(3))
     phi = geo.heel_phi(q)
     Jphi = ca.jacobian(phi, q)
-    acc = ca.jtimes(ca.vertcat(ca.mtimes(Jf, qd), ca.mtimes(Jh, qd), ca.mtimes(Jphi, qd)), q, qd)   # one sweep
-    af, ah, aphi = acc[0:6], acc[6:9], acc[9]
     outs = [M, Q, pf, Rf, Jf, af, h, Jh, ah, phi, Jphi, aphi]
     return ca.Function("mtc_model_leg_%s" % geo.side, [q, qd, wB, dwB, gB], outs,
                        ["q", "qd", "w_B", "dw_B", "g_B"], LEG_OUTPUTS, {"cse": True})
