@@ -3,7 +3,8 @@
     from mtc_codegen.model import cassie
     m = cassie.load()                  # parses the installed SDF, builds the Functions (about 1 s)
     D = m.D(q)                         # 20x20 mass matrix (casadi.DM; also callable on MX/SX)
-    m.Cqd(q, qd), m.G(q), m.contact(q, qd, stance), ...
+    m.Cqd(q, qd), m.G(q), m.contact["left"](q, qd), m.outputs["right"](q, qd), ...
+    m.Bmat                             # 20x10 numpy actuation matrix
 
 Coordinates q (20), `names.COORDS`:
   0-2   base_x, base_y, base_z: pelvis origin in the world frame W (m)
@@ -28,7 +29,7 @@ agrees with the MuJoCo model mapped through the closures (`mtc model check`).
 
 Functions (all casadi.Function; inputs q (20), qd (20), outputs dense):
   D(q) 20x20; Cqd(q, qd) 20 = C(q, qd) qd; G(q) 20; (eq. EOM: D qdd + C qd + G = B u + J' lambda)
-  B() 20x10 (motor torques u in protocol order, joint side)
+  B() 20x10 (motor torques u in protocol order, joint side; also `Bmat`, numpy)
   com(q) 3 p_WCoM; com_vel(q, qd) 3 v_WCoM
   contact_{left,right}(q, qd) -> (Jc 5x20, Jcdqd 5): line foot, rows: velocity of the foot-line
       midpoint in W (3), the foot's angular velocity along the two foot-frame axes normal to the line (2)
@@ -37,7 +38,17 @@ Functions (all casadi.Function; inputs q (20), qd (20), outputs dense):
   momentum_{left,right}(q, qd) -> L 3: angular momentum about the stance foot-line midpoint, W axes
   feet(q) -> 12: toe_L, heel_L, toe_R, heel_R in W (points on the foot line, the capsule axis; the
       ground touches 0.0168 m below them)
-  closure_{left,right}(q_leg 7) -> (phi, crank, plantar, rod quaternion 4): MuJoCo's passive joints
+  closure_{left,right}(q_leg 7) -> (phi, crank, plantar, R_rod 9 (column-major, in the hip-pitch
+      frame)): MuJoCo's passive joints (Python only)
+  all(q, qd) -> everything above in one pass (names `all_names`; "bias" = C qd + G); the runtime's
+      per-tick call (`mtc::model::evaluate`)
+  quantities(q, qd, g) -> dict of MX expressions (for building your own Functions, e.g. in an NLP)
+
+Structure (DESIGN.md "Keep generated C compact"): one SX Function per leg, `mtc_model_leg_<side>`
+(kinematics, body Jacobians from the joint axes and closure gradients, the leg's 13x13 kinetic-energy
+matrix on the pelvis twist and its joints, Newton-Euler bias, one forward sweep for every Jdot qd);
+the public MX Functions call it once per leg and assemble the floating base and the world-frame
+quantities with small matrix algebra.
 """
 from dataclasses import dataclass
 
