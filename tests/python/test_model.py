@@ -23,6 +23,7 @@ def test_against_mujoco(models):
     for k in ["mass", "com", "feet", "mass_matrix", "gravity", "coriolis_gravity", "contact_jacobian", "outputs"]:
         assert err[k] < 1e-6, (k, err[k])
     assert err["closure_m"] < 1e-6
+    assert err["closure_velocity"] < 1e-6
 
 
 def test_drop_keeps_loops_closed(models):

@@ -6,7 +6,8 @@ MuJoCo's 35 (solving the closed chains, `cassie.Cassie.closure`), checks MuJoCo'
 residual there, and compares:
 - total mass, the CoM (MuJoCo subtree CoM), the toe and heel points (MuJoCo sites),
 - the mass matrix: D(q) against J' M_mj J, with J = d qvel_mj / d qd (central differences of
-  MuJoCo's own mj_differentiatePos over the mapping, so the closure Jacobian is MuJoCo's),
+  MuJoCo's own mj_differentiatePos over the mapping), checked tangent to MuJoCo's loop closures
+  (the anchors' velocity Jacobians times J vanish),
 - gravity: G against J' qfrc_bias_mj at qd = 0,
 - the stance-foot contact Jacobian (5 rows) against MuJoCo's site and body Jacobians mapped by J,
 - the nine outputs h0 (eq. h) of both stance legs from MuJoCo's pelvis orientation, joints, CoM and sites,
@@ -154,6 +155,21 @@ def worse(a, b):
     return float("inf") if not np.isfinite(b) else max(a, float(b))
 
 
+def closure_velocity(mj, d, J):
+    """Max over the connect constraints of |(J_anchor1 - J_anchor2) J| (m/s per unit qd): zero when
+    the mapped velocities are tangent to MuJoCo's loop closures."""
+    out = 0.0
+    j1, j2 = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+    for i in range(mj.neq):
+        b1, b2 = mj.eq_obj1id[i], mj.eq_obj2id[i]
+        p1 = d.xpos[b1] + d.xmat[b1].reshape(3, 3) @ mj.eq_data[i, 0:3]
+        p2 = d.xpos[b2] + d.xmat[b2].reshape(3, 3) @ mj.eq_data[i, 3:6]
+        mujoco.mj_jac(mj, d, j1, None, p1, b1)
+        mujoco.mj_jac(mj, d, j2, None, p2, b2)
+        out = worse(out, np.abs((j1 - j2) @ J).max())
+    return out
+
+
 def rel(a, b):
     """Relative error; NaN or inf anywhere gives inf (so a max over errors cannot hide it)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
@@ -172,7 +188,7 @@ def compare(cm, mj, n=200, seed=0, progress=True, export=None):
     pel = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
     err = {"mass": rel(cm.mass, float(mj.body_subtreemass[pel])), "com": 0.0, "feet": 0.0, "mass_matrix": 0.0,
            "gravity": 0.0, "coriolis_gravity": 0.0, "contact_jacobian": 0.0,
-           "outputs": 0.0, "closure_m": 0.0}
+           "outputs": 0.0, "closure_m": 0.0, "closure_velocity": 0.0}
     M = np.zeros((mj.nv, mj.nv))
     for k in range(n):
         q = sample(cm, mj, rng)
@@ -185,6 +201,7 @@ def compare(cm, mj, n=200, seed=0, progress=True, export=None):
         err["feet"] = worse(err["feet"], rel(np.array(cm.feet(q)).ravel(), feet_mj))
         mujoco.mj_fullM(mj, d, M)
         J = mp.jacobian(q)
+        err["closure_velocity"] = worse(err["closure_velocity"], closure_velocity(mj, d, J))
         DJ = J.T @ M @ J
         err["mass_matrix"] = worse(err["mass_matrix"], rel(np.array(cm.D(q)), DJ))
         rec = {"com": d.subtree_com[pel].tolist(), "feet": feet_mj.tolist(), "D": DJ.ravel(order="F").tolist(),
@@ -279,10 +296,11 @@ def main(argv=None):
         print("total mass: %.4f kg" % cm.mass)
         for k in rel_keys:
             print("%-17s max rel error %.3e" % (k, err[k]))
-        print("closure residual of the mapped configurations: %.3e m" % err["closure_m"])
+        print("closure residual of the mapped configurations: %.3e m, of their velocities %.3e m/s per unit qd"
+              % (err["closure_m"], err["closure_velocity"]))
         print("drop test (3 s, zero torque, from 0.1 m): max loop-closure violation %.3e m, %s" % (viol, "finite" if finite else "NOT FINITE"))
         print("max_rel_error: %.3e" % mx)
-    ok = finite and viol < 1e-3 and err["closure_m"] < 1e-6
+    ok = finite and viol < 1e-3 and err["closure_m"] < 1e-6 and err["closure_velocity"] < 1e-6
     return 0 if ok else 1
 
 
