@@ -23,7 +23,6 @@ OR IN CONNECTION WITH THE USE OR PERFORMANCE OF THIS SOFTWARE.
 <mujoco model="cassie">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.0005" integrator="implicitfast" cone="elliptic"/>
-  <size nuserdata="0"/>
   <default>
     <geom contype="0" conaffinity="0" group="3" friction="1 0.005 0.0001"/>
     <default class="collision"><geom contype="1" conaffinity="0" group="3" rgba="0.5 0.5 0.6 0.4" condim="4" solref="0.005 1"/></default>

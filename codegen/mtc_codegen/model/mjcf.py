@@ -117,7 +117,6 @@ def generate(sdf, header):
     o.append('<mujoco model="cassie">')
     o.append('  <compiler angle="radian" autolimits="true"/>')
     o.append('  <option timestep="%s" integrator="implicitfast" cone="elliptic"/>' % f(TIMESTEP))
-    o.append('  <size nuserdata="0"/>')
     o.append('  <default>')
     o.append('    <geom contype="0" conaffinity="0" group="3" friction="1 0.005 0.0001"/>')
     o.append('    <default class="collision"><geom contype="1" conaffinity="0" group="3" rgba="0.5 0.5 0.6 0.4" condim="4" solref="0.005 1"/></default>')
