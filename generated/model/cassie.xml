@@ -23,7 +23,6 @@ OR IN CONNECTION WITH THE USE OR PERFORMANCE OF THIS SOFTWARE.
 <mujoco model="cassie">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.0005" integrator="implicitfast" cone="elliptic"/>
-  <size nuserdata="0"/>
   <default>
     <geom contype="0" conaffinity="0" group="3" friction="1 0.005 0.0001"/>
     <default class="collision"><geom contype="1" conaffinity="0" group="3" rgba="0.5 0.5 0.6 0.4" condim="4" solref="0.005 1"/></default>
@@ -200,4 +199,7 @@ OR IN CONNECTION WITH THE USE OR PERFORMANCE OF THIS SOFTWARE.
     <jointpos name="right_toe_pos" joint="right_toe"/>
     <jointvel name="right_toe_vel" joint="right_toe"/>
   </sensor>
+  <keyframe>
+    <key name="stand" qpos="0 0 0.7257456279 1 0 0 0 0 0 0.8461007205 0.8262483119 0.001750762893 0.05736639829 -0.5603746588 -1.2 0 1.199948923 0 -1.948721017 1.948710618 -1.948742603 0 0 0.8461007205 0.8262484462 -0.001750839072 -0.05736648852 -0.5603744513 -1.2 0 1.199946137 -4.440892099e-16 -1.948905869 1.952043209 -1.928639817"/>
+  </keyframe>
 </mujoco>

@@ -68,7 +68,7 @@ def test_header_sequence_numbers(tmp_path):
 def test_sensors_and_drive_blocks(tmp_path):
     log = str(tmp_path / "s.npz")
     with Server("--scene", "flat", "--log", log) as s:
-        reps = [s.send(np.zeros(10)) for _ in range(3200)]
+        reps = [s.send(np.zeros(10)) for _ in range(8000)]  # 4 s: fallen and at rest
         s.stop()
     L = np.load(log)
     last = reps[-1]

@@ -117,7 +117,6 @@ def generate(sdf, header):
     o.append('<mujoco model="cassie">')
     o.append('  <compiler angle="radian" autolimits="true"/>')
     o.append('  <option timestep="%s" integrator="implicitfast" cone="elliptic"/>' % f(TIMESTEP))
-    o.append('  <size nuserdata="0"/>')
     o.append('  <default>')
     o.append('    <geom contype="0" conaffinity="0" group="3" friction="1 0.005 0.0001"/>')
     o.append('    <default class="collision"><geom contype="1" conaffinity="0" group="3" rgba="0.5 0.5 0.6 0.4" condim="4" solref="0.005 1"/></default>')
@@ -214,3 +213,9 @@ def leg_xml(sdf, s, motors):
     for body, joint in children["pelvis"]:
         emit(body, joint, pel, 3)
     return out
+
+
+def add_keyframe(xml, name, qpos):
+    """The MJCF with a <keyframe> holding `qpos` (before </mujoco>)."""
+    key = '  <keyframe>\n    <key name="%s" qpos="%s"/>\n  </keyframe>\n' % (name, fv(qpos))
+    return xml.replace("</mujoco>\n", key + "</mujoco>\n")
