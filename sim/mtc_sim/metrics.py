@@ -75,4 +75,24 @@ def load(path: str) -> dict:
         missing = [k for k in need if k not in z.files]
         if missing:
             raise ValueError("%s: not an mtc sim log: missing %s" % (path, ", ".join(missing)))
-        return {k: z[k] for k in z.files}
+        log = {k: z[k] for k in z.files}
+    check(log, path)
+    return log
+
+
+#: Per-step arrays :func:`compute` reads and their shape after the step axis (see :mod:`mtc_sim.log`).
+SHAPES = {"t": (), "pelvis_pos": (3,), "ground_z": (), "body_contact": (), "foot_contact": (2,), "torque": (10,)}
+
+
+def check(log: dict, path: str) -> None:
+    """Raises ValueError naming the field when an array has the wrong shape or ``dt`` is not a positive number."""
+    dt = np.asarray(log["dt"])
+    if dt.shape != () or not np.issubdtype(dt.dtype, np.number) or not float(dt) > 0:
+        raise ValueError("%s: field dt: expected one positive number (s), found shape %s" % (path, dt.shape))
+    n = np.shape(log["t"])[0] if np.ndim(log["t"]) == 1 else None
+    for k, tail in SHAPES.items():
+        a = np.asarray(log[k])
+        if n is None or a.shape != (n,) + tail or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+            want = "(%s)" % ", ".join(["N"] + [str(x) for x in tail])
+            raise ValueError("%s: field %s: expected numbers of shape %s (N steps), found %s %s"
+                             % (path, k, want, a.dtype, a.shape))

@@ -82,3 +82,23 @@ def test_serve_bad_arguments_exit_2(tmp_path):
     assert not os.path.exists(tmp_path / "no")
     out = subprocess.run([MTC, "sim", "drop", "--scene", "flat", "--param", "nope=1"], capture_output=True, text=True)
     assert out.returncode == 2 and "nope" in out.stderr
+
+
+@pytest.mark.parametrize("field,value", [
+    ("pelvis_pos", np.zeros(2000)),           # 1-D instead of (N, 3)
+    ("torque", np.zeros((1999, 10))),         # one step short
+    ("foot_contact", np.zeros((2000, 3))),    # three feet
+    ("dt", np.array([DT, DT])),               # not one number
+    ("dt", np.array(0.0)),                    # not positive
+    ("t", np.zeros((2000, 1))),               # 2-D time
+])
+def test_cli_wrong_shapes_are_bad_input(tmp_path, field, value):
+    log = synthetic()
+    log[field] = value
+    p = tmp_path / "shape.npz"
+    np.savez(p, **log)
+    out = subprocess.run([MTC, "sim", "metrics", str(p), "--json"], capture_output=True, text=True)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mtc: error: ") and ("field %s:" % field) in lines[0], lines
+    assert out.stdout == ""
