@@ -76,6 +76,14 @@ fn relabel_swaps_legs_and_negates_lateral_outputs() {
 }
 
 #[test]
+fn relabel_negated_zero_is_positive_zero() {
+    let right = domain(Stance::Right, &["stance_hip_yaw", "r_c"], vec![vec![0.0, 0.0, 1.0], vec![0.0, 0.9, 0.9]]);
+    let left = relabel(&right).unwrap();
+    assert_eq!(left.coefficients[0], vec![0.0, 0.0, -1.0]);
+    assert!(left.coefficients[0][..2].iter().all(|a| a.is_sign_positive()), "{:?}", left.coefficients[0]);
+}
+
+#[test]
 fn phase_range_either_order_and_column_major_rows() {
     let p = phase_from_range(&[0.4, 0.0]).unwrap();
     assert_eq!((p.t0, p.tf), (0.0, 0.4));

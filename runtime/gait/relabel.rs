@@ -59,7 +59,8 @@ pub fn relabel(src: &Domain) -> Result<Domain, String> {
             .position(|o| *o == m)
             .ok_or_else(|| format!("cannot relabel output {name:?}: no output {m:?} to mirror"))?;
         let sign = mirror_sign(name);
-        coefficients.push(src.coefficients[k].iter().map(|a| sign * a).collect());
+        // `+ 0.0` turns the -0.0 of a negated zero into 0.0 (no `-0` in files and tables)
+        coefficients.push(src.coefficients[k].iter().map(|a| sign * a + 0.0).collect());
         if let (Some(r), Some(sr)) = (resid.as_mut(), src.fit_residual.as_ref()) {
             r.push(sr[k]);
         }
