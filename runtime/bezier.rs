@@ -25,8 +25,10 @@ impl Eval {
 }
 
 /// Bernstein basis of degree `m` at `s` into `out[..=m]`: `out[j] = C(m,j) s^j (1-s)^(m-j)`.
-/// De Casteljau's triangle, so no binomials and no powers. Requires `m <= MAX_DEGREE`.
+/// De Casteljau's triangle, so no binomials and no powers. `m` above [`MAX_DEGREE`] is taken as
+/// `MAX_DEGREE` (the buffer's size; [`eval`] refuses such curves before calling this).
 pub fn bernstein(m: usize, s: f64, out: &mut [f64; MAX_DEGREE + 1]) {
+    let m = m.min(MAX_DEGREE);
     out[0] = 1.0;
     let u = 1.0 - s;
     for k in 1..=m {
@@ -65,11 +67,15 @@ pub fn eval(a: &[f64], s: f64) -> Eval {
 }
 
 /// Coefficients of the derivative curve (degree M-1): `out[j] = M (a[j+1] - a[j])`.
-/// Returns the number written (`a.len() - 1`, or 0 for a constant).
+/// Returns the number written (`a.len() - 1`, or 0 for a constant, or 0 and nothing written
+/// when `out` is shorter than `a.len() - 1`).
 pub fn derivative_coeffs(a: &[f64], out: &mut [f64]) -> usize {
     let m = a.len().saturating_sub(1);
-    for j in 0..m {
-        out[j] = m as f64 * (a[j + 1] - a[j]);
+    if out.len() < m {
+        return 0;
+    }
+    for (j, o) in out[..m].iter_mut().enumerate() {
+        *o = m as f64 * (a[j + 1] - a[j]);
     }
     m
 }
@@ -91,15 +97,17 @@ impl<'a> BezierSet<'a> {
         (coeffs.len() == n_out * (degree + 1) && degree <= MAX_DEGREE).then_some(BezierSet { coeffs, n_out, degree })
     }
 
-    /// Row `i` of the coefficient matrix.
+    /// Row `i` of the coefficient matrix; empty when `i >= n_out` (so [`eval`] gives NaN).
     pub fn row(&self, i: usize) -> &'a [f64] {
-        &self.coeffs[i * (self.degree + 1)..(i + 1) * (self.degree + 1)]
+        let c = self.degree + 1;
+        self.coeffs.get(i * c..(i + 1) * c).unwrap_or(&[])
     }
 
     /// Evaluates every output at phase `s` (clamped to [0, 1]) with time derivatives for a step of
-    /// `t_step` seconds, into `out[..n_out]`. Returns `false` (and writes nothing) when `out` is too short.
+    /// `t_step` seconds, into `out[..n_out]`. Returns `false` (and writes nothing) when `out` is too
+    /// short or `t_step` is not a finite positive time; a NaN `s` gives NaN values.
     pub fn eval_into(&self, s: f64, t_step: f64, out: &mut [Eval]) -> bool {
-        if out.len() < self.n_out {
+        if out.len() < self.n_out || !(t_step.is_finite() && t_step > 0.0) {
             return false;
         }
         let s = s.clamp(0.0, 1.0);

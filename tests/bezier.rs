@@ -1,5 +1,5 @@
 //! Bezier identities and grid interpolation.
-use mtc::bezier::{derivative_coeffs, eval, BezierSet, Eval};
+use mtc::bezier::{bernstein, derivative_coeffs, eval, BezierSet, Eval, MAX_DEGREE};
 use mtc::interp::{weights_1d, weights_2d};
 
 fn binom(n: usize, k: usize) -> f64 {
@@ -32,8 +32,13 @@ fn value_matches_definition() {
 fn derivative_is_degree_m_minus_1_curve_of_scaled_differences() {
     let mut d = [0.0; 5];
     assert_eq!(derivative_coeffs(&A, &mut d), 5);
+    // the scaled differences, written out here rather than taken from the code under test
+    let want = [5.0 * (-1.2 - 0.3), 5.0 * (2.5 + 1.2), 5.0 * (0.7 - 2.5), 5.0 * (-0.4 - 0.7), 5.0 * (1.9 + 0.4)];
+    for j in 0..5 {
+        assert!((d[j] - want[j]).abs() < 1e-12, "d[{j}] = {} vs {}", d[j], want[j]);
+    }
     let mut dd = [0.0; 4];
-    derivative_coeffs(&d, &mut dd);
+    assert_eq!(derivative_coeffs(&d, &mut dd), 4);
     for k in 0..=10 {
         let s = k as f64 / 10.0;
         let e = eval(&A, s);
@@ -43,7 +48,36 @@ fn derivative_is_degree_m_minus_1_curve_of_scaled_differences() {
         let h = 1e-5;
         let fd = (direct(&A, s + h) - direct(&A, s - h)) / (2.0 * h);
         assert!((e.d1 - fd).abs() < 1e-6);
+        let h = 1e-4;
+        let fdd = (direct(&A, s + h) - 2.0 * direct(&A, s) + direct(&A, s - h)) / (h * h);
+        assert!((e.d2 - fdd).abs() < 1e-4, "s={s}: d2 {} vs {}", e.d2, fdd);
     }
+}
+
+#[test]
+fn bad_shapes_and_inputs_give_values_not_panics() {
+    // too long a curve, empty curve: NaN
+    assert!(eval(&[1.0; MAX_DEGREE + 2], 0.5).y.is_nan());
+    assert!(eval(&[], 0.5).d1.is_nan());
+    // NaN phase: NaN values
+    assert!(eval(&A, f64::NAN).y.is_nan());
+    // a degree above the buffer is capped, not an out-of-bounds write
+    let mut b = [0.0; MAX_DEGREE + 1];
+    bernstein(MAX_DEGREE + 5, 0.5, &mut b);
+    assert!((b.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    // a short output buffer: nothing written
+    let mut d = [7.0; 3];
+    assert_eq!(derivative_coeffs(&A, &mut d), 0);
+    assert_eq!(d, [7.0; 3]);
+    // a row past the end is empty (its evaluation NaN)
+    let set = BezierSet::new(&A, 1, 5).unwrap();
+    assert!(set.row(1).is_empty() && eval(set.row(1), 0.5).y.is_nan());
+    // step time zero, negative, NaN or infinite: refused
+    let mut out = [Eval::default(); 1];
+    for t in [0.0, -0.4, f64::NAN, f64::INFINITY] {
+        assert!(!set.eval_into(0.3, t, &mut out), "t_step {t}");
+    }
+    assert_eq!(out[0], Eval::default());
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Gait libraries on synthetic data: relabeling rules, validation messages, grid evaluation,
 //! terrain specs, samples fitting.
 use mtc::bezier::{eval as bez, Eval};
-use mtc::gait::eval::{blend, eval, EvalError};
+use mtc::gait::eval::{blend, eval, eval_blended, Blended, EvalError};
 use mtc::gait::import::{grid_gaits, library, phase_from_range, rows_col_major};
 use mtc::gait::relabel::{mirror_name, mirror_sign, relabel};
 use mtc::gait::samples::{fit_library, SamplesFile};
@@ -157,6 +157,13 @@ fn eval_interpolates_and_clamps() {
     assert_eq!(blend(&lib, Stance::Right, &[0.0], &mut c[..5]).unwrap_err(), EvalError::BufferTooSmall);
     assert_eq!(blend(&lib, Stance::Right, &[], &mut c).unwrap_err(), EvalError::VelocityDims);
     assert_eq!(eval(&lib, Stance::Right, &[0.0], 0.5, &mut c, &mut out[..1]).unwrap_err(), EvalError::BufferTooSmall);
+    // a NaN phase, or a blended step time that is not a finite positive time
+    let b = blend(&lib, Stance::Right, &[0.0], &mut c).unwrap();
+    assert_eq!(eval_blended(&b, &c, f64::NAN, &mut out).unwrap_err(), EvalError::NonFinite);
+    for t in [0.0, f64::INFINITY, f64::NAN] {
+        let bad = Blended { step_time: t, ..b };
+        assert_eq!(eval_blended(&bad, &c, 0.5, &mut out).unwrap_err(), EvalError::NonFinite, "step time {t}");
+    }
 }
 
 #[test]

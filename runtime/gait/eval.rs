@@ -102,7 +102,7 @@ pub fn eval_blended(b: &Blended, coeffs: &[f64], s: f64, out: &mut [Eval]) -> Re
     }
     let n = b.n_out * (b.degree + 1);
     let set = BezierSet::new(coeffs.get(..n).ok_or(EvalError::BufferTooSmall)?, b.n_out, b.degree).ok_or(EvalError::Shape)?;
-    if b.step_time.is_nan() || b.step_time <= 0.0 {
+    if !(b.step_time.is_finite() && b.step_time > 0.0) {
         return Err(EvalError::NonFinite);
     }
     if set.eval_into(s, b.step_time, out) {
