@@ -10,8 +10,8 @@
 //! ```
 //! `t0`/`tf` default to the first/last sample time of the right (else left) side; a missing side
 //! is made by relabeling. `y` has one row per output, each as long as `t`.
-use super::import::{complete_pair, library};
-use super::{Domain, Gait, GaitLibrary, Grid, Phase, Provenance, Stance, Terrain};
+use super::import::{complete_pair, gait, library};
+use super::{Domain, GaitLibrary, Grid, Phase, Provenance, Stance, Terrain};
 use crate::bezier_fit::{fit, Ends};
 use serde::Deserialize;
 
@@ -131,16 +131,7 @@ pub fn fit_library(sf: &SamplesFile, degree: usize, fix_ends: bool) -> Result<Ga
         let r = g.right.as_ref().map(|d| fit_domain(&format!("{p}.right"), d, Stance::Right, &phase, degree, fix_ends)).transpose()?;
         let l = g.left.as_ref().map(|d| fit_domain(&format!("{p}.left"), d, Stance::Left, &phase, degree, fix_ends)).transpose()?;
         let (right, left) = complete_pair(r, l).map_err(|e| format!("{p}: {e}"))?;
-        gaits.push(Gait {
-            velocity: g.velocity.clone(),
-            step_time: tf - t0,
-            phase,
-            bezier_degree: degree,
-            step_width: None,
-            right,
-            left,
-            orbit: None,
-        });
+        gaits.push(gait(g.velocity.clone(), phase, right, left));
     }
     let mut lib = library(sf.grid.clone(), gaits);
     lib.name = sf.name.clone().unwrap_or_default();

@@ -10,9 +10,9 @@
 //! is the relabeled right stance at `(vx, -vy)` (the lateral velocity mirrors too).
 //!
 //! Output names (the source's stance/swing-relative outputs, in order): [`OUTPUTS`].
-use super::{grid_gaits, library, phase_from_range, rows_col_major};
+use super::{gait, grid_gaits, library, phase_from_range, rows_col_major, source_domain};
 use crate::gait::relabel::relabel;
-use crate::gait::{Domain, Gait, GaitLibrary, Phase, Stance};
+use crate::gait::{Domain, GaitLibrary, Phase, Stance};
 use serde::Deserialize;
 
 /// The 9 outputs of `aposition`, in row order.
@@ -59,16 +59,7 @@ fn side(at: &str, s: &Option<Side>, stance: Stance, name: &str) -> Result<SideDa
     }
     let coefficients = rows_col_major(&s.aposition, OUTPUTS.len()).map_err(|e| format!("{path}.aposition: {e}"))?;
     let phase = phase_from_range(&s.pposition).map_err(|e| format!("{path}.pposition: {e}"))?;
-    let d = Domain {
-        stance,
-        outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
-        coefficients,
-        phase: None,
-        relabeled_from: None,
-        fit_residual: None,
-        samples: None,
-    };
-    Ok(Some((d, phase)))
+    Ok(Some((source_domain(stance, &OUTPUTS, coefficients), phase)))
 }
 
 /// Imports the YAML text. Errors name the YAML path (`domain[i][j].right.aposition`).
@@ -133,16 +124,7 @@ pub fn import(bytes: &[u8]) -> Result<GaitLibrary, String> {
         };
         let right = relabeled(r, false)?;
         let left = relabeled(l, true)?;
-        gaits.push(Gait {
-            velocity: v.to_vec(),
-            step_time: phase.tf - phase.t0,
-            bezier_degree: right.coefficients[0].len() - 1,
-            phase,
-            step_width: None,
-            right,
-            left,
-            orbit: None,
-        });
+        gaits.push(gait(v.to_vec(), phase, right, left));
     }
     let (grid, gaits) = grid_gaits(gaits).map_err(|e| format!("domain: {e}"))?;
     Ok(library(grid, gaits))

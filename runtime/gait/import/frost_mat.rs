@@ -10,7 +10,7 @@
 //!
 //! Output names (the rows of `atime`, the source's joint outputs, left leg then right):
 //! [`OUTPUTS`].
-use super::{complete_pair, grid_gaits, library, phase_from_range, rows_col_major};
+use super::{complete_pair, grid_gaits, library, phase_from_range, rows_col_major, source_domain};
 use crate::gait::{Domain, Gait, GaitLibrary, Samples, Stance};
 use crate::mat5::{MatFile, Node};
 
@@ -58,15 +58,8 @@ fn gait(e: &Node) -> Result<Gait, String> {
         let pt = p.field("ptime")?;
         let phase = phase_from_range(pt.vector(2)?).map_err(|e| format!("{}: {e}", pt.path))?;
         let samples = samples(&tspan.cell(k)?, &states.cell(k)?)?;
-        let d = Domain {
-            stance,
-            outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
-            coefficients,
-            phase: None,
-        relabeled_from: None,
-            fit_residual: None,
-            samples: Some(samples),
-        };
+        let mut d = source_domain(stance, &OUTPUTS, coefficients);
+        d.samples = Some(samples);
         Ok((d, phase))
     };
     let (right, phase) = stance_phase(0, Stance::Right)?;
@@ -79,22 +72,12 @@ fn gait(e: &Node) -> Result<Gait, String> {
             return Err(format!("{}: left and right stance have different step times", params.path));
         }
     }
-    let degree = right.coefficients[0].len() - 1;
     let left = left.map(|(mut l, lp)| {
         l.phase = (lp != phase).then_some(lp);
         l
     });
     let (right, left) = complete_pair(Some(right), left)?;
-    Ok(Gait {
-        velocity,
-        step_time: phase.tf - phase.t0,
-        phase,
-        bezier_degree: degree,
-        step_width: None,
-        right,
-        left,
-        orbit: None,
-    })
+    Ok(super::gait(velocity, phase, right, left))
 }
 
 /// `tspan` 1xN and `states.x`, `states.dx` nxN to samples (one row per time).

@@ -6,8 +6,8 @@
 //! Either stance may be missing; it is then made by relabeling.
 //!
 //! Output names (rows per leg, left leg then right): [`OUTPUTS`].
-use super::{complete_pair, grid_gaits, library};
-use crate::gait::{Domain, Gait, GaitLibrary, Phase, Stance};
+use super::{complete_pair, gait, grid_gaits, library, source_domain};
+use crate::gait::{Domain, GaitLibrary, Phase, Stance};
 use crate::mat5::MatFile;
 
 /// The 10 outputs of `HAlpha`, in order.
@@ -61,15 +61,7 @@ pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
         s.as_ref().map(|(_, dims, data)| {
             let (gn, no, nc) = (dims[0], dims[1], dims[2]);
             let coefficients = (0..no).map(|i| (0..nc).map(|j| data[k + gn * (i + no * j)]).collect()).collect();
-            Domain {
-                stance,
-                outputs: OUTPUTS.iter().map(|s| s.to_string()).collect(),
-                coefficients,
-                phase: None,
-        relabeled_from: None,
-                fit_residual: None,
-                samples: None,
-            }
+            source_domain(stance, &OUTPUTS, coefficients)
         })
     };
     let mut gaits = Vec::with_capacity(g);
@@ -77,16 +69,7 @@ pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
         let (right, left) = complete_pair(domain(&rs, Stance::Right, k), domain(&ls, Stance::Left, k))
             .map_err(|e| format!("GaitLibrary_output: {e}"))?;
         let step = 1.0 / ct[k];
-        gaits.push(Gait {
-            velocity: vec![v[2 * k], v[2 * k + 1]],
-            step_time: step,
-            phase: Phase { variable: "time".into(), t0: 0.0, tf: step },
-            bezier_degree: right.coefficients[0].len() - 1,
-            step_width: None,
-            right,
-            left,
-            orbit: None,
-        });
+        gaits.push(gait(vec![v[2 * k], v[2 * k + 1]], Phase { variable: "time".into(), t0: 0.0, tf: step }, right, left));
     }
     let (grid, gaits) = grid_gaits(gaits)?;
     Ok(library(grid, gaits))

@@ -7,7 +7,7 @@
 //! Each keeps its source's own output names, converts FROST's phase range `p = [tf, t0]` (or the
 //! flipped `[t0, tf]`) to [`Phase`], reads coefficient vectors column-major, and makes a missing
 //! stance side by [`relabel`](super::relabel::relabel).
-use super::{relabel::relabel, Axis, Domain, Gait, GaitLibrary, Grid, Phase, Provenance, Terrain, FORMAT};
+use super::{relabel::relabel, Axis, Domain, Gait, GaitLibrary, Grid, Phase, Provenance, Stance, Terrain, FORMAT};
 use crate::error::{Error, Result};
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -125,6 +125,35 @@ pub fn rows_col_major(v: &[f64], n_out: usize) -> std::result::Result<Vec<Vec<f6
     }
     let cols = v.len() / n_out;
     Ok((0..n_out).map(|i| (0..cols).map(|j| v[i + n_out * j]).collect()).collect())
+}
+
+/// A stance domain as its source gives it: the source's own output names and coefficient rows;
+/// no own phase, residuals or samples (set them on the result when the source has them).
+pub fn source_domain(stance: Stance, outputs: &[&str], coefficients: Vec<Vec<f64>>) -> Domain {
+    Domain {
+        stance,
+        outputs: outputs.iter().map(|s| s.to_string()).collect(),
+        coefficients,
+        phase: None,
+        relabeled_from: None,
+        fit_residual: None,
+        samples: None,
+    }
+}
+
+/// A gait from its two domains: step time `tf - t0` of `phase`, degree from the coefficient rows
+/// (0 for a domain without outputs; validation refuses those), no step width or orbit.
+pub fn gait(velocity: Vec<f64>, phase: Phase, right: Domain, left: Domain) -> Gait {
+    Gait {
+        velocity,
+        step_time: phase.tf - phase.t0,
+        bezier_degree: right.coefficients.first().map_or(0, |r| r.len().saturating_sub(1)),
+        phase,
+        step_width: None,
+        right,
+        left,
+        orbit: None,
+    }
 }
 
 /// A domain pair where either side may be missing: the missing one is made by relabeling.
