@@ -69,6 +69,31 @@ fn bad_input_is_one_line_and_exit_2() {
         assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
         assert!(e.starts_with("mtc: error: "), "{e}");
     }
+    // the message names the offending flag
+    for (flag, args) in [
+        ("--y", ["--y", "nan", "--ydot", "0", "--time-left", "0.1"]),
+        ("--ydot", ["--y", "0", "--ydot", "inf", "--time-left", "0.1"]),
+        ("--time-left", ["--y", "0", "--ydot", "0", "--time-left", "nan"]),
+    ] {
+        let mut a = vec!["footplace", "--terrain", &t, "--json"];
+        a.extend(args);
+        let (c, _o, e) = mtc(&a);
+        assert_eq!(c, 2, "{a:?}: {e}");
+        assert!(e.starts_with(&format!("mtc: error: {flag}: not a finite number")), "{a:?}: {e}");
+    }
+    let (c, _o, e) = mtc(&["footplace", "--terrain", &t, "--vy", "nan", "--y", "0", "--ydot", "0", "--time-left", "0.1"]);
+    assert!(c == 2 && e.starts_with("mtc: error: --vy: "), "{e}");
+}
+
+#[test]
+fn plot_into_a_missing_folder_is_bad_input_and_writes_nothing() {
+    let t = terrain();
+    let dir = std::env::temp_dir().join(format!("mtc-fp-noplot-{}", std::process::id()));
+    let out = dir.join("fp.png");
+    let (c, o, e) = mtc(&["footplace", "--terrain", &t, "--plot", out.to_str().unwrap()]);
+    assert_eq!(c, 2, "{e}");
+    assert!(o.is_empty() && e.trim().lines().count() == 1 && e.starts_with("mtc: error: --plot "), "{e}");
+    assert!(!dir.exists());
 }
 
 #[test]

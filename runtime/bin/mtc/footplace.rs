@@ -82,6 +82,10 @@ fn num(x: f64) -> serde_json::Value {
 
 fn plot(terrain: &str, out: &std::path::Path) -> Result<()> {
     use std::io::Write;
+    let dir = out.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    if !dir.is_dir() {
+        return Err(Error::bad(format!("--plot {}: folder {} does not exist", out.display(), dir.display())));
+    }
     let t = table_of(terrain)?;
     let m = model_of(terrain)?;
     let w = t.params.step_width;
@@ -166,7 +170,13 @@ pub fn run(a: Args) -> Result<()> {
         Method::Lut => lut::lut(&table_of(&a.terrain)?, &q),
         Method::Direct => foot_placement::direct(&model_of(&a.terrain)?, &q),
     };
-    let p = r.map_err(|e| Error::bad(format!("--y/--ydot/--time-left/--vy: {e}")))?;
+    let p = r.map_err(|e| match e {
+        // an input: name its flag (`time_left` -> `--time-left`)
+        foot_placement::FpError::NonFinite(f @ ("y" | "ydot" | "time_left" | "vy")) => {
+            Error::bad(format!("--{}: not a finite number", f.replace('_', "-")))
+        }
+        _ => Error::bad(format!("--y/--ydot/--time-left/--vy: {e}")),
+    })?;
     if a.json {
         println!(
             "{}",
