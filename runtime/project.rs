@@ -27,10 +27,14 @@ pub fn python_module(module: &str) -> Command {
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder, then rename.
-/// On error nothing is left at `path`.
+/// On error nothing is left at `path`. A folder that does not exist is bad input (exit 2); other
+/// write failures (permissions, full disk) are failures (exit 1).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| Error::bad(format!("{}: not a file path", path.display())))?;
+    if !dir.is_dir() {
+        return Err(Error::bad(format!("{}: folder {} does not exist", path.display(), dir.display())));
+    }
     let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
     std::fs::write(&tmp, bytes)
         .and_then(|_| std::fs::rename(&tmp, path))

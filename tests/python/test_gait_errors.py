@@ -151,3 +151,17 @@ def test_bad_samples(tmp_path):
     f = tmp_path / "ok.json"
     f.write_text(json.dumps(good))
     fails(tmp_path, ["gait", "fit", f, "--degree", "7", "-o", "{out}"], "cannot determine")
+
+
+@pytest.mark.parametrize("args", [
+    ["gait", "fit", "docs/examples/samples.json", "--degree", "5", "-o", "{missing}/fit.json"],
+    ["gait", "plot", "trajectories/flat.json", "-o", "{missing}/flat.png"],
+])
+def test_output_into_a_missing_folder_is_bad_input(tmp_path, args):
+    missing = tmp_path / "no" / "such"
+    r = mtc(*[a.format(missing=missing) for a in args], check=False)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert lines[-1].startswith("mtc: error: ") and "does not exist" in lines[-1], r.stderr
+    assert [l for l in lines if l.startswith("mtc: error")] == [lines[-1]], r.stderr
+    assert not (tmp_path / "no").exists()
