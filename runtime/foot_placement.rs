@@ -301,6 +301,9 @@ impl LateralModel {
     fn sample(&self, v: &[f64], t: f64, cur: &mut usize) -> f64 {
         let ts = &self.t;
         let n = ts.len();
+        if n == 0 || v.len() < n {
+            return f64::NAN; // a malformed model (public fields edited): NaN, then a `direct` error
+        }
         if t <= ts[0] {
             return v[0];
         }
@@ -319,7 +322,7 @@ impl LateralModel {
     #[inline]
     fn integrate(&self, t_a: f64, t_b: f64, mut phi: f64, mut l: f64) -> (f64, f64) {
         let (m, g) = (self.mass, self.g);
-        let n = self.n_euler;
+        let n = self.n_euler.max(1);
         let h = (t_b - t_a) / n as f64;
         let mut cur = 0;
         for k in 0..n {
@@ -344,14 +347,15 @@ impl LateralModel {
         let phi0 = y / h0;
         let l0 = -m * h0 * ydot + m * y * hd0;
         let (phi_m, l_m) = self.integrate(t0, self.step_time, phi0, l0);
-        let ht = self.h[self.h.len() - 1];
+        let ht = self.h.last().copied().unwrap_or(f64::NAN);
+        let h_first = self.h.first().copied().unwrap_or(f64::NAN);
         let y_m = ht * phi_m;
         let yd_m = -l_m / (m * ht) + y_m * self.zdot_minus / ht;
         let mut out = [0.0; 2];
         for (o, p) in out.iter_mut().zip([self.y1, self.y2]) {
             let y_p = y_m - p;
             let l_p = l_m + m * (self.p_z * yd_m - p * self.zdot_minus); // momentum transfer
-            *o = self.integrate(0.0, self.step_time, y_p / self.h[0], l_p).1;
+            *o = self.integrate(0.0, self.step_time, y_p / h_first, l_p).1;
         }
         (out[0], out[1], l_m)
     }

@@ -331,3 +331,31 @@ fn placer_holds_the_last_good_placement_and_counts() {
         assert_eq!((p.errors, p.clamps), (2, 1));
     }
 }
+
+#[test]
+fn malformed_views_and_models_give_errors_not_panics() {
+    for (t, m, l) in cases() {
+        let q = Query { stance: Stance::Right, y: 0.1, ydot: 0.0, time_left: 0.2, vy: 0.0 };
+        // a view whose public axes were edited after Lut::new: no node found, a degenerate line
+        for k in 0..3 {
+            let mut bad = l;
+            bad.axes[k] = &[];
+            assert_eq!(lut(&bad, &q), Err(FpError::Degenerate), "{t}: empty axis {k}");
+            let one = [0.0];
+            bad.axes[k] = &one;
+            assert!(lut(&bad, &q).is_err(), "{t}: one-node axis {k}");
+        }
+        let mut bad = l;
+        bad.data = &bad.data[..bad.data.len() / 2];
+        let _ = lut(&bad, &q); // half the data: whatever it answers, it must not panic
+        // a model whose sampled H(t) was emptied, or with zero Euler sub-steps
+        let mut mm = m.clone();
+        mm.t.clear();
+        mm.h.clear();
+        mm.hdot.clear();
+        assert!(direct(&mm, &q).is_err(), "{t}: empty model");
+        let mut mm = m.clone();
+        mm.n_euler = 0;
+        assert!(direct(&mm, &q).is_ok(), "{t}: zero sub-steps are taken as one");
+    }
+}

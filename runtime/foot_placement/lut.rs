@@ -93,9 +93,14 @@ pub struct Lut<'a> {
 }
 
 /// Bracket on a uniform axis: `(i, t, clamped)`, `x ≈ (1-t) a[i] + t a[i+1]`. `x` finite.
+/// An axis of fewer than 2 nodes (only possible by editing a view's public fields after
+/// [`Lut::new`]) gives `(usize::MAX, 0, true)`: no node is found and the placement is degenerate.
 #[inline]
 fn bracket(a: &[f64], inv_dx: f64, x: f64) -> (usize, f64, bool) {
     let n = a.len();
+    if n < 2 {
+        return (usize::MAX, 0.0, true);
+    }
     if x <= a[0] {
         return (0, 0.0, x < a[0]);
     }
@@ -154,9 +159,13 @@ impl<'a> Lut<'a> {
             for (dj, wj) in [(0, 1.0 - v), (1, v)] {
                 for (dk, wk) in [(0, 1.0 - w), (1, w)] {
                     let wgt = wi * wj * wk;
-                    let base = (((i + di) * n1 + (j + dj)) * n2 + (k + dk)) * nc;
-                    // `get` keeps this panic-free even on a malformed view.
-                    if let Some(s) = self.data.get(base..base + nc) {
+                    // checked arithmetic and `get` keep this panic-free even on a malformed view
+                    let base = i
+                        .checked_add(di)
+                        .and_then(|x| x.checked_mul(n1)?.checked_add(j.checked_add(dj)?))
+                        .and_then(|x| x.checked_mul(n2)?.checked_add(k.checked_add(dk)?))
+                        .and_then(|x| x.checked_mul(nc));
+                    if let Some(s) = base.and_then(|b| self.data.get(b..b.checked_add(nc)?)) {
                         for c in 0..nc {
                             out[c] += wgt * s[c];
                         }
