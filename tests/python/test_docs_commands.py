@@ -1,5 +1,6 @@
-"""Every `mtc ...` line in the code blocks of README.md, sim/README.md and docs/*.md runs as written
-and exits 0 (a README whose examples do not work is a bug).
+"""Every `mtc ...` line in the code blocks of README.md, sim/README.md and docs/*.md, and in the
+`--help` examples of the gait, footplace, sim and bench commands, runs as written and exits 0 (a
+README whose examples do not work is a bug).
 
 The lines run in order in a temporary folder, so files they write land there: `/tmp/` becomes the
 temporary folder, repository paths (`docs/examples/...`, `trajectories/...`) and `../shared` are made
@@ -33,6 +34,24 @@ def doc_commands():
                 if cmd.startswith("mtc ") and cmd not in seen:
                     seen.add(cmd)
                     out.append((doc, cmd))
+    return out
+
+
+#: `--help` examples of these subcommands run too (issues 2, 4, 6; `gen`, `model` and the gait design
+#: commands belong to other issues and are slow or write into the repository).
+HELP = [["gait", "import"], ["gait", "show"], ["gait", "fit"], ["gait", "eval"], ["gait", "plot"], ["footplace"],
+        ["bench", "footplace"], ["bench", "sim"], ["sim", "serve"], ["sim", "scenes"], ["sim", "metrics"],
+        ["sim", "drop"]]
+
+
+def help_commands():
+    """(`mtc SUB --help`, line) for every `mtc ...` line after `Example` in the help of HELP."""
+    out = []
+    for sub in HELP:
+        text = subprocess.run([str(MTC), *sub, "--help"], capture_output=True, text=True).stdout
+        ex = text[text.find("Example"):] if "Example" in text else ""
+        out += [("mtc %s --help" % " ".join(sub), l.split(" #")[0].strip()) for l in ex.splitlines()
+                if l.startswith("  mtc ")]
     return out
 
 
@@ -76,7 +95,11 @@ def test_every_doc_command_runs(tmp_path):
     if not MTC.is_file():
         pytest.fail("target/release/mtc is not built (scripts/test builds it)")
     missing, skipped = set(), []
-    for doc, cmd in doc_commands():
+    seen = set()
+    for doc, cmd in doc_commands() + help_commands():
+        if cmd in seen:
+            continue
+        seen.add(cmd)
         args = _args(cmd, tmp_path)
         needs = [a for a in args if a.startswith("../shared/") or a in missing]
         if needs:

@@ -55,7 +55,7 @@ enum Cmd {
         all: bool,
     },
     /// Fit sampled output trajectories (mtc-samples/1 JSON) with Bezier curves of degree M.
-    #[command(after_help = "Example:\n  mtc gait fit samples.json --degree 5 --fix-ends -o /tmp/fitted.json")]
+    #[command(after_help = "Example:\n  mtc gait fit docs/examples/samples.json --degree 5 --fix-ends -o /tmp/fitted.json")]
     Fit {
         /// Samples in mtc-samples/1 JSON (see docs/gait-format.md).
         file: PathBuf,
