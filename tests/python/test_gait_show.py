@@ -35,3 +35,14 @@ def test_closed_pipe_is_quiet(tmp_path):
     err = p.stderr.read().decode()
     assert p.wait(timeout=30) == 0, err
     assert "panicked" not in err and err == "", err
+
+
+def test_odd_provenance_text_does_not_crash_show(tmp_path):
+    lib = json.loads((ROOT / "trajectories" / "flat.json").read_text())
+    lib["provenance"]["sha256"] = "a" + "\u00e9" * 20  # multi-byte characters across the 16-character cut
+    f = tmp_path / "odd.json"
+    f.write_text(json.dumps(lib))
+    r = mtc("gait", "show", f, check=False)
+    assert r.returncode in (0, 2) and "panicked" not in r.stderr, r.stderr
+    if r.returncode == 0:
+        assert "sha256 a" + "\u00e9" * 15 + "," in r.stdout

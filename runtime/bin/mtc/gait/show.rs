@@ -66,7 +66,7 @@ fn summary(o: &mut String, path: &Path, lib: &GaitLibrary) {
     let p = &lib.provenance;
     let g0 = &lib.gaits[0];
     line!(o, "{}: {} ({})", path.display(), lib.name, lib.format);
-    line!(o, "  source      {} [{}], sha256 {}, {}", p.source, p.source_format, &p.sha256[..p.sha256.len().min(16)], p.tool);
+    line!(o, "  source      {} [{}], sha256 {}, {}", p.source, p.source_format, p.sha256.chars().take(16).collect::<String>(), p.tool);
     line!(o, "  terrain     {}", lib.terrain.spec());
     line!(o, "  step time   {}", fmt_range(range(lib.gaits.iter().map(|g| g.step_time)), "s"));
     line!(o, "  degree      {}", g0.bezier_degree);
