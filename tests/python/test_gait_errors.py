@@ -165,3 +165,16 @@ def test_output_into_a_missing_folder_is_bad_input(tmp_path, args):
     assert lines[-1].startswith("mtc: error: ") and "does not exist" in lines[-1], r.stderr
     assert [l for l in lines if l.startswith("mtc: error")] == [lines[-1]], r.stderr
     assert not (tmp_path / "no").exists()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["gait", "eval", "trajectories/flat.json", "--phase", "0.5", "--velocity", "x", "--json"], "--velocity"),
+    (["gait", "eval", "trajectories/flat.json", "--phase", "0.5", "--stance", "up", "--json"], "--stance"),
+    (["footplace", "--terrain", "flat", "--json"], "--time-left"),
+    (["gait", "nosuch"], "nosuch"),
+])
+def test_usage_errors_are_one_line_exit_2(args, words):
+    r = mtc(*args, check=False)
+    assert r.returncode == 2 and r.stdout == "", r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mtc: error: ") and words in lines[0], r.stderr

@@ -35,8 +35,34 @@ enum Cmd {
     Model(model::Args),
 }
 
+/// Command-line usage errors as one line `mtc: error: ...` with exit 2, like every other bad input
+/// (clap's own layout spreads them over several lines). Help, version, and the help shown for a
+/// missing subcommand keep clap's layout.
+fn parse() -> std::result::Result<Cli, ExitCode> {
+    use clap::error::ErrorKind;
+    match Cli::try_parse() {
+        Ok(c) => Ok(c),
+        Err(e) if !e.use_stderr() || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        Err(e) => {
+            let text = e.to_string();
+            let body: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                .filter(|l| !l.is_empty())
+                .collect();
+            let msg = body.join(" ");
+            eprintln!("mtc: error: {} (see --help)", msg.strip_prefix("error: ").unwrap_or(&msg));
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse() {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
     let r = match cli.cmd {
         Cmd::Bench(a) => bench::run(a),
         Cmd::Gait(a) => gait::run(a),
