@@ -475,13 +475,21 @@ fn split_header(d: &[u8], payload: usize) -> Result<(Header, &[u8]), SizeError> 
     Ok((Header { seq: d[0], ack: d[1] }, &d[HEADER_LEN..]))
 }
 
+/// Writes the header into the first two bytes of `d`; returns the payload part.
+fn put_header(h: Header, d: &mut [u8]) -> &mut [u8] {
+    if let Some(([seq, ack], rest)) = d.split_first_chunk_mut::<HEADER_LEN>() {
+        (*seq, *ack) = (h.seq, h.ack);
+        rest
+    } else {
+        &mut []
+    }
+}
+
 /// Packs a full robot-to-controller datagram (header + `cassie_out_t`).
 pub fn pack_out_datagram(h: Header, s: &CassieOut, d: &mut [u8; OUT_DATAGRAM_LEN]) {
-    d[0] = h.seq;
-    d[1] = h.ack;
-    let mut p = [0u8; OUT_LEN];
-    pack_out(s, &mut p);
-    d[HEADER_LEN..].copy_from_slice(&p);
+    if let Some(p) = put_header(h, d).first_chunk_mut::<OUT_LEN>() {
+        pack_out(s, p); // in place: always taken, the sizes are constants
+    }
 }
 
 /// Unpacks a robot-to-controller datagram; wrong size rejected.
@@ -492,11 +500,9 @@ pub fn unpack_out_datagram(d: &[u8]) -> Result<(Header, CassieOut), SizeError> {
 
 /// Packs a full controller-to-robot datagram (header + `cassie_user_in_t`).
 pub fn pack_user_in_datagram(h: Header, u: &CassieUserIn, d: &mut [u8; USER_IN_DATAGRAM_LEN]) {
-    d[0] = h.seq;
-    d[1] = h.ack;
-    let mut p = [0u8; USER_IN_LEN];
-    pack_user_in(u, &mut p);
-    d[HEADER_LEN..].copy_from_slice(&p);
+    if let Some(p) = put_header(h, d).first_chunk_mut::<USER_IN_LEN>() {
+        pack_user_in(u, p); // in place: always taken, the sizes are constants
+    }
 }
 
 /// Unpacks a controller-to-robot datagram; wrong size rejected.
