@@ -262,6 +262,7 @@ pub struct CassieOut {
 
 impl CassieOut {
     /// Whether the radio asks for safe torque off (`channel[8] < 1`, NaN counts as off).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // on purpose: NaN compares false, so NaN means off
     pub fn safe_torque_off(&self) -> bool {
         !(self.radio.channel[RADIO_STO_CHANNEL] >= 1.0)
     }
