@@ -262,6 +262,7 @@ pub struct CassieOut {
 
 impl CassieOut {
     /// Whether the radio asks for safe torque off (`channel[8] < 1`, NaN counts as off).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // on purpose: NaN compares false, so NaN means off
     pub fn safe_torque_off(&self) -> bool {
         !(self.radio.channel[RADIO_STO_CHANNEL] >= 1.0)
     }
@@ -475,13 +476,21 @@ fn split_header(d: &[u8], payload: usize) -> Result<(Header, &[u8]), SizeError> 
     Ok((Header { seq: d[0], ack: d[1] }, &d[HEADER_LEN..]))
 }
 
+/// Writes the header into the first two bytes of `d`; returns the payload part.
+fn put_header(h: Header, d: &mut [u8]) -> &mut [u8] {
+    if let Some(([seq, ack], rest)) = d.split_first_chunk_mut::<HEADER_LEN>() {
+        (*seq, *ack) = (h.seq, h.ack);
+        rest
+    } else {
+        &mut []
+    }
+}
+
 /// Packs a full robot-to-controller datagram (header + `cassie_out_t`).
 pub fn pack_out_datagram(h: Header, s: &CassieOut, d: &mut [u8; OUT_DATAGRAM_LEN]) {
-    d[0] = h.seq;
-    d[1] = h.ack;
-    let mut p = [0u8; OUT_LEN];
-    pack_out(s, &mut p);
-    d[HEADER_LEN..].copy_from_slice(&p);
+    if let Some(p) = put_header(h, d).first_chunk_mut::<OUT_LEN>() {
+        pack_out(s, p); // in place: always taken, the sizes are constants
+    }
 }
 
 /// Unpacks a robot-to-controller datagram; wrong size rejected.
@@ -492,11 +501,9 @@ pub fn unpack_out_datagram(d: &[u8]) -> Result<(Header, CassieOut), SizeError> {
 
 /// Packs a full controller-to-robot datagram (header + `cassie_user_in_t`).
 pub fn pack_user_in_datagram(h: Header, u: &CassieUserIn, d: &mut [u8; USER_IN_DATAGRAM_LEN]) {
-    d[0] = h.seq;
-    d[1] = h.ack;
-    let mut p = [0u8; USER_IN_LEN];
-    pack_user_in(u, &mut p);
-    d[HEADER_LEN..].copy_from_slice(&p);
+    if let Some(p) = put_header(h, d).first_chunk_mut::<USER_IN_LEN>() {
+        pack_user_in(u, p); // in place: always taken, the sizes are constants
+    }
 }
 
 /// Unpacks a controller-to-robot datagram; wrong size rejected.
