@@ -113,3 +113,15 @@ fn orbits_are_periodic_over_a_range_of_speeds_and_step_times() {
         assert!(o.l.iter().all(|l| l.signum() == v.signum()));
     }
 }
+
+#[test]
+fn optimize_reports_an_infeasible_incline_with_exit_2_and_writes_nothing() {
+    let d = tmp("opt60");
+    let f = d.join("x.json");
+    let out = mtc().args(["gait", "optimize", "--terrain", "incline:60", "-o"]).arg(&f).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.lines().any(|l| l.starts_with("mtc: error: no feasible gait")), "{err}");
+    assert!(!f.exists());
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+}

@@ -26,6 +26,9 @@ enum Cmd {
     /// Design a template gait library (no optimization): outputs of eq. h and a periodic ALIP orbit.
     #[command(after_help = "Examples:\n  mtc gait template --terrain flat --speed 0.3,0.5 -o trajectories/flat.json\n  mtc gait template --terrain stairs:0.20x0.25 -o trajectories/stairs-20x25.json")]
     Template(crate::gait_design::TemplateArgs),
+    /// Optimize a full-order periodic gait (direct collocation, CasADi + IPOPT).
+    #[command(after_help = "Example:\n  mtc gait optimize --terrain flat --speed 0.5 -o /tmp/flat-opt.json --plot /tmp/flat-opt.png")]
+    Optimize(crate::gait_design::OptimizeArgs),
     /// Rebuild every shipped library in trajectories/.
     #[command(after_help = "Example:\n  mtc gait regenerate-all")]
     RegenerateAll(crate::gait_design::RegenerateArgs),
@@ -35,6 +38,7 @@ pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Show { file, json } => show(&file, json),
         Cmd::Template(a) => crate::gait_design::template(a),
+        Cmd::Optimize(a) => crate::gait_design::optimize(a),
         Cmd::RegenerateAll(a) => crate::gait_design::regenerate_all(a),
     }
 }

@@ -144,3 +144,113 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
     eprintln!("regenerated {} libraries in {:.3} s", SHIPPED.len(), t0.elapsed().as_secs_f64());
     Ok(())
 }
+
+/// Options of `mtc gait optimize`.
+#[derive(ClapArgs)]
+pub struct OptimizeArgs {
+    /// Terrain spec: flat, march, incline:DEG, stairs:RISExRUN (m).
+    #[arg(long, value_name = "SPEC")]
+    terrain: String,
+    /// Average forward speed in m/s (default as for `mtc gait template`).
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    speed: Option<f64>,
+    /// Step time T in s (default as for `mtc gait template`).
+    #[arg(long, value_name = "T")]
+    step_time: Option<f64>,
+    /// Bezier degree M of the fitted outputs.
+    #[arg(long, default_value_t = 5)]
+    degree: usize,
+    /// Collocation intervals over the step (trapezoidal).
+    #[arg(long, default_value_t = 16)]
+    nodes: usize,
+    /// IPOPT iteration limit.
+    #[arg(long, default_value_t = 1000)]
+    max_iter: usize,
+    /// Output gait library (mtc-gait/1 JSON); its stem is the library name.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    /// Also write the result in the UMich FROST GaitLibrary .mat layout.
+    #[arg(long, value_name = "FILE.mat")]
+    export_frost: Option<PathBuf>,
+    /// Plot joint angles, torques and contact forces over the step.
+    #[arg(long, value_name = "OUT.png")]
+    plot: Option<PathBuf>,
+}
+
+/// `mtc gait optimize`: full-order direct collocation in Python/CasADi/IPOPT
+/// (`codegen/mtc_codegen/gaitopt`), started from the template gait of the same spec.
+pub fn optimize(a: OptimizeArgs) -> Result<()> {
+    let t = terrain::parse_spec(&a.terrain)?;
+    let name = name_of(&a.output)?;
+    if !(2..=60).contains(&a.nodes) {
+        return Err(Error::bad(format!("--nodes {}: must be within 2..=60", a.nodes)));
+    }
+    let mut spec = TemplateSpec::defaults(t.clone());
+    if let Some(v) = a.speed {
+        spec.speeds = vec![v];
+    }
+    if let Some(tt) = a.step_time {
+        spec.step_time = tt;
+    }
+    if let (Terrain::Stairs { run, .. }, Some(v), None) = (&t, a.speed, a.step_time) {
+        spec.step_time = run / v;
+    }
+    if let (Terrain::Stairs { run, .. }, None, Some(tt)) = (&t, a.speed, a.step_time) {
+        spec.speeds = vec![run / tt];
+    }
+    spec.degree = a.degree.max(4);
+    let tmp = project::root().join("target").join(format!("mtc-gait-optimize-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).map_err(|e| Error::failed(format!("{}: {e}", tmp.display())))?;
+    let guess = tmp.join("guess.json");
+    let err_file = tmp.join("error.txt");
+    // The template is the initial guess; specs it rejects still go to the optimizer's own checks.
+    let have_guess = match template::design_library(&spec, "guess", "mtc gait optimize (initial guess)") {
+        Ok((lib, _)) => {
+            let json = serde_json::to_string(&lib).map_err(|e| Error::failed(e.to_string()))?;
+            project::write_atomic(&guess, json.as_bytes())?;
+            true
+        }
+        Err(e) => {
+            eprintln!("optimize: no template initial guess ({e})");
+            false
+        }
+    };
+    let command = format!(
+        "mtc gait optimize --terrain {} --speed {} --step-time {} --degree {} --nodes {}",
+        terrain::spec_string(&t),
+        spec.speeds[0],
+        spec.step_time,
+        a.degree,
+        a.nodes
+    );
+    use sha2::Digest;
+    let sha: String = sha2::Sha256::digest(command.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    let mut cmd = project::python_module("mtc_codegen.gaitopt");
+    cmd.arg("optimize")
+        .args(["--terrain", &terrain::spec_string(&t)])
+        .args(["--speed", &spec.speeds[0].to_string(), "--step-time", &spec.step_time.to_string()])
+        .args(["--degree", &a.degree.to_string(), "--nodes", &a.nodes.to_string(), "--max-iter", &a.max_iter.to_string()])
+        .args(["--name", &name, "--command", &command, "--sha256", &sha])
+        .arg("--error-file")
+        .arg(&err_file)
+        .arg("-o")
+        .arg(&a.output);
+    if have_guess {
+        cmd.arg("--guess").arg(&guess);
+    }
+    if let Some(f) = &a.export_frost {
+        cmd.arg("--export-frost").arg(f);
+    }
+    if let Some(f) = &a.plot {
+        cmd.arg("--plot").arg(f);
+    }
+    let status = cmd.status().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
+    let reason = std::fs::read_to_string(&err_file).ok();
+    let _ = std::fs::remove_dir_all(&tmp);
+    let status = status?;
+    match status.code() {
+        Some(0) => Ok(()),
+        Some(2) => Err(Error::bad(reason.unwrap_or_else(|| "no feasible gait (see above)".into()))),
+        _ => Err(Error::failed(format!("gait optimization failed ({status})"))),
+    }
+}

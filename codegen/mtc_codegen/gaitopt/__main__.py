@@ -1,0 +1,131 @@
+"""`python -m mtc_codegen.gaitopt optimize ...`: run by `mtc gait optimize` (see its --help).
+
+Progress (IPOPT's iteration log included) goes to stderr; the last stdout line is
+`solved: violation=X objective=Y iterations=N seconds=S`. Exit 2 with the reason in --error-file
+(and on stderr) when there is no feasible gait; nothing is written then.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def parse_terrain(spec):
+    kind, _, arg = spec.partition(":")
+    if kind in ("flat", "march") and not arg:
+        return {"kind": kind}
+    if kind == "incline":
+        return {"kind": "incline", "deg": float(arg)}
+    if kind == "stairs":
+        rise, run = arg.lower().split("x")
+        return {"kind": "stairs", "rise": float(rise), "run": float(run)}
+    raise ValueError("--terrain %r: expected flat, march, incline:DEG or stairs:RISExRUN" % spec)
+
+
+def write_atomic(path, data):
+    tmp = "%s.tmp%d" % (path, os.getpid())
+    with open(tmp, "wb") as f:
+        f.write(data)
+    os.replace(tmp, path)
+
+
+def fail(args, msg):
+    log("no feasible gait: " + msg)
+    if args.error_file:
+        with open(args.error_file, "w") as f:
+            f.write("no feasible gait: " + msg)
+    return 2
+
+
+def cmd_optimize(args):
+    from . import export
+    from .problem import Infeasible, Problem, Spec, precheck
+    t0 = time.time()
+    terrain = parse_terrain(args.terrain)
+    if terrain["kind"] == "incline" and terrain["deg"] == int(terrain["deg"]):
+        terrain["deg"] = float(terrain["deg"])
+    spec = Spec(terrain, args.speed, args.step_time, nodes=args.nodes, degree=args.degree, max_iter=args.max_iter)
+    try:
+        precheck(spec)
+    except Infeasible as e:
+        return fail(args, str(e))
+    if not args.guess:
+        return fail(args, "%s: outside what the template initial guess covers (see the line above)" % args.terrain)
+    with open(args.guess) as f:
+        template = json.load(f)["gaits"][0]
+    from .robot import Robot
+    log("optimize: loading the control model")
+    robot = Robot(spec.alpha)
+    envelope = None
+    if terrain["kind"] == "stairs":
+        from .bezier import bezier
+        rows = dict(zip(template["right"]["outputs"], template["right"]["coefficients"]))
+        envelope = lambda s: (bezier(rows["p_st_sw_x"], s), bezier(rows["p_st_sw_z"], s))
+    log("optimize: building the NLP (%d intervals, trapezoidal)" % spec.nodes)
+    prob = Problem(robot, spec, envelope)
+    log("optimize: %d variables, %d constraints (%.1f s)" % (prob.wv.numel(), prob.gv.numel(), time.time() - t0))
+    from .guess import initial_guess
+    x0 = initial_guess(prob, template, log)
+    log("optimize: initial guess (%.1f s), violation %.2e" % (time.time() - t0, prob.violation(x0)[0]))
+    # IPOPT writes its iteration log to stdout: send it to stderr (progress), keep stdout for the result.
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        x, obj, stats = prob.solve(x0)
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+    viol, worst = prob.violation(x)
+    iters = int(stats.get("iter_count", -1))
+    status = stats.get("return_status", "?")
+    seconds = time.time() - t0
+    log("optimize: IPOPT %s after %d iterations, violation %.2e (worst: %s)" % (status, iters, viol, worst))
+    if not stats.get("success", False) or viol > 1e-6:
+        return fail(args, "%s: IPOPT %s after %d iterations, constraint violation %.2e (worst: %s)"
+                    % (args.terrain, status, iters, viol, worst))
+    sol = prob.unpack(x)
+    lib = export.library(prob, sol, args.name, args.command, args.sha256, args.degree)
+    write_atomic(args.output, (json.dumps(lib, indent=2) + "\n").encode())
+    if args.export_frost:
+        tmp = args.export_frost + ".tmp%d.mat" % os.getpid()
+        export.frost_mat(prob, sol, args.degree, tmp)
+        os.replace(tmp, args.export_frost)
+    if args.plot:
+        export.plot(prob, sol, args.plot)
+    print("solved: violation=%.3e objective=%.6g iterations=%d seconds=%.1f" % (viol, obj, iters, seconds), flush=True)
+    return 0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m mtc_codegen.gaitopt")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    o = sub.add_parser("optimize")
+    o.add_argument("--terrain", required=True)
+    o.add_argument("--speed", type=float, required=True)
+    o.add_argument("--step-time", type=float, required=True)
+    o.add_argument("--nodes", type=int, default=16)
+    o.add_argument("--degree", type=int, default=5)
+    o.add_argument("--max-iter", type=int, default=1000)
+    o.add_argument("--guess", help="template gait library (mtc gait template) for the initial guess")
+    o.add_argument("--name", required=True)
+    o.add_argument("--command", default="")
+    o.add_argument("--sha256", default="")
+    o.add_argument("-o", "--output", required=True)
+    o.add_argument("--export-frost")
+    o.add_argument("--plot")
+    o.add_argument("--error-file")
+    args = ap.parse_args(argv)
+    if args.cmd == "optimize":
+        return cmd_optimize(args)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

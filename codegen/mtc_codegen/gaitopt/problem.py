@@ -1,0 +1,260 @@
+"""The gait NLP: one right-stance domain, rigid impact of the left foot, relabeling to left stance.
+
+Direct collocation, trapezoidal, N intervals of h = T/N over the step. At node k the decision
+variables are q_k, v_k (20 each), accelerations a_k (20), motor torques u_k (10, joint side), the
+multipliers lambda_k (5 stance contact, in the terrain frame S, N; 4 springs, N m) and, per interval,
+gamma_k (9) that projects the position defect onto the constraint manifold (Posa, Kuindersma and
+Tedrake 2016), so that the constraints hold at position and velocity level at every node without
+over-constraining the discretization:
+
+    D(q_k) a_k + C(q_k, v_k) v_k + G(q_k) = B u_k + J(q_k)^T lambda_k          (EOM, every node)
+    q_{k+1} = q_k + h/2 (v_k + v_{k+1}) + J(q_{k+1})^T gamma_k                 (trapezoid + projection)
+    v_{k+1} = v_k + h/2 (a_k + a_{k+1})
+    phi(q_k) = phi_1,  J(q_k) v_k = 0   for k >= 1                              (stance foot, springs)
+
+Impact at s = 1 (left foot lands): D (v^+ - v_N) = J_new^T Lambda, J_new v^+ = 0, with J_new the
+left-foot contact and spring Jacobians. Relabeling: q_0 = S (q_N - shift), v_0 = S v^+ (S: mirror
+matrix of `robot.Robot`, shift: the landing point), a symmetric period-one gait.
+
+Inequalities: stance toe and heel normal forces >= 0 (unilateral; the centre of pressure on the
+foot), friction pyramid |F_x|, |F_y| <= mu F_z; impact impulses unilateral; the old stance foot
+leaves the ground after impact; torque, joint and velocity limits; swing-foot clearance above the
+terrain (and above the stair edges, as an envelope under the template's swing curve). Objective:
+integral of |u|^2 dt.
+"""
+import math
+
+import casadi as ca
+import numpy as np
+
+
+class Spec:
+    """Options of one optimization (SI units). terrain: dict as in mtc-gait/1 (`kind`, `deg`, ...)."""
+
+    def __init__(self, terrain, speed, step_time, nodes=16, degree=5, mu=0.6, clearance=0.06,
+                 step_width=(0.18, 0.40), max_iter=1000, tol=1e-6, hessian="limited-memory"):
+        self.terrain, self.speed, self.step_time = terrain, speed, step_time
+        self.nodes, self.degree, self.mu, self.clearance = nodes, degree, mu, clearance
+        self.step_width, self.max_iter, self.tol, self.hessian = step_width, max_iter, tol, hessian
+
+    @property
+    def alpha(self):
+        return math.radians(self.terrain.get("deg", 0.0)) if self.terrain["kind"] == "incline" else 0.0
+
+    def step(self):
+        """Landing point of the swing foot-line midpoint relative to the stance one, [x, z] (m, W)."""
+        k = self.terrain["kind"]
+        if k == "stairs":
+            return self.terrain["run"], self.terrain["rise"]
+        px = self.speed * self.step_time
+        return px, px * math.tan(self.alpha)
+
+
+class Infeasible(Exception):
+    """No feasible gait: the message says why."""
+
+
+def precheck(spec):
+    """Reasons the spec cannot have a gait, found without solving."""
+    if spec.terrain["kind"] == "incline" and math.tan(abs(spec.alpha)) >= spec.mu:
+        raise Infeasible("incline %g deg needs a friction coefficient of at least tan(%g deg) = %.2f to stand; mu = %.2f"
+                         % (spec.terrain["deg"], spec.terrain["deg"], math.tan(abs(spec.alpha)), spec.mu))
+
+
+class Problem:
+    """The NLP with its variable layout; `solve(guess)` runs IPOPT."""
+
+    def __init__(self, robot, spec, envelope=None):
+        self.r, self.spec = robot, spec
+        self.envelope = envelope  # (x(s), z(s)) of the template swing curve, for stairs
+        self.N = spec.nodes
+        self.h = spec.step_time / self.N
+        self._build()
+
+    # ---- helpers ----------------------------------------------------------------------------
+    def _var(self, name, shape, lb=-np.inf, ub=np.inf):
+        v = ca.MX.sym(name, *shape)
+        n = v.numel()
+        self.w.append(ca.vec(v))
+        self.lbw.append(np.broadcast_to(np.asarray(lb, float), (n,)).copy())
+        self.ubw.append(np.broadcast_to(np.asarray(ub, float), (n,)).copy())
+        self.names.append((name, shape, self._nw, self._nw + n))
+        self._nw += n
+        return v
+
+    def _eq(self, g, tag):
+        self._con(g, 0.0, 0.0, tag)
+
+    def _con(self, g, lb, ub, tag):
+        g = ca.vec(g)
+        n = g.numel()
+        self.g.append(g)
+        self.lbg.append(np.full(n, lb, float))
+        self.ubg.append(np.full(n, ub, float))
+        self.gtags.append((tag, self._ng, self._ng + n))
+        self._ng += n
+
+    def _build(self):
+        r, sp, N, h = self.r, self.spec, self.N, self.h
+        self.w, self.lbw, self.ubw, self.names, self._nw = [], [], [], [], 0
+        self.g, self.lbg, self.ubg, self.gtags, self._ng = [], [], [], [], 0
+        qs = ca.MX.sym("q", 20)
+        vs = ca.MX.sym("v", 20)
+        # Functions of one node (built once, called N+1 times: compact graphs).
+        phi = ca.vertcat(r.contact_pos(qs, "right"), r.springs(qs))
+        J = ca.jacobian(phi, qs)
+        phiL = ca.vertcat(r.contact_pos(qs, "left"), r.springs(qs))
+        JL = ca.jacobian(phiL, qs)
+        D = r.m.D(qs)
+        H = r.m.Cqd(qs, vs) + r.m.G(qs)
+        # Expanded to SX: CasADi's SX virtual machine evaluates these about 100x faster than the MX
+        # graphs of the model, and their derivatives are built once, not per node.
+        self.f_phi = ca.Function("phi", [qs], [phi, J]).expand()
+        self.f_phiL = ca.Function("phiL", [qs], [phiL, JL]).expand()
+        self.f_dyn = ca.Function("dyn", [qs, vs], [D, H]).expand()
+        toeL, heelL = r.feet_W(qs)["left"]
+        toeR, heelR = r.feet_W(qs)["right"]
+        self.f_feet = ca.Function("feet", [qs], [toeL, heelL, toeR, heelR]).expand()
+        self.f_vfeetR = ca.Function("vfeetR", [qs, vs], [ca.jtimes(r.to_S(toeR), qs, vs), ca.jtimes(r.to_S(heelR), qs, vs)]).expand()
+        B = ca.DM(r.B)
+
+        lo, hi = r.lower, r.upper
+        vmax = np.r_[np.full(6, 10.0), np.full(14, 15.0)]
+        umax = r.torque_limit
+        px, pz = sp.step()
+        self.Q, self.V, self.A, self.U, self.L, self.Gm = [], [], [], [], [], []
+        for k in range(N + 1):
+            self.Q.append(self._var("q%d" % k, (20, 1), lo, hi))
+            self.V.append(self._var("v%d" % k, (20, 1), -vmax, vmax))
+            self.A.append(self._var("a%d" % k, (20, 1), -200.0, 200.0))
+            self.U.append(self._var("u%d" % k, (10, 1), -umax, umax))
+            self.L.append(self._var("lam%d" % k, (9, 1), -5000.0, 5000.0))
+            if k < N:
+                self.Gm.append(self._var("gam%d" % k, (9, 1), -1.0, 1.0))
+        self.vplus = self._var("vplus", (20, 1), -3 * vmax, 3 * vmax)
+        self.Lam = self._var("Lambda", (9, 1), -1000.0, 1000.0)
+        self.width = self._var("width", (1, 1), sp.step_width[0], sp.step_width[1])
+
+        # Node 0 is the relabeled post-impact state: its stance constraints follow from the landing,
+        # impact and periodicity constraints. Imposing them again would be redundant, and inconsistent
+        # at the mm level because the SDF's legs are not exact mirror images; so the stance foot is
+        # pinned from node 1 on, and gamma_0 absorbs the difference.
+        phi1, _ = self.f_phi(self.Q[1])
+        obj = 0
+        mu = sp.mu
+        for k in range(N + 1):
+            q, v, a, u, lam = self.Q[k], self.V[k], self.A[k], self.U[k], self.L[k]
+            D, H = self.f_dyn(q, v)
+            ph, Jk = self.f_phi(q)
+            self._eq(ca.mtimes(D, a) + H - ca.mtimes(B, u) - ca.mtimes(Jk.T, lam), "dynamics")
+            # Stance foot flat on the terrain, fixed where it is at node 0; springs rigid.
+            if k > 0:
+                self._eq(ca.vertcat(ph[2], ph[4], ph[5:9]), "stance foot height, springs")
+                self._eq(ca.mtimes(Jk, v), "constraint velocity")
+            if k > 1:
+                self._eq(ca.vertcat(ph[0], ph[1], ph[3]) - ca.vertcat(phi1[0], phi1[1], phi1[3]), "stance foot fixed")
+            # Ground force on the stance foot (S frame): toe (x, y, z) + heel (y, z).
+            Fx, Fy, Fz = lam[0], lam[1] + lam[3], lam[2] + lam[4]
+            self._con(ca.vertcat(lam[2], lam[4]), 0.0, np.inf, "unilateral")
+            self._con(ca.vertcat(mu * Fz - Fx, mu * Fz + Fx, mu * Fz - Fy, mu * Fz + Fy), 0.0, np.inf, "friction")
+            wk = 0.5 if k in (0, N) else 1.0
+            obj += wk * h * ca.sumsqr(u)
+            if k < N:
+                q1, v1, a1 = self.Q[k + 1], self.V[k + 1], self.A[k + 1]
+                _, J1 = self.f_phi(q1)
+                self._eq(q1 - q - h / 2 * (v + v1) - ca.mtimes(J1.T, self.Gm[k]), "collocation q")
+                self._eq(v1 - v - h / 2 * (a + a1), "collocation v")
+            # Swing foot clearance (interior nodes).
+            if 0 < k < N:
+                s = k / N
+                toeL, heelL, _, _ = self.f_feet(q)
+                for p in (toeL, heelL):
+                    pS = r.to_S(p)
+                    if sp.terrain["kind"] == "stairs" and self.envelope is not None:
+                        xe, ze = self.envelope(s)
+                        self._con(p[2] - (ze - 0.03), 0.0, np.inf, "swing clearance (stairs envelope)")
+                        self._con((xe + 0.03) - p[0], 0.0, np.inf, "swing behind the envelope")
+                    else:
+                        self._con(pS[2] - sp.clearance * 4 * s * (1 - s), 0.0, np.inf, "swing clearance")
+        # Gauge: stance foot-line midpoint at the origin, foot along x (from node 1 on, see above).
+        _, _, toeR1, heelR1 = self.f_feet(self.Q[1])
+        midR1 = (toeR1 + heelR1) / 2
+        self._eq(ca.vertcat(midR1[0], midR1[1], toeR1[1] - heelR1[1]), "gauge")
+        # Landing: left foot-line midpoint at (px, width, pz), flat on the terrain, along x.
+        qN, vN = self.Q[N], self.V[N]
+        toeL, heelL, toeR, heelR = self.f_feet(qN)
+        midL = (toeL + heelL) / 2
+        self._eq(ca.vertcat(midL[0] - px, midL[1] - self.width, midL[2] - pz, toeL[1] - heelL[1]), "landing point")
+        tS, hS = r.to_S(toeL), r.to_S(heelL)
+        self._eq(ca.vertcat(tS[2] - hS[2]), "landing foot flat")
+        # Rigid impact (left contact + springs), and the impulse is unilateral.
+        D, _ = self.f_dyn(qN, vN)
+        _, JL = self.f_phiL(qN)
+        self._eq(ca.mtimes(D, self.vplus - vN) - ca.mtimes(JL.T, self.Lam), "impact")
+        self._eq(ca.mtimes(JL, self.vplus), "impact: new contact at rest")
+        self._con(ca.vertcat(self.Lam[2], self.Lam[4]), 0.0, np.inf, "impact unilateral")
+        vt, vh = self.f_vfeetR(qN, self.vplus)
+        self._con(ca.vertcat(vt[2], vh[2]), 0.0, np.inf, "old stance foot lifts")
+        # Relabeling: the post-impact state, seen from the new stance foot and mirrored, is node 0.
+        S = ca.DM(r.mirror_matrix())
+        shift = ca.vertcat(midL[0], midL[1], midL[2], ca.DM.zeros(17))
+        self._eq(self.Q[0] - ca.mtimes(S, qN - shift), "periodic q")
+        self._eq(self.V[0] - ca.mtimes(S, self.vplus), "periodic v")
+        self.obj = obj / sp.step_time
+        self.wv = ca.vertcat(*self.w)
+        self.gv = ca.vertcat(*self.g)
+        self.lbw, self.ubw = np.concatenate(self.lbw), np.concatenate(self.ubw)
+        self.lbg, self.ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
+        self.g_fun = ca.Function("g", [self.wv], [self.gv])
+
+    # ---- layout -----------------------------------------------------------------------------
+    def unpack(self, x):
+        x = np.asarray(x).ravel()
+        out = {}
+        for name, shape, a, b in self.names:
+            out[name] = x[a:b].reshape(shape, order="F")
+        N = self.N
+        st = lambda p, n: np.hstack([out["%s%d" % (p, k)] for k in range(n)])
+        return {"q": st("q", N + 1), "v": st("v", N + 1), "a": st("a", N + 1), "u": st("u", N + 1),
+                "lam": st("lam", N + 1), "gamma": st("gam", N), "vplus": out["vplus"].ravel(),
+                "Lambda": out["Lambda"].ravel(), "width": float(out["width"][0, 0])}
+
+    def pack(self, d):
+        x = np.zeros(self._nw)
+        N = self.N
+        for name, shape, a, b in self.names:
+            if name in ("vplus", "Lambda"):
+                val = d[name]
+            elif name == "width":
+                val = d["width"]
+            else:
+                p = name.rstrip("0123456789")
+                k = int(name[len(p):])
+                key = {"q": "q", "v": "v", "a": "a", "u": "u", "lam": "lam", "gam": "gamma"}[p]
+                val = d[key][:, k]
+            x[a:b] = np.asarray(val, float).ravel(order="F")
+        return x
+
+    def violation(self, x):
+        """Max violation of every constraint and bound at x (unscaled), and the worst tag."""
+        g = np.asarray(self.g_fun(x)).ravel()
+        vg = np.maximum(self.lbg - g, 0) + np.maximum(g - self.ubg, 0)
+        x = np.asarray(x).ravel()
+        vb = np.maximum(self.lbw - x, 0) + np.maximum(x - self.ubw, 0)
+        i = int(np.argmax(vg)) if vg.size else 0
+        tag = next((t for t, a, b in self.gtags if a <= i < b), "?")
+        return max(vg.max(initial=0), vb.max(initial=0)), tag
+
+    def solve(self, x0, log=None):
+        sp = self.spec
+        nlp = {"x": self.wv, "f": self.obj, "g": self.gv}
+        opts = {"ipopt.max_iter": sp.max_iter, "ipopt.tol": sp.tol, "ipopt.constr_viol_tol": 1e-7,
+                "ipopt.print_level": 5, "ipopt.print_frequency_iter": 1, "ipopt.linear_solver": "mumps",
+                "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based",
+                "print_time": False}
+        if self.spec.hessian != "exact":
+            opts["ipopt.hessian_approximation"] = "limited-memory"
+        solver = ca.nlpsol("gait", "ipopt", nlp, opts)
+        res = solver(x0=x0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        stats = solver.stats()
+        return np.asarray(res["x"]).ravel(), float(res["f"]), stats
