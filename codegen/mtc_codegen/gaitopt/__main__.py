@@ -43,6 +43,23 @@ def fail(args, msg):
 
 
 def cmd_optimize(args):
+    # IPOPT writes its banner and iteration log to stdout: send them to stderr (progress), and keep
+    # stdout for the one result line.
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        code, line = _optimize(args)
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+    if line:
+        print(line, flush=True)
+    return code
+
+
+def _optimize(args):
     from . import export
     from .problem import Infeasible, Problem, Spec, precheck
     t0 = time.time()
@@ -53,9 +70,9 @@ def cmd_optimize(args):
     try:
         precheck(spec)
     except Infeasible as e:
-        return fail(args, str(e))
+        return fail(args, str(e)), None
     if not args.guess:
-        return fail(args, "%s: outside what the template initial guess covers (see the line above)" % args.terrain)
+        return fail(args, "%s: outside what the template initial guess covers (see the line above)" % args.terrain), None
     with open(args.guess) as f:
         template = json.load(f)["gaits"][0]
     from .robot import Robot
@@ -72,16 +89,7 @@ def cmd_optimize(args):
     from .guess import initial_guess
     x0 = initial_guess(prob, template, log)
     log("optimize: initial guess (%.1f s), violation %.2e" % (time.time() - t0, prob.violation(x0)[0]))
-    # IPOPT writes its iteration log to stdout: send it to stderr (progress), keep stdout for the result.
-    sys.stdout.flush()
-    saved = os.dup(1)
-    os.dup2(2, 1)
-    try:
-        x, obj, stats = prob.solve(x0)
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, 1)
-        os.close(saved)
+    x, obj, stats = prob.solve(x0)
     viol, worst = prob.violation(x)
     iters = int(stats.get("iter_count", -1))
     status = stats.get("return_status", "?")
@@ -89,7 +97,7 @@ def cmd_optimize(args):
     log("optimize: IPOPT %s after %d iterations, violation %.2e (worst: %s)" % (status, iters, viol, worst))
     if not stats.get("success", False) or viol > 1e-6:
         return fail(args, "%s: IPOPT %s after %d iterations, constraint violation %.2e (worst: %s)"
-                    % (args.terrain, status, iters, viol, worst))
+                    % (args.terrain, status, iters, viol, worst)), None
     sol = prob.unpack(x)
     lib = export.library(prob, sol, args.name, args.command, args.sha256, args.degree)
     write_atomic(args.output, (json.dumps(lib, indent=2) + "\n").encode())
@@ -99,8 +107,7 @@ def cmd_optimize(args):
         os.replace(tmp, args.export_frost)
     if args.plot:
         export.plot(prob, sol, args.plot)
-    print("solved: violation=%.3e objective=%.6g iterations=%d seconds=%.1f" % (viol, obj, iters, seconds), flush=True)
-    return 0
+    return 0, "solved: violation=%.3e objective=%.6g iterations=%d seconds=%.1f" % (viol, obj, iters, seconds)
 
 
 def main(argv=None):

@@ -18,9 +18,10 @@ matrix of `robot.Robot`, shift: the landing point), a symmetric period-one gait.
 
 Inequalities: stance toe and heel normal forces >= 0 (unilateral; the centre of pressure on the
 foot), friction pyramid |F_x|, |F_y| <= mu F_z; impact impulses unilateral; the old stance foot
-leaves the ground after impact; torque, joint and velocity limits; swing-foot clearance above the
+leaves the ground after impact; torque, joint and velocity limits; torso pitch and roll and the hip
+yaws within 0.1 rad of the template's; swing-foot clearance above the
 terrain (and above the stair edges, as an envelope under the template's swing curve). Objective:
-integral of |u|^2 dt.
+integral of |u|^2 dt (plus 1e-3 x the squared node-to-node change of the contact forces).
 """
 import math
 
@@ -32,7 +33,7 @@ class Spec:
     """Options of one optimization (SI units). terrain: dict as in mtc-gait/1 (`kind`, `deg`, ...)."""
 
     def __init__(self, terrain, speed, step_time, nodes=16, degree=5, mu=0.6, clearance=0.06,
-                 step_width=(0.18, 0.40), max_iter=1000, tol=1e-6, hessian="limited-memory"):
+                 step_width=(0.18, 0.40), max_iter=1000, tol=1e-6, hessian="exact"):
         self.terrain, self.speed, self.step_time = terrain, speed, step_time
         self.nodes, self.degree, self.mu, self.clearance = nodes, degree, mu, clearance
         self.step_width, self.max_iter, self.tol, self.hessian = step_width, max_iter, tol, hessian
@@ -116,6 +117,7 @@ class Problem:
         toeR, heelR = r.feet_W(qs)["right"]
         self.f_feet = ca.Function("feet", [qs], [toeL, heelL, toeR, heelR]).expand()
         self.f_vfeetR = ca.Function("vfeetR", [qs, vs], [ca.jtimes(r.to_S(toeR), qs, vs), ca.jtimes(r.to_S(heelR), qs, vs)]).expand()
+        self.f_out = ca.Function("out", [qs], [r.outputs(qs, "right")]).expand()
         B = ca.DM(r.B)
 
         lo, hi = r.lower, r.upper
@@ -160,10 +162,18 @@ class Problem:
             wk = 0.5 if k in (0, N) else 1.0
             obj += wk * h * ca.sumsqr(u)
             if k < N:
+                # Trapezoidal collocation of a constrained system lets the multipliers alternate
+                # from node to node; a small penalty on their differences removes that.
+                obj += 1e-3 * h * ca.sumsqr(self.L[k + 1][0:5] - lam[0:5])
                 q1, v1, a1 = self.Q[k + 1], self.V[k + 1], self.A[k + 1]
                 _, J1 = self.f_phi(q1)
                 self._eq(q1 - q - h / 2 * (v + v1) - ca.mtimes(J1.T, self.Gm[k]), "collocation q")
                 self._eq(v1 - v - h / 2 * (a + a1), "collocation v")
+            # Posture: torso within 0.1 rad of upright (of the slope's quarter lean on inclines),
+            # hip yaws within 0.1 rad; minimum-torque gaits otherwise lean back and twist.
+            y = self.f_out(q)
+            lean = sp.alpha / 4
+            self._con(ca.vertcat(y[0] - lean, y[1], y[2], y[3]), -0.1, 0.1, "posture")
             # Swing foot clearance (interior nodes).
             if 0 < k < N:
                 s = k / N

@@ -29,7 +29,7 @@ enum Cmd {
     /// Optimize a full-order periodic gait (direct collocation, CasADi + IPOPT).
     #[command(after_help = "Example:\n  mtc gait optimize --terrain flat --speed 0.5 -o /tmp/flat-opt.json --plot /tmp/flat-opt.png")]
     Optimize(crate::gait_design::OptimizeArgs),
-    /// Rebuild every shipped library in trajectories/.
+    /// Rebuild every shipped library in trajectories/ (the template gaits).
     #[command(after_help = "Example:\n  mtc gait regenerate-all")]
     RegenerateAll(crate::gait_design::RegenerateArgs),
 }
