@@ -81,7 +81,10 @@ enum Cmd {
     /// Design a template gait library (no optimization): outputs of eq. h and a periodic ALIP orbit.
     #[command(after_help = "Examples:\n  mtc gait template --terrain flat --speed 0.3,0.5 -o trajectories/flat.json\n  mtc gait template --terrain stairs:0.20x0.25 -o trajectories/stairs-20x25.json")]
     Template(crate::gait_design::TemplateArgs),
-    /// Rebuild every shipped library in trajectories/.
+    /// Optimize a full-order periodic gait (direct collocation, CasADi + IPOPT).
+    #[command(after_help = "Example:\n  mtc gait optimize --terrain flat --speed 0.5 -o /tmp/flat-opt.json --plot /tmp/flat-opt.png")]
+    Optimize(crate::gait_design::OptimizeArgs),
+    /// Rebuild every shipped library in trajectories/ (the template gaits).
     #[command(after_help = "Example:\n  mtc gait regenerate-all")]
     RegenerateAll(crate::gait_design::RegenerateArgs),
 }
@@ -94,6 +97,7 @@ pub fn run(a: Args) -> Result<()> {
         Cmd::Eval(e) => eval::run(e),
         Cmd::Plot(p) => plot::run(p),
         Cmd::Template(a) => crate::gait_design::template(a),
+        Cmd::Optimize(a) => crate::gait_design::optimize(a),
         Cmd::RegenerateAll(a) => crate::gait_design::regenerate_all(a),
     }
 }
