@@ -217,7 +217,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<()> {
     };
     let command = format!(
         "mtc gait optimize --terrain {} --speed {} --step-time {} --degree {} --nodes {}",
-        terrain::spec_string(&t),
+        t.spec(),
         spec.speeds[0],
         spec.step_time,
         a.degree,
@@ -227,7 +227,7 @@ pub fn optimize(a: OptimizeArgs) -> Result<()> {
     let sha: String = sha2::Sha256::digest(command.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
     let mut cmd = project::python_module("mtc_codegen.gaitopt");
     cmd.arg("optimize")
-        .args(["--terrain", &terrain::spec_string(&t)])
+        .args(["--terrain", &t.spec()])
         .args(["--speed", &spec.speeds[0].to_string(), "--step-time", &spec.step_time.to_string()])
         .args(["--degree", &a.degree.to_string(), "--nodes", &a.nodes.to_string(), "--max-iter", &a.max_iter.to_string()])
         .args(["--name", &name, "--command", &command, "--sha256", &sha])
