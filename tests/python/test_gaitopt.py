@@ -30,6 +30,8 @@ def test_mirror_map_swaps_the_feet_and_is_an_involution(robot):
         q[3:6] = rng.normal(0, 0.1, 3)
         q[6:] = rng.normal(0, 0.15, 14)
         q[[10, 17]] = 0.0
+        # heel spring rigid: the achilles loop closes only with tarsus = -(knee + shin) (docs/model.md)
+        q[11], q[18] = -(q[9] + q[10]), -(q[16] + q[17])
         f = np.asarray(robot.m.feet(q)).ravel()
         fm = np.asarray(robot.m.feet(S @ q)).ravel()
         flip = np.array([1.0, -1.0, 1.0])
