@@ -198,3 +198,46 @@ fn reduced_order_map_in_the_horizon() {
     let xi = p.map.apply(mpc.default.x[mpc.qp.k_imp]);
     assert_eq!(xi, mpc.default.x_imp);
 }
+
+/// `QpData`'s fields are public: a QP whose vectors do not have the terrain's sizes, or whose
+/// impact node is out of range, is `BadInput` with tau zeroed for both solvers and for the data
+/// evaluation, never an out-of-bounds panic.
+#[test]
+fn wrongly_sized_qp_is_bad_input_not_a_panic() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let good = mpc.params(-0.1, 12.0, 0.2, ImpactMap::Linearized, None);
+    assert_eq!(mpc.eval_data(&good), Status::Optimal);
+    let qp0 = mpc.qp.clone();
+    let n = qp0.n;
+    type Breaker = fn(&mut mtc::mpc::problem::QpData);
+    let breakers: [(&str, Breaker); 7] = [
+        ("a one longer", |q| q.a.push([[1.0, 0.0], [0.0, 1.0]])),
+        ("b one shorter", |q| {
+            q.b.pop();
+        }),
+        ("x_des emptied", |q| q.x_des.clear()),
+        ("dt one longer", |q| q.dt.push(0.01)),
+        ("n larger than the vectors", |q| q.n += 1),
+        ("k_imp zero", |q| q.k_imp = 0),
+        ("k_imp beyond N", |q| q.k_imp = q.n + 1),
+    ];
+    for (what, brk) in breakers {
+        for kind in [SolverKind::Default, SolverKind::Reference] {
+            // a good solve first, so a zeroed tau is the solver's doing
+            mpc.qp = qp0.clone();
+            assert_eq!(mpc.solve_data(kind), Status::Optimal, "{what}: good QP");
+            assert!(mpc.tau(kind).iter().any(|&t| t != 0.0), "{what}: the good solve has a nonzero torque");
+            brk(&mut mpc.qp);
+            assert_eq!(mpc.solve_data(kind), Status::BadInput, "{what}: {kind:?}");
+            assert!(mpc.tau(kind).iter().all(|&t| t == 0.0), "{what}: {kind:?} tau zeroed");
+            assert_eq!(mpc.tau(kind).len(), n);
+        }
+        if what.starts_with('k') {
+            continue; // eval_data writes k_imp itself
+        }
+        mpc.qp = qp0.clone();
+        brk(&mut mpc.qp);
+        assert_eq!(mpc.eval_data(&good), Status::BadInput, "{what}: eval_data");
+    }
+}

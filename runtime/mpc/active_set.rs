@@ -108,11 +108,12 @@ impl Solver {
         }
     }
 
-    /// Solves the QP of `qp` (whose sizes must match). Never panics, never allocates.
+    /// Solves the QP of `qp`. Never panics, never allocates; `BadInput` (tau zeroed) when `qp`
+    /// is not sized for this N ([`QpData::sizes_ok`]) or holds NaN/inf bounds or state.
     pub fn solve(&mut self, qp: &QpData) -> Status {
         let n = self.n;
         self.iterations = 0;
-        if qp.n != n || qp.a.len() != n || qp.b.len() != n || qp.x_des.len() != n + 1 || qp.k_imp == 0 || qp.k_imp > n {
+        if !qp.sizes_ok(n) {
             self.zero();
             return Status::BadInput;
         }

@@ -170,6 +170,23 @@ impl QpData {
             g: c.g,
         }
     }
+
+    /// True when every per-stage vector has the sizes of `n` intervals (`a`, `b`, `dt`, `r_c`:
+    /// N; `x_des`: N + 1), `self.n == n` and `1 <= k_imp <= N`. The fields are public, so the
+    /// solvers check this before indexing (a mismatch is `BadInput`, never a panic).
+    pub fn sizes_ok(&self, n: usize) -> bool {
+        self.buffers_ok(n) && (1..=n).contains(&self.k_imp)
+    }
+
+    /// The size part of [`QpData::sizes_ok`] (without `k_imp`).
+    pub fn buffers_ok(&self, n: usize) -> bool {
+        self.n == n
+            && self.a.len() == n
+            && self.b.len() == n
+            && self.dt.len() == n
+            && self.r_c.len() == n
+            && self.x_des.len() == n + 1
+    }
 }
 
 /// Buffers for calling a CasADi-generated function without allocating.
@@ -243,11 +260,15 @@ impl DataEval {
         }
     }
 
-    /// Fills `qp` for `p`. `BadInput` if `p` is bad, `NumericalError` if the data is not finite.
+    /// Fills `qp` for `p`. `BadInput` if `p` is bad or `qp` is not sized for this terrain's N,
+    /// `NumericalError` if the data is not finite.
     pub fn eval(&mut self, p: &Params, qp: &mut QpData) -> Status {
         let s = p.check();
         if s != Status::Optimal {
             return s;
+        }
+        if !qp.buffers_ok(self.dt.len()) {
+            return Status::BadInput;
         }
         let pv = p.vector();
         let rc = {

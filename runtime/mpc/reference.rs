@@ -75,16 +75,23 @@ impl Reference {
         })
     }
 
-    /// Solves; `NumericalError` when the solver fails or its result violates the constraints.
+    fn zero(&mut self) {
+        for t in self.tau.iter_mut() {
+            *t = 0.0;
+        }
+    }
+
+    /// Solves; `BadInput` (tau zeroed) when `qp` is not sized for this N or holds NaN/inf
+    /// bounds or state, `Infeasible` (tau zeroed) for `u_min > u_max`; `NumericalError` when
+    /// the solver fails or its result violates the constraints.
     pub fn solve(&mut self, qp: &QpData) -> Status {
         let n = self.n;
-        if qp.n != n || qp.k_imp == 0 || qp.k_imp > n {
-            return Status::BadInput;
-        }
-        if !(qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
+        if !qp.sizes_ok(n) || !(qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
+            self.zero();
             return Status::BadInput;
         }
         if qp.u_min > qp.u_max {
+            self.zero();
             return Status::Infeasible;
         }
         let mut o = 0;
