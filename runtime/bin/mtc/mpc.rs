@@ -161,6 +161,9 @@ fn kind_name(k: SolverKind) -> &'static str {
 
 /// `mtc bench mpc`: median and p99 of both solvers on the same random feasible inputs.
 pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
+    if cases == 0 {
+        return Err(Error::bad("--cases: must be at least 1"));
+    }
     let mut mpc = Mpc::new(terrain).map_err(Error::bad)?;
     let inputs = mtc::mpc::random_cases(&mpc.consts, cases, 7);
     let mut tr = Vec::with_capacity(cases);
