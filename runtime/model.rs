@@ -329,9 +329,12 @@ pub fn evaluate(ws: &mut Workspace, q: &VecQ, qd: &VecQ, out: &mut Dynamics) -> 
     Ok(())
 }
 
+/// A generated function's name with the (rows, cols, nonzeros) of its inputs and of its outputs.
+pub type FnShapes = (&'static str, Vec<(usize, usize, usize)>, Vec<(usize, usize, usize)>);
+
 /// Shapes (rows, cols, nonzeros) of every input and output of every wrapped function, from the generated C
 /// (for tests: the wrappers above must pass buffers of exactly these sizes).
-pub fn generated_shapes() -> Vec<(&'static str, Vec<(usize, usize, usize)>, Vec<(usize, usize, usize)>)> {
+pub fn generated_shapes() -> Vec<FnShapes> {
     macro_rules! shapes {
         ($name:literal, $nin:ident, $nout:ident, $spin:ident, $spout:ident) => {{
             // SAFETY: the generated sparsity getters return pointers to static arrays

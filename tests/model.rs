@@ -38,9 +38,12 @@ fn velocity(r: &mut Lcg) -> VecQ {
     VecQ::from_fn(|_, _| r.uniform(-1.0, 1.0))
 }
 
+/// A function's name, number of inputs, and (rows, cols) of its outputs.
+type Expected<'a> = (&'a str, usize, &'a [(usize, usize)]);
+
 #[test]
 fn generated_shapes_match_the_wrappers() {
-    let expect: &[(&str, usize, &[(usize, usize)])] = &[
+    let expect: &[Expected] = &[
         ("D", 1, &[(20, 20)]),
         ("Cqd", 2, &[(20, 1)]),
         ("G", 1, &[(20, 1)]),

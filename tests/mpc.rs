@@ -1,5 +1,6 @@
 //! Stance-ankle MPC: default vs reference (both compiled generated C, called through FFI),
 //! bounds, bad inputs, and the generated stage data against the Rust ALIP discretization.
+#![allow(clippy::needless_range_loop)] // 2x2 blocks compared entry by entry
 use mtc::alip;
 use mtc::impact::{self, ImpactMap};
 use mtc::mpc::{random_cases, registry, Mpc, SolverKind, Status};

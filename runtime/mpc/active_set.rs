@@ -17,6 +17,8 @@
 //!
 //! Workspace sized at construction, no allocation and no panic in [`Solver::solve`]; failures
 //! are a [`Status`] (the returned `tau` is then the projected best iterate, or zero).
+// 2x2 block algebra reads better with explicit indices
+#![allow(clippy::needless_range_loop)]
 use super::problem::QpData;
 use super::Status;
 
@@ -125,7 +127,7 @@ impl Solver {
             self.zero();
             return Status::Infeasible;
         }
-        if !(qp.h > 0.0) {
+        if qp.h.is_nan() || qp.h <= 0.0 {
             self.zero();
             return Status::BadInput;
         }
@@ -234,7 +236,7 @@ impl Solver {
                 pk = apa;
                 pvk = mtv(&a, &[e2[0] + pnv[0], e2[1] + pnv[1]]);
             } else {
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return false;
                 }
                 let e = mv(&pn, &d);

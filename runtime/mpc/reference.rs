@@ -86,7 +86,7 @@ impl Reference {
     /// the solver fails or its result violates the constraints.
     pub fn solve(&mut self, qp: &QpData) -> Status {
         let n = self.n;
-        if !qp.sizes_ok(n) || !(qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
+        if !(qp.sizes_ok(n) && qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
             self.zero();
             return Status::BadInput;
         }
@@ -160,7 +160,7 @@ impl Reference {
         let finite = self.z.iter().all(|v| v.is_finite());
         let scale = 1.0 + qp.x0[1].abs() + qp.u_max.abs().max(qp.u_min.abs());
         let in_bounds = self.tau.iter().all(|&t| t >= qp.u_min - 1e-9 * scale && t <= qp.u_max + 1e-9 * scale);
-        if rc != 0 || !finite || !(gmax <= 1e-6 * scale) || !in_bounds {
+        if rc != 0 || !finite || gmax.is_nan() || gmax > 1e-6 * scale || !in_bounds {
             return Status::NumericalError;
         }
         Status::Optimal

@@ -200,7 +200,7 @@ fn check(json: bool, n: usize, seed: u64) -> Result<()> {
     if !py_ok {
         return Err(Error::failed("mtc model check: the MuJoCo side failed (drop test or loop closure, see above)"));
     }
-    if !(mx <= 1e-6) {
+    if mx.is_nan() || mx > 1e-6 {
         return Err(Error::failed(format!("mtc model check: max_rel_error {mx:.3e} above the 1e-6 target")));
     }
     Ok(())
