@@ -138,3 +138,18 @@ def test_sdf_missing_field_names_it(tmp_path):
     assert r.returncode == 2
     err = [l for l in r.stderr.splitlines() if "error" in l]
     assert len(err) == 1 and "pelvis" in err[0] and "mass" in err[0]
+
+
+def test_mtc_gen_with_a_malformed_sdf_is_one_error_line(tmp_path):
+    """Through the CLI: exactly one `mtc: error:` line naming the file, exit 2, generated/ untouched."""
+    mtc = ROOT / "target" / "release" / "mtc"
+    if not mtc.exists():
+        pytest.skip("needs target/release/mtc (cargo build --release)")
+    bad = tmp_path / "bad.sdf"
+    bad.write_text("<sdf><model><link name='x'>")
+    before = (ROOT / "generated" / "model" / "cassie.xml").read_bytes()
+    r = subprocess.run([str(mtc), "gen"], env=dict(os.environ, MTC_CASSIE_SDF=str(bad)), capture_output=True, text=True)
+    assert r.returncode == 2, r
+    err = [l for l in r.stderr.splitlines() if "error" in l]
+    assert len(err) == 1 and err[0].startswith("mtc: error: ") and "bad.sdf" in err[0] and "malformed" in err[0], r.stderr
+    assert (ROOT / "generated" / "model" / "cassie.xml").read_bytes() == before
