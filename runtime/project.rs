@@ -49,3 +49,14 @@ pub fn shared() -> Option<PathBuf> {
     let p = std::env::var_os("MTC_SHARED").map(PathBuf::from).unwrap_or_else(|| root().join("../shared"));
     p.is_dir().then_some(p)
 }
+
+/// Writes `text` to stdout in one go; a reader that closed the pipe early (`mtc ... | head`) is
+/// not an error (`println!` would panic there).
+pub fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::failed(format!("stdout: {e}"))),
+        _ => Ok(()),
+    }
+}

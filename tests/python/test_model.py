@@ -153,3 +153,18 @@ def test_mtc_gen_with_a_malformed_sdf_is_one_error_line(tmp_path):
     err = [l for l in r.stderr.splitlines() if "error" in l]
     assert len(err) == 1 and err[0].startswith("mtc: error: ") and "bad.sdf" in err[0] and "malformed" in err[0], r.stderr
     assert (ROOT / "generated" / "model" / "cassie.xml").read_bytes() == before
+
+
+def test_show_on_a_closed_pipe_is_quiet():
+    """`mtc model show | head -1` exits 0 without a panic."""
+    mtc = ROOT / "target" / "release" / "mtc"
+    if not mtc.exists():
+        pytest.skip("needs target/release/mtc (cargo build --release)")
+    r, w = os.pipe()
+    os.close(r)  # closed before the command starts: its first write meets the closed pipe
+    try:
+        p = subprocess.run([str(mtc), "model", "show"], stdout=w, stderr=subprocess.PIPE, timeout=30)
+    finally:
+        os.close(w)
+    err = p.stderr.decode()
+    assert p.returncode == 0 and err == "", (p.returncode, err)

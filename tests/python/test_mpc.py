@@ -202,3 +202,20 @@ def test_global_reference_generation_is_deterministic(tmp_path):
     assert names == ["mtc_mpc_ref.c", "mtc_mpc_ref.h", "mtc_mpc_ref_consts.c", "mtc_mpc_ref_consts.h"]
     for n in names:
         assert (a / "mpc" / n).read_bytes() == (b / "mpc" / n).read_bytes(), n
+
+
+def test_closed_pipe_is_quiet():
+    """`mtc mpc solve --json | head -c 100`: the JSON (the dense standard form, well over a pipe
+    buffer) meets a closed pipe; that is no error and no panic."""
+    if not MTC.exists():
+        pytest.skip("needs target/release/mtc (cargo build --release)")
+    cmd = [str(MTC), "mpc", "solve", "--terrain", TERRAIN, "--theta", "0", "--momentum", "10",
+           "--time-to-impact", "0.2", "--json"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.read(100)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    rc = p.wait(timeout=30)
+    if rc == 2 and "no MPC compiled in" in err:
+        pytest.skip("terrain %s not compiled into this build (MTC_TERRAINS)" % TERRAIN)
+    assert rc == 0 and err == "", (rc, err)

@@ -42,30 +42,34 @@ pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Check { json, n, seed } => check(json, n, seed),
         Cmd::Show => {
-            show();
-            Ok(())
+            show()
         }
     }
 }
 
-fn show() {
+fn show() -> Result<()> {
+    use std::fmt::Write;
     let i = model::info();
-    println!("Cassie control model: {} coordinates, {} motors, total mass {:.3} kg", model::NQ, model::NU, i.total_mass);
-    println!("springs: knee (shin) {} N m/rad, heel {} N m/rad (SDF)", i.knee_spring_stiffness, i.heel_spring_stiffness);
-    println!("\n{:>3}  {:<16} {:>10} {:>10}", "idx", "coordinate", "lower", "upper");
+    let mut o = String::new();
+    // writing into a String cannot fail
+    let _ = writeln!(o, "Cassie control model: {} coordinates, {} motors, total mass {:.3} kg", model::NQ, model::NU, i.total_mass);
+    let _ = writeln!(o, "springs: knee (shin) {} N m/rad, heel {} N m/rad (SDF)", i.knee_spring_stiffness, i.heel_spring_stiffness);
+    let _ = writeln!(o, "\n{:>3}  {:<16} {:>10} {:>10}", "idx", "coordinate", "lower", "upper");
     let unit = |k: usize| if k < 3 { "m" } else { "rad" };
     for k in 0..model::NQ {
         let f = |x: f64| if x.is_finite() { format!("{x:.4}") } else { "-".to_string() };
-        println!("{:>3}  {:<16} {:>10} {:>10}  {}", k, i.coord_names[k], f(i.q_lower[k]), f(i.q_upper[k]), unit(k));
+        let _ = writeln!(o, "{:>3}  {:<16} {:>10} {:>10}  {}", k, i.coord_names[k], f(i.q_lower[k]), f(i.q_upper[k]), unit(k));
     }
-    println!("\n{:>3}  {:<16} {:>5} {:>5} {:>12} {:>12}", "u", "motor", "coord", "gear", "limit N m", "rotor kg m2");
+    let _ = writeln!(o, "\n{:>3}  {:<16} {:>5} {:>5} {:>12} {:>12}", "u", "motor", "coord", "gear", "limit N m", "rotor kg m2");
     for k in 0..model::NU {
-        println!(
+        let _ = writeln!(
+            o,
             "{:>3}  {:<16} {:>5} {:>5} {:>12} {:>12.3e}",
             k, i.motor_names[k], i.motor_coord[k], i.gear_ratio[k], i.torque_limit[k], i.rotor_inertia[k]
         );
     }
-    println!("\ntorques are joint-side (UDP protocol order = u order); MuJoCo: generated/model/cassie.xml (gear=1, ctrlrange joint-side)");
+    let _ = writeln!(o, "\ntorques are joint-side (UDP protocol order = u order); MuJoCo: generated/model/cassie.xml (gear=1, ctrlrange joint-side)");
+    project::emit(&o)
 }
 
 #[derive(Deserialize)]

@@ -5,6 +5,7 @@ use clap::{Args as ClapArgs, Subcommand, ValueEnum};
 use mtc::error::{Error, Result};
 use mtc::impact::ImpactMap;
 use mtc::mpc::{standard::standard, Mpc, SolverKind, Status};
+use mtc::project::emit;
 use serde_json::json;
 use std::time::Instant;
 
@@ -105,9 +106,15 @@ fn solve(a: SolveArgs) -> Result<()> {
     let tau = mpc.tau(kind).to_vec();
     let x: Vec<[f64; 2]> = mpc.x(kind).to_vec();
     if !a.json {
-        println!("terrain {} solver {} status {} solve_us {:.1}", mpc.name, kind_name(kind), status.name(), us);
-        println!("k_imp {} tau[0] {:.6} N m", mpc.qp.k_imp, tau[0]);
-        return Ok(());
+        return emit(&format!(
+            "terrain {} solver {} status {} solve_us {:.1}\nk_imp {} tau[0] {:.6} N m\n",
+            mpc.name,
+            kind_name(kind),
+            status.name(),
+            us,
+            mpc.qp.k_imp,
+            tau[0]
+        ));
     }
     let qp = &mpc.qp;
     let stages: Vec<serde_json::Value> =
@@ -148,8 +155,9 @@ fn solve(a: SolveArgs) -> Result<()> {
             },
         },
     });
-    println!("{}", serde_json::to_string(&out).map_err(|e| Error::failed(e.to_string()))?);
-    Ok(())
+    let mut text = serde_json::to_string(&out).map_err(|e| Error::failed(e.to_string()))?;
+    text.push('\n');
+    emit(&text)
 }
 
 fn kind_name(k: SolverKind) -> &'static str {

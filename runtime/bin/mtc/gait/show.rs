@@ -2,7 +2,7 @@
 use super::{load, representative};
 use mtc::error::{Error, Result};
 use mtc::gait::{Domain, Gait, GaitLibrary, Stance};
-use std::io::Write;
+use mtc::project::emit;
 use std::path::Path;
 
 /// Appends one formatted line to a `String` (the tables are built first, then written at once).
@@ -33,15 +33,6 @@ pub fn show(path: &Path, json: bool, gait: Option<usize>, all: bool) -> Result<(
         line!(o, "\n(showing 1 of {} gaits; --gait INDEX or --all for others)", lib.gaits.len());
     }
     emit(&o)
-}
-
-/// Writes the text to stdout; a reader that closed the pipe early (`| head`) is not an error.
-fn emit(text: &str) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::failed(format!("stdout: {e}"))),
-        _ => Ok(()),
-    }
 }
 
 /// `x` with `prec` decimals, without the sign of a value that rounds to zero (`-0.0`, `-1e-9`:
