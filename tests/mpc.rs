@@ -242,3 +242,31 @@ fn wrongly_sized_qp_is_bad_input_not_a_panic() {
         assert_eq!(mpc.eval_data(&good), Status::BadInput, "{what}: eval_data");
     }
 }
+
+/// `mtc bench mpc`: the JSON summary and the last line `speedup: X` (no timing asserted, only
+/// that both solvers solved every case alike and the ratio is the one of the medians printed).
+#[test]
+fn bench_mpc_reports_agreement_and_speedup() {
+    let name = terrains()[0];
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtc"))
+        .args(["bench", "mpc", "--terrain", name, "--cases", "40", "--json"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    let speedup: f64 = lines[1].strip_prefix("speedup: ").expect("last line speedup: X").parse().unwrap();
+    let (rm, dm) = (v["reference_us"]["median"].as_f64().unwrap(), v["default_us"]["median"].as_f64().unwrap());
+    assert!(rm > 0.0 && dm > 0.0);
+    assert!((speedup - rm / dm).abs() <= 0.05 + 1e-3 * speedup, "speedup {speedup} vs medians {rm} / {dm}");
+    assert_eq!(v["cases"], 40);
+    assert_eq!(v["not_optimal"]["reference"], 0, "{text}");
+    assert_eq!(v["not_optimal"]["default"], 0, "{text}");
+    assert!(v["max_abs_dtau"].as_f64().unwrap() <= 1e-6, "{text}");
+    // zero cases is bad input, one line, exit 2
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["bench", "mpc", "--cases", "0"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().filter(|l| l.contains("error")).count(), 1);
+}

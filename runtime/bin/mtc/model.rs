@@ -189,17 +189,19 @@ fn check(json: bool, n: usize, seed: u64) -> Result<()> {
             "compiled_c_vs_mujoco": { "rel_error": ce, "max_rel_error": c_max },
             "max_rel_error": mx,
         });
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        project::emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))?;
     } else {
-        println!("== CasADi model vs MuJoCo (python -m mtc_codegen.model.check)");
+        use std::fmt::Write;
+        let mut o = String::from("== CasADi model vs MuJoCo (python -m mtc_codegen.model.check)\n");
         for l in text.lines().filter(|l| !l.starts_with("max_rel_error")) {
-            println!("{l}");
+            let _ = writeln!(o, "{l}");
         }
-        println!("== compiled C model (mtc::model) vs MuJoCo, same {} configurations", ex.configurations.len());
+        let _ = writeln!(o, "== compiled C model (mtc::model) vs MuJoCo, same {} configurations", ex.configurations.len());
         for (k, v) in &ce {
-            println!("{k:<17} max rel error {v:.3e}");
+            let _ = writeln!(o, "{k:<17} max rel error {v:.3e}");
         }
-        println!("max_rel_error: {mx:.3e}");
+        let _ = writeln!(o, "max_rel_error: {mx:.3e}");
+        project::emit(&o)?;
     }
     if !py_ok {
         return Err(Error::failed("mtc model check: the MuJoCo side failed (drop test or loop closure, see above)"));

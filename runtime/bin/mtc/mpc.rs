@@ -179,6 +179,8 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let mut tdata = Vec::with_capacity(cases);
     let mut tsolve = Vec::with_capacity(cases);
     let mut maxdiff: f64 = 0.0;
+    // cases a solver did not solve to optimality (their torques are left out of max |delta tau|)
+    let (mut bad_ref, mut bad_def) = (0usize, 0usize);
     let mut tau_ref = vec![0.0; mpc.consts.n];
     eprintln!("bench mpc: {terrain}, {cases} cases");
     for p in &inputs {
@@ -196,6 +198,8 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
         let _ = mpc.solve_data(SolverKind::Default);
         tdata.push((t1 - t0).as_secs_f64() * 1e6);
         tsolve.push(t1.elapsed().as_secs_f64() * 1e6);
+        bad_ref += usize::from(sr != Status::Optimal);
+        bad_def += usize::from(sd != Status::Optimal);
         if sr == Status::Optimal && sd == Status::Optimal {
             for (a, b) in tau_ref.iter().zip(mpc.tau(SolverKind::Default)) {
                 maxdiff = maxdiff.max((a - b).abs());
@@ -207,20 +211,22 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let (datam, _) = med_p99(&mut tdata);
     let (solvem, _) = med_p99(&mut tsolve);
     let speedup = rm / dm;
-    if json_out {
-        println!(
-            "{}",
-            json!({"terrain": terrain, "cases": cases, "reference_us": {"median": rm, "p99": r99},
-                   "default_us": {"median": dm, "p99": d99, "data_median": datam, "solver_median": solvem}, "max_abs_dtau": maxdiff, "speedup": speedup})
-        );
+    let mut o = if json_out {
+        json!({"terrain": terrain, "cases": cases, "reference_us": {"median": rm, "p99": r99},
+               "default_us": {"median": dm, "p99": d99, "data_median": datam, "solver_median": solvem}, "max_abs_dtau": maxdiff,
+               "not_optimal": {"reference": bad_ref, "default": bad_def}, "speedup": speedup})
+        .to_string()
+            + "\n"
     } else {
-        println!("terrain {terrain}, {cases} random feasible cases (same inputs for both solvers; each solve includes the data evaluation)");
-        println!("reference (sqpmethod+qrqp): median {rm:.2} us, p99 {r99:.2} us");
-        println!("default (riccati active set): median {dm:.3} us, p99 {d99:.3} us (data {datam:.3} us + solver {solvem:.3} us)");
-        println!("max |delta tau| {maxdiff:.3e} N m");
-    }
-    println!("speedup: {speedup:.1}");
-    Ok(())
+        format!(
+            "terrain {terrain}, {cases} random feasible cases (same inputs for both solvers; each solve includes the data evaluation)\n\
+             reference (sqpmethod+qrqp): median {rm:.2} us, p99 {r99:.2} us\n\
+             default (riccati active set): median {dm:.3} us, p99 {d99:.3} us (data {datam:.3} us + solver {solvem:.3} us)\n\
+             max |delta tau| {maxdiff:.3e} N m; not optimal: reference {bad_ref}, default {bad_def} of {cases}\n"
+        )
+    };
+    o += &format!("speedup: {speedup:.1}\n");
+    emit(&o)
 }
 
 fn med_p99(v: &mut [f64]) -> (f64, f64) {
