@@ -37,11 +37,11 @@ def doc_commands():
     return out
 
 
-#: `--help` examples of these subcommands run too (issues 2, 4, 6; `gen`, `model` and the gait design
-#: commands belong to other issues and are slow or write into the repository).
+#: `--help` examples of these subcommands run too (issues 2, 3, 4, 5, 6; `gen`, `model check` and the
+#: gait design commands are slow or write into the repository).
 HELP = [["gait", "import"], ["gait", "show"], ["gait", "fit"], ["gait", "eval"], ["gait", "plot"], ["footplace"],
         ["bench", "footplace"], ["bench", "sim"], ["sim", "serve"], ["sim", "scenes"], ["sim", "metrics"],
-        ["sim", "drop"]]
+        ["sim", "drop"], ["mpc", "solve"], ["bench", "mpc"], ["model", "show"]]
 
 
 def help_commands():
