@@ -17,7 +17,7 @@ pub struct Consts {
     pub n: usize,
     /// Step time T (s) = horizon length.
     pub t_step: f64,
-    /// Mass (kg) and gravity (m/s²).
+    /// Total mass m (kg).
     pub m: f64,
     /// Gravity (m/s²).
     pub g: f64,
@@ -112,7 +112,7 @@ impl Params {
 pub struct QpData {
     /// Intervals.
     pub n: usize,
-    /// Initial state `[θ_c, L]`.
+    /// Initial state `[θ_c, L]` (rad, N m s).
     pub x0: [f64; 2],
     /// `A_k` (row-major), k = 0..N-1.
     pub a: Vec<[[f64; 2]; 2]>,
@@ -122,7 +122,7 @@ pub struct QpData {
     pub dt: Vec<f64>,
     /// r_c per interval (m).
     pub r_c: Vec<f64>,
-    /// Desired state per node, k = 0..N.
+    /// Desired state per node, k = 0..N (from the nominal orbit).
     pub x_des: Vec<[f64; 2]>,
     /// Desired state just after impact.
     pub x_imp_des: [f64; 2],
@@ -134,13 +134,13 @@ pub struct QpData {
     pub u_min: f64,
     /// Upper torque bound (N m).
     pub u_max: f64,
-    /// diag Q, diag Q_imp, H.
+    /// diag Q on `[θ_c, L]` errors (1/rad², 1/(N m s)²).
     pub q: [f64; 2],
     /// diag Q_imp.
     pub q_imp: [f64; 2],
-    /// H.
+    /// Weight H on τ² (1/(N m)²).
     pub h: f64,
-    /// Mass (kg), gravity (m/s²) (for the record).
+    /// Mass (kg) (for the record; A_k, b_k already contain it).
     pub m: f64,
     /// Gravity (m/s²).
     pub g: f64,
