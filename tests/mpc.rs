@@ -198,6 +198,17 @@ fn reduced_order_map_in_the_horizon() {
     // the post-impact prediction is eq. LAplus's tangent at x_pre applied to the pre-impact state
     let xi = p.map.apply(mpc.default.x[mpc.qp.k_imp]);
     assert_eq!(xi, mpc.default.x_imp);
+    // ... and it honours eq. LAplus itself: exact at x_pre, and at the predicted pre-impact
+    // state (here about 0.03 rad, 1 N m s from x_pre) off the nonlinear map only to second order
+    let at_pre = (p.map.apply(x_pre), impact::reduced_order(x_pre, &c.nominal));
+    assert!((at_pre.0[0] - at_pre.1[0]).abs() < 1e-9 && (at_pre.0[1] - at_pre.1[1]).abs() < 1e-7, "{at_pre:?}");
+    let xk = mpc.default.x[mpc.qp.k_imp];
+    let nl = impact::reduced_order(xk, &c.nominal);
+    let d = ((xk[0] - x_pre[0]).abs(), (xk[1] - x_pre[1]).abs());
+    assert!(d.0 > 0.01 || d.1 > 0.3, "the prediction should move away from x_pre ({d:?})");
+    let e = ((mpc.default.x_imp[0] - nl[0]).abs(), (mpc.default.x_imp[1] - nl[1]).abs());
+    let d2 = d.0 * d.0 + (d.1 / 30.0) * (d.1 / 30.0); // theta and L/30 on a par (L about 30 theta)
+    assert!(e.0 < 0.2 * d2 && e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.default.x_imp);
 }
 
 /// `QpData`'s fields are public: a QP whose vectors do not have the terrain's sizes, or whose
@@ -270,3 +281,4 @@ fn bench_mpc_reports_agreement_and_speedup() {
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().filter(|l| l.contains("error")).count(), 1);
 }
+
