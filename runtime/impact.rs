@@ -8,6 +8,7 @@
 //! - [`reduced_order`]: the earlier nonlinear map, eq. LAplus (the arccos one).
 //! - [`linearized`]: the paper's map, eqs. thetacPlusImpact and LAplusImpact, as the affine map
 //!   `x⁺ = M x⁻ + c` that the MPC uses.
+//! - [`linearized_literal`]: the same equations exactly as printed (no δθ̇⁻ term), for comparison.
 //! - [`reduced_order_affine`]: eq. LAplus linearized at a given pre-impact state, so the MPC can
 //!   run with the earlier map (selectable, [`ImpactMap`]) and show the torque-spike difference.
 //!
@@ -21,6 +22,11 @@ pub enum ImpactMap {
     Linearized,
     /// eq. LAplus (arccos), linearized at the predicted pre-impact state each tick.
     ReducedOrder,
+    /// eqs. thetacPlusImpact, LAplusImpact exactly as printed in the paper: [`Linearized`]
+    /// without the δθ̇⁻ term (`M11 = 1`), see [`linearized_literal`].
+    ///
+    /// [`Linearized`]: ImpactMap::Linearized
+    LinearizedLiteral,
 }
 
 /// The nominal orbit at impact (from the gait's `orbit.impact`).
@@ -102,6 +108,17 @@ pub fn linearized(n: &Nominal) -> Affine {
     let m11 = 1.0 + (pz * tm.cos() + px * tm.sin()) / rm; // δθ̇⁻ term of eq. LAplusLinearizationError
     let m = [[m00, 0.0], [m10, m11]];
     Affine { m, c: [tp - m00 * tm, lp - m10 * tm - m11 * lm] }
+}
+
+/// eqs. thetacPlusImpact, LAplusImpact as printed: the θ line of [`linearized`], and the L line
+/// `L⁺ = L̄⁺ + δL⁻ + m[P^z(−r⁻ sin θ̄⁻ θ̄̇⁻ + ṙ⁻ cos θ̄⁻) − P^x(−r⁻ cos θ̄⁻ θ̄̇⁻ − ṙ⁻ sin θ̄⁻)] δθ⁻`
+/// (θ̇⁻ held at its nominal, so `M11 = 1`). First-order accurate in δθ⁻ only.
+pub fn linearized_literal(n: &Nominal) -> Affine {
+    let mut a = linearized(n);
+    let (tm, lm, lp) = (n.minus[0], n.minus[1], n.plus[1]);
+    a.m[1][1] = 1.0; // eq. LAplusImpact: dL⁻ enters with coefficient one
+    a.c[1] = lp - a.m[1][0] * tm - lm;
+    a
 }
 
 /// eq. LAplus linearized at the pre-impact state `x0` (Jacobian by central differences of the

@@ -99,3 +99,25 @@ fn reduced_order_affine_is_tangent() {
     let (y, f) = (a.apply(x1), reduced_order(x1, &n));
     assert!((y[0] - f[0]).abs() < 1e-5 && (y[1] - f[1]).abs() < 1e-3);
 }
+
+/// The paper's map exactly as printed (eqs. thetacPlusImpact, LAplusImpact): same theta line,
+/// L line `L+ = L_bar+ + dL- + coef dtheta-` with the paper's bracket as the coefficient.
+#[test]
+fn linearized_literal_is_the_printed_equations() {
+    use mtc::impact::linearized_literal;
+    let n = nominal();
+    let a = linearized_literal(&n);
+    let (tm, lm, rm, rdm, thdm) = (n.minus[0], n.minus[1], n.minus[2], n.minus[3], n.minus[4]);
+    let (tp, lp, rp) = (n.plus[0], n.plus[1], n.plus[2]);
+    let [px, pz] = n.p_st_sw;
+    let coef = n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
+    for (dth, dl) in [(0.0, 0.0), (0.01, 0.0), (0.0, 2.0), (-0.02, -1.5)] {
+        let x = a.apply([tm + dth, lm + dl]);
+        let want = [tp + rm * tm.sin() / (rp * tp.sin()) * dth, lp + dl + coef * dth];
+        assert!((x[0] - want[0]).abs() < 1e-12 && (x[1] - want[1]).abs() < 1e-10, "{x:?} vs {want:?}");
+    }
+    // it differs from the kept-term map only in the dL coefficient
+    let k = linearized(&n);
+    assert_eq!((a.m[0], a.m[1][0], a.c[0]), (k.m[0], k.m[1][0], k.c[0]));
+    assert!((a.m[1][1] - 1.0).abs() == 0.0 && (k.m[1][1] - 1.0).abs() > 1e-3);
+}

@@ -282,3 +282,20 @@ fn bench_mpc_reports_agreement_and_speedup() {
     assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().filter(|l| l.contains("error")).count(), 1);
 }
 
+
+/// The paper's literal map runs through both solvers alike and is the map the QP carries.
+#[test]
+fn literal_linearized_map_in_the_horizon() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let c = mpc.consts;
+    let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::LinearizedLiteral, None);
+    assert_eq!(p.map, impact::linearized_literal(&c.nominal));
+    assert_eq!(p.map.m[1][1], 1.0);
+    assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
+    let tr = mpc.reference.tau.clone();
+    assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
+    assert_eq!(mpc.qp.map, p.map);
+    let d = tr.iter().zip(&mpc.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(d <= 1e-6, "max |dtau| {d}");
+}

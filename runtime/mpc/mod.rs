@@ -92,6 +92,7 @@ impl Mpc {
         let c = &self.consts;
         let affine: Affine = match map {
             ImpactMap::Linearized => c.linearized,
+            ImpactMap::LinearizedLiteral => impact::linearized_literal(&c.nominal),
             ImpactMap::ReducedOrder => {
                 let x0 = x_pre.unwrap_or([c.nominal.minus[0], c.nominal.minus[1]]);
                 impact::reduced_order_affine(x0, &c.nominal)

@@ -34,6 +34,8 @@ enum MapArg {
     Linearized,
     /// eq. LAplus (arccos), linearized at the nominal pre-impact state.
     ReducedOrder,
+    /// eqs. thetacPlusImpact, LAplusImpact exactly as printed (no d theta_dot term).
+    LinearizedLiteral,
 }
 
 #[derive(ClapArgs)]
@@ -82,6 +84,7 @@ fn solve(a: SolveArgs) -> Result<()> {
     let map = match a.impact_map {
         MapArg::Linearized => ImpactMap::Linearized,
         MapArg::ReducedOrder => ImpactMap::ReducedOrder,
+        MapArg::LinearizedLiteral => ImpactMap::LinearizedLiteral,
     };
     let mut p = mpc.params(a.theta, a.momentum, a.time_to_impact, map, None);
     if let Some(v) = a.u_min {
