@@ -60,3 +60,36 @@ pub fn emit(text: &str) -> Result<()> {
         _ => Ok(()),
     }
 }
+
+/// Runs a Python tool whose progress goes to stderr and whose bad-input message is one stderr
+/// line `<error_prefix>message`: stderr lines are passed through as they come, except the first
+/// such line, whose message is returned (for the caller's one `mtc: error:` line). Stdout is
+/// captured (`capture_stdout`) or inherited.
+pub fn run_tool(cmd: &mut Command, error_prefix: &str, capture_stdout: bool) -> std::io::Result<(std::process::ExitStatus, Vec<u8>, Option<String>)> {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    cmd.stderr(Stdio::piped());
+    if capture_stdout {
+        cmd.stdout(Stdio::piped());
+    }
+    let mut child = cmd.spawn()?;
+    let reader = child.stdout.take().map(|mut s| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = s.read_to_end(&mut v);
+            v
+        })
+    });
+    let mut error_line = None;
+    if let Some(err) = child.stderr.take() {
+        for line in BufReader::new(err).lines().map_while(|l| l.ok()) {
+            match line.strip_prefix(error_prefix) {
+                Some(msg) if error_line.is_none() => error_line = Some(msg.to_string()),
+                _ => eprintln!("{line}"),
+            }
+        }
+    }
+    let status = child.wait()?;
+    let stdout = reader.and_then(|h| h.join().ok()).unwrap_or_default();
+    Ok((status, stdout, error_line))
+}

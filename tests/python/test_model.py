@@ -168,3 +168,15 @@ def test_show_on_a_closed_pipe_is_quiet():
         os.close(w)
     err = p.stderr.decode()
     assert p.returncode == 0 and err == "", (p.returncode, err)
+
+
+def test_mtc_model_check_with_a_missing_sdf_is_one_error_line(tmp_path):
+    mtc = ROOT / "target" / "release" / "mtc"
+    if not mtc.exists():
+        pytest.skip("needs target/release/mtc (cargo build --release)")
+    r = subprocess.run([str(mtc), "model", "check", "--n", "3"], env=dict(os.environ, MTC_CASSIE_SDF=str(tmp_path / "nope.sdf")),
+                       capture_output=True, text=True)
+    assert r.returncode == 2, r
+    err = [l for l in r.stderr.splitlines() if "error" in l]
+    assert len(err) == 1 and err[0].startswith("mtc: error: ") and "nope.sdf" in err[0] and "not found" in err[0], r.stderr
+    assert r.stdout == ""

@@ -3,9 +3,7 @@ use clap::Args as ClapArgs;
 use mtc::error::{Error, Result};
 use mtc::project;
 use std::collections::BTreeSet;
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
 
 /// Regenerate generated/ from trajectories/ (byte-identical across runs), or check it is current.
 #[derive(ClapArgs)]
@@ -52,19 +50,8 @@ pub fn run(a: Args) -> Result<()> {
     }
     // Progress lines are passed through as they come; the codegen's `mtc gen: error: ...` line
     // becomes this command's one error line (main prints it as `mtc: error: ...`, exit 2).
-    cmd.stderr(Stdio::piped());
-    let cannot = |e: std::io::Error| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display()));
-    let mut child = cmd.spawn().map_err(cannot)?;
-    let mut error_line = None;
-    if let Some(err) = child.stderr.take() {
-        for line in BufReader::new(err).lines().map_while(|l| l.ok()) {
-            match line.strip_prefix("mtc gen: error: ") {
-                Some(msg) if error_line.is_none() => error_line = Some(msg.to_string()),
-                _ => eprintln!("{line}"),
-            }
-        }
-    }
-    let status = child.wait().map_err(cannot)?;
+    let (status, _, error_line) = project::run_tool(&mut cmd, "mtc gen: error: ", false)
+        .map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
     let result = if !status.success() {
         if status.code() == Some(2) {
             Err(Error::bad(error_line.unwrap_or_else(|| "mtc gen: bad input (see the lines above)".into())))

@@ -160,16 +160,16 @@ fn check(json: bool, n: usize, seed: u64) -> Result<()> {
     if json {
         cmd.arg("--json");
     }
-    let out = cmd
-        .stderr(std::process::Stdio::inherit())
-        .output()
+    // progress passed through; the tool's `mtc model check: error: ...` becomes our one error line
+    let (status, stdout, error_line) = project::run_tool(&mut cmd, "mtc model check: error: ", true)
         .map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
-    let py_ok = out.status.success();
-    if out.status.code() == Some(2) {
+    let py_ok = status.success();
+    if status.code() == Some(2) {
         let _ = std::fs::remove_file(&tmp);
-        return Err(Error::bad("mtc model check: bad model input (see the line above)"));
+        let msg = error_line.unwrap_or_else(|| "bad model input (see the lines above)".into());
+        return Err(Error::bad(format!("mtc model check: {msg}")));
     }
-    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    let text = String::from_utf8_lossy(&stdout).to_string();
     let exported = std::fs::read_to_string(&tmp);
     let _ = std::fs::remove_file(&tmp);
     let exported = exported.map_err(|e| Error::failed(format!("mtc model check: the Python check wrote no export ({e}); its output:\n{text}")))?;
