@@ -50,7 +50,9 @@ pub const TORQUE_LIMIT: [f64; NU] = [112.5, 112.5, 195.2, 195.2, 45.0, 112.5, 11
 /// Which foot is on the ground.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stance {
+    /// Left foot on the ground (index 0 of the per-leg arrays).
     Left = 0,
+    /// Right foot on the ground (index 1).
     Right = 1,
 }
 
@@ -161,9 +163,13 @@ pub fn com_velocity(ws: &mut Workspace, q: &VecQ, qd: &VecQ) -> Result<Vector3<f
 /// radius foot capsule; the ground touches 0.0168 m below them).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Feet {
+    /// p_W,toe of the left foot (m).
     pub toe_left: Vector3<f64>,
+    /// p_W,heel of the left foot (m).
     pub heel_left: Vector3<f64>,
+    /// p_W,toe of the right foot (m).
     pub toe_right: Vector3<f64>,
+    /// p_W,heel of the right foot (m).
     pub heel_right: Vector3<f64>,
 }
 
@@ -245,8 +251,9 @@ pub struct Dynamics {
     pub d: MatQ,
     /// Bias C(q, qd) qd + G(q).
     pub bias: VecQ,
-    /// CoM position and velocity (W).
+    /// CoM position p_WCoM (m, W).
     pub com: Vector3<f64>,
+    /// CoM velocity v_WCoM (m/s, W).
     pub com_vel: Vector3<f64>,
     /// Toe and heel points.
     pub feet: Feet,
@@ -375,20 +382,25 @@ pub fn generated_shapes() -> Vec<FnShapes> {
 pub struct Info {
     /// Coordinate names (= [`COORDS`]).
     pub coord_names: [&'static str; NQ],
-    /// Lower and upper joint limits (rad; +-inf for the base), from the SDF.
+    /// Lower joint limits (rad; -inf for the base), from the SDF.
     pub q_lower: [f64; NQ],
+    /// Upper joint limits (rad; +inf for the base), from the SDF.
     pub q_upper: [f64; NQ],
-    /// Motor names, coordinate index, gear ratio, joint-side torque limit (N m), rotor inertia
-    /// (kg m^2, motor side), protocol order.
+    /// Motor names, protocol order.
     pub motor_names: [&'static str; NU],
+    /// Coordinate index of each motor.
     pub motor_coord: [usize; NU],
+    /// Gear ratio of each motor.
     pub gear_ratio: [f64; NU],
+    /// Joint-side torque limit (N m).
     pub torque_limit: [f64; NU],
+    /// Rotor inertia (kg m^2, motor side).
     pub rotor_inertia: [f64; NU],
     /// Total mass (kg) of the 23 bodies of the SDF.
     pub total_mass: f64,
-    /// Knee (shin) and heel spring stiffness (N m/rad) from the SDF.
+    /// Knee (shin) spring stiffness (N m/rad) from the SDF.
     pub knee_spring_stiffness: f64,
+    /// Heel spring stiffness (N m/rad) from the SDF.
     pub heel_spring_stiffness: f64,
 }
 
