@@ -299,3 +299,18 @@ fn literal_linearized_map_in_the_horizon() {
     let d = tr.iter().zip(&mpc.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(d <= 1e-6, "max |dtau| {d}");
 }
+
+/// A corrupt constant table is refused at set-up with a message, never a zero-sized MPC.
+#[test]
+fn corrupt_consts_table_is_refused() {
+    use mtc::mpc::problem::{Consts, NCONSTS};
+    let good = (registry::find(terrains()[0]).unwrap().consts)().to_vec();
+    assert!(Consts::from_table(&good).is_ok());
+    assert!(Consts::from_table(&good[..NCONSTS - 1]).unwrap_err().contains("entries"));
+    for (i, v) in [(0, f64::NAN), (0, 0.0), (0, 2.5), (1, 12.0), (7, f64::INFINITY)] {
+        let mut t = good.clone();
+        t[i] = v;
+        let e = Consts::from_table(&t).expect_err("must refuse");
+        assert!(e.contains("regenerate"), "{e}");
+    }
+}

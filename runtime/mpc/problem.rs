@@ -45,7 +45,10 @@ impl Consts {
         if c.len() != NCONSTS {
             return Err(format!("consts table has {} entries, expected {NCONSTS} (regenerate with `mtc gen`)", c.len()));
         }
-        if c[1] as usize != NP || c[0] < 1.0 {
+        if !c.iter().all(|v| v.is_finite()) {
+            return Err("consts table: NaN or infinite entry (regenerate with `mtc gen`)".into());
+        }
+        if c[1] != NP as f64 || c[0] < 1.0 || c[0].fract() != 0.0 {
             return Err("consts table: unexpected N or NP (regenerate with `mtc gen`)".into());
         }
         Ok(Consts {
