@@ -311,7 +311,7 @@ impl DataEval {
         qp.map = p.map;
         qp.u_min = p.u_min;
         qp.u_max = p.u_max;
-        let finite = self.a.iter().chain(&self.b).chain(&self.xd).chain(&self.xid).all(|v| v.is_finite());
+        let finite = self.a.iter().chain(&self.b).chain(&self.xd).chain(&self.xid).chain(&self.dt).chain(&self.rc).all(|v| v.is_finite());
         if !finite {
             return Status::NumericalError;
         }
