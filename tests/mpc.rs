@@ -1,5 +1,6 @@
 //! Stance-ankle MPC: default vs reference (both compiled generated C, called through FFI),
 //! bounds, bad inputs, and the generated stage data against the Rust ALIP discretization.
+#![allow(clippy::needless_range_loop)] // 2x2 blocks compared entry by entry
 use mtc::alip;
 use mtc::impact::{self, ImpactMap};
 use mtc::mpc::{random_cases, registry, Mpc, SolverKind, Status};
@@ -197,4 +198,119 @@ fn reduced_order_map_in_the_horizon() {
     // the post-impact prediction is eq. LAplus's tangent at x_pre applied to the pre-impact state
     let xi = p.map.apply(mpc.default.x[mpc.qp.k_imp]);
     assert_eq!(xi, mpc.default.x_imp);
+    // ... and it honours eq. LAplus itself: exact at x_pre, and at the predicted pre-impact
+    // state (here about 0.03 rad, 1 N m s from x_pre) off the nonlinear map only to second order
+    let at_pre = (p.map.apply(x_pre), impact::reduced_order(x_pre, &c.nominal));
+    assert!((at_pre.0[0] - at_pre.1[0]).abs() < 1e-9 && (at_pre.0[1] - at_pre.1[1]).abs() < 1e-7, "{at_pre:?}");
+    let xk = mpc.default.x[mpc.qp.k_imp];
+    let nl = impact::reduced_order(xk, &c.nominal);
+    let d = ((xk[0] - x_pre[0]).abs(), (xk[1] - x_pre[1]).abs());
+    assert!(d.0 > 0.01 || d.1 > 0.3, "the prediction should move away from x_pre ({d:?})");
+    let e = ((mpc.default.x_imp[0] - nl[0]).abs(), (mpc.default.x_imp[1] - nl[1]).abs());
+    let d2 = d.0 * d.0 + (d.1 / 30.0) * (d.1 / 30.0); // theta and L/30 on a par (L about 30 theta)
+    assert!(e.0 < 0.2 * d2 && e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.default.x_imp);
+}
+
+/// `QpData`'s fields are public: a QP whose vectors do not have the terrain's sizes, or whose
+/// impact node is out of range, is `BadInput` with tau zeroed for both solvers and for the data
+/// evaluation, never an out-of-bounds panic.
+#[test]
+fn wrongly_sized_qp_is_bad_input_not_a_panic() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let good = mpc.params(-0.1, 12.0, 0.2, ImpactMap::Linearized, None);
+    assert_eq!(mpc.eval_data(&good), Status::Optimal);
+    let qp0 = mpc.qp.clone();
+    let n = qp0.n;
+    type Breaker = fn(&mut mtc::mpc::problem::QpData);
+    let breakers: [(&str, Breaker); 7] = [
+        ("a one longer", |q| q.a.push([[1.0, 0.0], [0.0, 1.0]])),
+        ("b one shorter", |q| {
+            q.b.pop();
+        }),
+        ("x_des emptied", |q| q.x_des.clear()),
+        ("dt one longer", |q| q.dt.push(0.01)),
+        ("n larger than the vectors", |q| q.n += 1),
+        ("k_imp zero", |q| q.k_imp = 0),
+        ("k_imp beyond N", |q| q.k_imp = q.n + 1),
+    ];
+    for (what, brk) in breakers {
+        for kind in [SolverKind::Default, SolverKind::Reference] {
+            // a good solve first, so a zeroed tau is the solver's doing
+            mpc.qp = qp0.clone();
+            assert_eq!(mpc.solve_data(kind), Status::Optimal, "{what}: good QP");
+            assert!(mpc.tau(kind).iter().any(|&t| t != 0.0), "{what}: the good solve has a nonzero torque");
+            brk(&mut mpc.qp);
+            assert_eq!(mpc.solve_data(kind), Status::BadInput, "{what}: {kind:?}");
+            assert!(mpc.tau(kind).iter().all(|&t| t == 0.0), "{what}: {kind:?} tau zeroed");
+            assert_eq!(mpc.tau(kind).len(), n);
+        }
+        if what.starts_with('k') {
+            continue; // eval_data writes k_imp itself
+        }
+        mpc.qp = qp0.clone();
+        brk(&mut mpc.qp);
+        assert_eq!(mpc.eval_data(&good), Status::BadInput, "{what}: eval_data");
+    }
+}
+
+/// `mtc bench mpc`: the JSON summary and the last line `speedup: X` (no timing asserted, only
+/// that both solvers solved every case alike and the ratio is the one of the medians printed).
+#[test]
+fn bench_mpc_reports_agreement_and_speedup() {
+    let name = terrains()[0];
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtc"))
+        .args(["bench", "mpc", "--terrain", name, "--cases", "40", "--json"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    let speedup: f64 = lines[1].strip_prefix("speedup: ").expect("last line speedup: X").parse().unwrap();
+    let (rm, dm) = (v["reference_us"]["median"].as_f64().unwrap(), v["default_us"]["median"].as_f64().unwrap());
+    assert!(rm > 0.0 && dm > 0.0);
+    assert!((speedup - rm / dm).abs() <= 0.05 + 1e-3 * speedup, "speedup {speedup} vs medians {rm} / {dm}");
+    assert_eq!(v["cases"], 40);
+    assert_eq!(v["not_optimal"]["reference"], 0, "{text}");
+    assert_eq!(v["not_optimal"]["default"], 0, "{text}");
+    assert!(v["max_abs_dtau"].as_f64().unwrap() <= 1e-6, "{text}");
+    // zero cases is bad input, one line, exit 2
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["bench", "mpc", "--cases", "0"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().filter(|l| l.contains("error")).count(), 1);
+}
+
+
+/// The paper's literal map runs through both solvers alike and is the map the QP carries.
+#[test]
+fn literal_linearized_map_in_the_horizon() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let c = mpc.consts;
+    let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::LinearizedLiteral, None);
+    assert_eq!(p.map, impact::linearized_literal(&c.nominal));
+    assert_eq!(p.map.m[1][1], 1.0);
+    assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
+    let tr = mpc.reference.tau.clone();
+    assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
+    assert_eq!(mpc.qp.map, p.map);
+    let d = tr.iter().zip(&mpc.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(d <= 1e-6, "max |dtau| {d}");
+}
+
+/// A corrupt constant table is refused at set-up with a message, never a zero-sized MPC.
+#[test]
+fn corrupt_consts_table_is_refused() {
+    use mtc::mpc::problem::{Consts, NCONSTS};
+    let good = (registry::find(terrains()[0]).unwrap().consts)().to_vec();
+    assert!(Consts::from_table(&good).is_ok());
+    assert!(Consts::from_table(&good[..NCONSTS - 1]).unwrap_err().contains("entries"));
+    for (i, v) in [(0, f64::NAN), (0, 0.0), (0, 2.5), (1, 12.0), (7, f64::INFINITY)] {
+        let mut t = good.clone();
+        t[i] = v;
+        let e = Consts::from_table(&t).expect_err("must refuse");
+        assert!(e.contains("regenerate"), "{e}");
+    }
 }

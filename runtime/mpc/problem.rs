@@ -17,7 +17,7 @@ pub struct Consts {
     pub n: usize,
     /// Step time T (s) = horizon length.
     pub t_step: f64,
-    /// Mass (kg) and gravity (m/s²).
+    /// Total mass m (kg).
     pub m: f64,
     /// Gravity (m/s²).
     pub g: f64,
@@ -45,7 +45,10 @@ impl Consts {
         if c.len() != NCONSTS {
             return Err(format!("consts table has {} entries, expected {NCONSTS} (regenerate with `mtc gen`)", c.len()));
         }
-        if c[1] as usize != NP || c[0] < 1.0 {
+        if !c.iter().all(|v| v.is_finite()) {
+            return Err("consts table: NaN or infinite entry (regenerate with `mtc gen`)".into());
+        }
+        if c[1] != NP as f64 || c[0] < 1.0 || c[0].fract() != 0.0 {
             return Err("consts table: unexpected N or NP (regenerate with `mtc gen`)".into());
         }
         Ok(Consts {
@@ -112,7 +115,7 @@ impl Params {
 pub struct QpData {
     /// Intervals.
     pub n: usize,
-    /// Initial state `[θ_c, L]`.
+    /// Initial state `[θ_c, L]` (rad, N m s).
     pub x0: [f64; 2],
     /// `A_k` (row-major), k = 0..N-1.
     pub a: Vec<[[f64; 2]; 2]>,
@@ -122,7 +125,7 @@ pub struct QpData {
     pub dt: Vec<f64>,
     /// r_c per interval (m).
     pub r_c: Vec<f64>,
-    /// Desired state per node, k = 0..N.
+    /// Desired state per node, k = 0..N (from the nominal orbit).
     pub x_des: Vec<[f64; 2]>,
     /// Desired state just after impact.
     pub x_imp_des: [f64; 2],
@@ -134,13 +137,13 @@ pub struct QpData {
     pub u_min: f64,
     /// Upper torque bound (N m).
     pub u_max: f64,
-    /// diag Q, diag Q_imp, H.
+    /// diag Q on `[θ_c, L]` errors (1/rad², 1/(N m s)²).
     pub q: [f64; 2],
     /// diag Q_imp.
     pub q_imp: [f64; 2],
-    /// H.
+    /// Weight H on τ² (1/(N m)²).
     pub h: f64,
-    /// Mass (kg), gravity (m/s²) (for the record).
+    /// Mass (kg) (for the record; A_k, b_k already contain it).
     pub m: f64,
     /// Gravity (m/s²).
     pub g: f64,
@@ -169,6 +172,23 @@ impl QpData {
             m: c.m,
             g: c.g,
         }
+    }
+
+    /// True when every per-stage vector has the sizes of `n` intervals (`a`, `b`, `dt`, `r_c`:
+    /// N; `x_des`: N + 1), `self.n == n` and `1 <= k_imp <= N`. The fields are public, so the
+    /// solvers check this before indexing (a mismatch is `BadInput`, never a panic).
+    pub fn sizes_ok(&self, n: usize) -> bool {
+        self.buffers_ok(n) && (1..=n).contains(&self.k_imp)
+    }
+
+    /// The size part of [`QpData::sizes_ok`] (without `k_imp`).
+    pub fn buffers_ok(&self, n: usize) -> bool {
+        self.n == n
+            && self.a.len() == n
+            && self.b.len() == n
+            && self.dt.len() == n
+            && self.r_c.len() == n
+            && self.x_des.len() == n + 1
     }
 }
 
@@ -243,11 +263,15 @@ impl DataEval {
         }
     }
 
-    /// Fills `qp` for `p`. `BadInput` if `p` is bad, `NumericalError` if the data is not finite.
+    /// Fills `qp` for `p`. `BadInput` if `p` is bad or `qp` is not sized for this terrain's N,
+    /// `NumericalError` if the data is not finite.
     pub fn eval(&mut self, p: &Params, qp: &mut QpData) -> Status {
         let s = p.check();
         if s != Status::Optimal {
             return s;
+        }
+        if !qp.buffers_ok(self.dt.len()) {
+            return Status::BadInput;
         }
         let pv = p.vector();
         let rc = {
@@ -287,7 +311,7 @@ impl DataEval {
         qp.map = p.map;
         qp.u_min = p.u_min;
         qp.u_max = p.u_max;
-        let finite = self.a.iter().chain(&self.b).chain(&self.xd).chain(&self.xid).all(|v| v.is_finite());
+        let finite = self.a.iter().chain(&self.b).chain(&self.xd).chain(&self.xid).chain(&self.dt).chain(&self.rc).all(|v| v.is_finite());
         if !finite {
             return Status::NumericalError;
         }

@@ -48,10 +48,13 @@ pub fn run(a: Args) -> Result<()> {
     for t in &a.terrain {
         cmd.arg("--terrain").arg(t);
     }
-    let status = cmd.status().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
+    // Progress lines are passed through as they come; the codegen's `mtc gen: error: ...` line
+    // becomes this command's one error line (main prints it as `mtc: error: ...`, exit 2).
+    let (status, _, error_line) = project::run_tool(&mut cmd, "mtc gen: error: ", false)
+        .map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
     let result = if !status.success() {
         if status.code() == Some(2) {
-            Err(Error::bad("mtc gen: bad input (see the line above)"))
+            Err(Error::bad(error_line.unwrap_or_else(|| "mtc gen: bad input (see the lines above)".into())))
         } else {
             Err(Error::failed(format!("codegen failed ({status})")))
         }

@@ -42,30 +42,34 @@ pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Check { json, n, seed } => check(json, n, seed),
         Cmd::Show => {
-            show();
-            Ok(())
+            show()
         }
     }
 }
 
-fn show() {
+fn show() -> Result<()> {
+    use std::fmt::Write;
     let i = model::info();
-    println!("Cassie control model: {} coordinates, {} motors, total mass {:.3} kg", model::NQ, model::NU, i.total_mass);
-    println!("springs: knee (shin) {} N m/rad, heel {} N m/rad (SDF)", i.knee_spring_stiffness, i.heel_spring_stiffness);
-    println!("\n{:>3}  {:<16} {:>10} {:>10}", "idx", "coordinate", "lower", "upper");
+    let mut o = String::new();
+    // writing into a String cannot fail
+    let _ = writeln!(o, "Cassie control model: {} coordinates, {} motors, total mass {:.3} kg", model::NQ, model::NU, i.total_mass);
+    let _ = writeln!(o, "springs: knee (shin) {} N m/rad, heel {} N m/rad (SDF)", i.knee_spring_stiffness, i.heel_spring_stiffness);
+    let _ = writeln!(o, "\n{:>3}  {:<16} {:>10} {:>10}", "idx", "coordinate", "lower", "upper");
     let unit = |k: usize| if k < 3 { "m" } else { "rad" };
     for k in 0..model::NQ {
         let f = |x: f64| if x.is_finite() { format!("{x:.4}") } else { "-".to_string() };
-        println!("{:>3}  {:<16} {:>10} {:>10}  {}", k, i.coord_names[k], f(i.q_lower[k]), f(i.q_upper[k]), unit(k));
+        let _ = writeln!(o, "{:>3}  {:<16} {:>10} {:>10}  {}", k, i.coord_names[k], f(i.q_lower[k]), f(i.q_upper[k]), unit(k));
     }
-    println!("\n{:>3}  {:<16} {:>5} {:>5} {:>12} {:>12}", "u", "motor", "coord", "gear", "limit N m", "rotor kg m2");
+    let _ = writeln!(o, "\n{:>3}  {:<16} {:>5} {:>5} {:>12} {:>12}", "u", "motor", "coord", "gear", "limit N m", "rotor kg m2");
     for k in 0..model::NU {
-        println!(
+        let _ = writeln!(
+            o,
             "{:>3}  {:<16} {:>5} {:>5} {:>12} {:>12.3e}",
             k, i.motor_names[k], i.motor_coord[k], i.gear_ratio[k], i.torque_limit[k], i.rotor_inertia[k]
         );
     }
-    println!("\ntorques are joint-side (UDP protocol order = u order); MuJoCo: generated/model/cassie.xml (gear=1, ctrlrange joint-side)");
+    let _ = writeln!(o, "\ntorques are joint-side (UDP protocol order = u order); MuJoCo: generated/model/cassie.xml (gear=1, ctrlrange joint-side)");
+    project::emit(&o)
 }
 
 #[derive(Deserialize)]
@@ -156,16 +160,16 @@ fn check(json: bool, n: usize, seed: u64) -> Result<()> {
     if json {
         cmd.arg("--json");
     }
-    let out = cmd
-        .stderr(std::process::Stdio::inherit())
-        .output()
+    // progress passed through; the tool's `mtc model check: error: ...` becomes our one error line
+    let (status, stdout, error_line) = project::run_tool(&mut cmd, "mtc model check: error: ", true)
         .map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
-    let py_ok = out.status.success();
-    if out.status.code() == Some(2) {
+    let py_ok = status.success();
+    if status.code() == Some(2) {
         let _ = std::fs::remove_file(&tmp);
-        return Err(Error::bad("mtc model check: bad model input (see the line above)"));
+        let msg = error_line.unwrap_or_else(|| "bad model input (see the lines above)".into());
+        return Err(Error::bad(format!("mtc model check: {msg}")));
     }
-    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    let text = String::from_utf8_lossy(&stdout).to_string();
     let exported = std::fs::read_to_string(&tmp);
     let _ = std::fs::remove_file(&tmp);
     let exported = exported.map_err(|e| Error::failed(format!("mtc model check: the Python check wrote no export ({e}); its output:\n{text}")))?;
@@ -185,22 +189,24 @@ fn check(json: bool, n: usize, seed: u64) -> Result<()> {
             "compiled_c_vs_mujoco": { "rel_error": ce, "max_rel_error": c_max },
             "max_rel_error": mx,
         });
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        project::emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))?;
     } else {
-        println!("== CasADi model vs MuJoCo (python -m mtc_codegen.model.check)");
+        use std::fmt::Write;
+        let mut o = String::from("== CasADi model vs MuJoCo (python -m mtc_codegen.model.check)\n");
         for l in text.lines().filter(|l| !l.starts_with("max_rel_error")) {
-            println!("{l}");
+            let _ = writeln!(o, "{l}");
         }
-        println!("== compiled C model (mtc::model) vs MuJoCo, same {} configurations", ex.configurations.len());
+        let _ = writeln!(o, "== compiled C model (mtc::model) vs MuJoCo, same {} configurations", ex.configurations.len());
         for (k, v) in &ce {
-            println!("{k:<17} max rel error {v:.3e}");
+            let _ = writeln!(o, "{k:<17} max rel error {v:.3e}");
         }
-        println!("max_rel_error: {mx:.3e}");
+        let _ = writeln!(o, "max_rel_error: {mx:.3e}");
+        project::emit(&o)?;
     }
     if !py_ok {
         return Err(Error::failed("mtc model check: the MuJoCo side failed (drop test or loop closure, see above)"));
     }
-    if !(mx <= 1e-6) {
+    if mx.is_nan() || mx > 1e-6 {
         return Err(Error::failed(format!("mtc model check: max_rel_error {mx:.3e} above the 1e-6 target")));
     }
     Ok(())

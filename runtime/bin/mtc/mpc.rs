@@ -5,6 +5,7 @@ use clap::{Args as ClapArgs, Subcommand, ValueEnum};
 use mtc::error::{Error, Result};
 use mtc::impact::ImpactMap;
 use mtc::mpc::{standard::standard, Mpc, SolverKind, Status};
+use mtc::project::emit;
 use serde_json::json;
 use std::time::Instant;
 
@@ -33,6 +34,8 @@ enum MapArg {
     Linearized,
     /// eq. LAplus (arccos), linearized at the nominal pre-impact state.
     ReducedOrder,
+    /// eqs. thetacPlusImpact, LAplusImpact exactly as printed (no d theta_dot term).
+    LinearizedLiteral,
 }
 
 #[derive(ClapArgs)]
@@ -81,6 +84,7 @@ fn solve(a: SolveArgs) -> Result<()> {
     let map = match a.impact_map {
         MapArg::Linearized => ImpactMap::Linearized,
         MapArg::ReducedOrder => ImpactMap::ReducedOrder,
+        MapArg::LinearizedLiteral => ImpactMap::LinearizedLiteral,
     };
     let mut p = mpc.params(a.theta, a.momentum, a.time_to_impact, map, None);
     if let Some(v) = a.u_min {
@@ -105,9 +109,15 @@ fn solve(a: SolveArgs) -> Result<()> {
     let tau = mpc.tau(kind).to_vec();
     let x: Vec<[f64; 2]> = mpc.x(kind).to_vec();
     if !a.json {
-        println!("terrain {} solver {} status {} solve_us {:.1}", mpc.name, kind_name(kind), status.name(), us);
-        println!("k_imp {} tau[0] {:.6} N m", mpc.qp.k_imp, tau[0]);
-        return Ok(());
+        return emit(&format!(
+            "terrain {} solver {} status {} solve_us {:.1}\nk_imp {} tau[0] {:.6} N m\n",
+            mpc.name,
+            kind_name(kind),
+            status.name(),
+            us,
+            mpc.qp.k_imp,
+            tau[0]
+        ));
     }
     let qp = &mpc.qp;
     let stages: Vec<serde_json::Value> =
@@ -148,8 +158,9 @@ fn solve(a: SolveArgs) -> Result<()> {
             },
         },
     });
-    println!("{}", serde_json::to_string(&out).map_err(|e| Error::failed(e.to_string()))?);
-    Ok(())
+    let mut text = serde_json::to_string(&out).map_err(|e| Error::failed(e.to_string()))?;
+    text.push('\n');
+    emit(&text)
 }
 
 fn kind_name(k: SolverKind) -> &'static str {
@@ -161,6 +172,9 @@ fn kind_name(k: SolverKind) -> &'static str {
 
 /// `mtc bench mpc`: median and p99 of both solvers on the same random feasible inputs.
 pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
+    if cases == 0 {
+        return Err(Error::bad("--cases: must be at least 1"));
+    }
     let mut mpc = Mpc::new(terrain).map_err(Error::bad)?;
     let inputs = mtc::mpc::random_cases(&mpc.consts, cases, 7);
     let mut tr = Vec::with_capacity(cases);
@@ -168,6 +182,8 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let mut tdata = Vec::with_capacity(cases);
     let mut tsolve = Vec::with_capacity(cases);
     let mut maxdiff: f64 = 0.0;
+    // cases a solver did not solve to optimality (their torques are left out of max |delta tau|)
+    let (mut bad_ref, mut bad_def) = (0usize, 0usize);
     let mut tau_ref = vec![0.0; mpc.consts.n];
     eprintln!("bench mpc: {terrain}, {cases} cases");
     for p in &inputs {
@@ -185,6 +201,8 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
         let _ = mpc.solve_data(SolverKind::Default);
         tdata.push((t1 - t0).as_secs_f64() * 1e6);
         tsolve.push(t1.elapsed().as_secs_f64() * 1e6);
+        bad_ref += usize::from(sr != Status::Optimal);
+        bad_def += usize::from(sd != Status::Optimal);
         if sr == Status::Optimal && sd == Status::Optimal {
             for (a, b) in tau_ref.iter().zip(mpc.tau(SolverKind::Default)) {
                 maxdiff = maxdiff.max((a - b).abs());
@@ -196,20 +214,22 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let (datam, _) = med_p99(&mut tdata);
     let (solvem, _) = med_p99(&mut tsolve);
     let speedup = rm / dm;
-    if json_out {
-        println!(
-            "{}",
-            json!({"terrain": terrain, "cases": cases, "reference_us": {"median": rm, "p99": r99},
-                   "default_us": {"median": dm, "p99": d99, "data_median": datam, "solver_median": solvem}, "max_abs_dtau": maxdiff, "speedup": speedup})
-        );
+    let mut o = if json_out {
+        json!({"terrain": terrain, "cases": cases, "reference_us": {"median": rm, "p99": r99},
+               "default_us": {"median": dm, "p99": d99, "data_median": datam, "solver_median": solvem}, "max_abs_dtau": maxdiff,
+               "not_optimal": {"reference": bad_ref, "default": bad_def}, "speedup": speedup})
+        .to_string()
+            + "\n"
     } else {
-        println!("terrain {terrain}, {cases} random feasible cases (same inputs for both solvers; each solve includes the data evaluation)");
-        println!("reference (sqpmethod+qrqp): median {rm:.2} us, p99 {r99:.2} us");
-        println!("default (riccati active set): median {dm:.3} us, p99 {d99:.3} us (data {datam:.3} us + solver {solvem:.3} us)");
-        println!("max |delta tau| {maxdiff:.3e} N m");
-    }
-    println!("speedup: {speedup:.1}");
-    Ok(())
+        format!(
+            "terrain {terrain}, {cases} random feasible cases (same inputs for both solvers; each solve includes the data evaluation)\n\
+             reference (sqpmethod+qrqp): median {rm:.2} us, p99 {r99:.2} us\n\
+             default (riccati active set): median {dm:.3} us, p99 {d99:.3} us (data {datam:.3} us + solver {solvem:.3} us)\n\
+             max |delta tau| {maxdiff:.3e} N m; not optimal: reference {bad_ref}, default {bad_def} of {cases}\n"
+        )
+    };
+    o += &format!("speedup: {speedup:.1}\n");
+    emit(&o)
 }
 
 fn med_p99(v: &mut [f64]) -> (f64, f64) {
