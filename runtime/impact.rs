@@ -12,7 +12,16 @@
 //! - [`reduced_order_affine`]: eq. LAplus linearized at a given pre-impact state, so the MPC can
 //!   run with the earlier map (selectable, [`ImpactMap`]) and show the torque-spike difference.
 //!
+//! Sign of the momentum transfer. With eq. newALIP's `θ̇ = L/(m r²)` and `θ = atan(x/z)`, L is
+//! `m (z ẋ − x ż)` about the contact; moving the reference point by `P` gives
+//! `L⁺ = L⁻ − m (P^z ẋ − P^x ż)`. Eq. LAplus prints `+` for that correction, which contradicts
+//! eq. newALIP; every map here uses the physical sign [`TRANSFER_SIGN`] (as do the template
+//! orbits, `mtc::gait::orbit::impact_map`, and the codegen). Written below with `σ = TRANSFER_SIGN`.
+//!
 //! The same formulas are in codegen/mtc_codegen/impact.py (the generated constants).
+
+/// σ: the sign of the momentum-transfer term `m (P^z ẋ − P^x ż)` in the L line (see the module doc).
+pub const TRANSFER_SIGN: f64 = -1.0;
 
 /// Which impact map the MPC uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -62,7 +71,7 @@ impl Affine {
 }
 
 /// eq. LAplus: `θ⁺ = ±arccos((r⁻ cos θ⁻ − P^z)/r⁺)`,
-/// `L⁺ = L⁻ + m [P^z (r⁻ cos θ⁻ θ̇⁻ + ṙ⁻ sin θ⁻) − P^x (−r⁻ sin θ⁻ θ̇⁻ + ṙ⁻ cos θ⁻)]`.
+/// `L⁺ = L⁻ + σ m [P^z (r⁻ cos θ⁻ θ̇⁻ + ṙ⁻ sin θ⁻) − P^x (−r⁻ sin θ⁻ θ̇⁻ + ṙ⁻ cos θ⁻)]`.
 ///
 /// The arccos is in [0, π] while θ⁺ < 0 for forward walking: we take the sign of θ̄⁺ (negative
 /// when θ̄⁺ = 0). r⁻, ṙ⁻, r⁺ are the nominal values (the outputs regulate r_c), θ̇⁻ = L⁻/(m r⁻²).
@@ -77,7 +86,7 @@ pub fn reduced_order(x_minus: [f64; 2], n: &Nominal) -> [f64; 2] {
     let thd = l / (n.m * rm * rm);
     let xdot = rm * th.cos() * thd + rdm * th.sin();
     let zdot = -rm * th.sin() * thd + rdm * th.cos();
-    [th_p, l + n.m * (pz * xdot - px * zdot)] // eq. LAplus, L line
+    [th_p, l + TRANSFER_SIGN * n.m * (pz * xdot - px * zdot)] // eq. LAplus, L line (σ)
 }
 
 /// eqs. thetacPlusImpact, LAplusImpact as `x⁺ = x̄⁺ + M (x⁻ − x̄⁻)`.
@@ -89,9 +98,9 @@ pub fn reduced_order(x_minus: [f64; 2], n: &Nominal) -> [f64; 2] {
 /// L line (eq. LAplusImpact). As written it reads
 /// `L⁺ = L̄_B⁻ + δL⁻ − L̄_A⁺ + m[bracket linearized in δθ⁻] + L̄⁺`; the bracket's zeroth-order part
 /// equals `L̄_A⁺ − L̄_B⁻` (eq. LAplusLinearization), so `L̄_B⁻`, `−L̄_A⁺` and it cancel, leaving
-/// `L⁺ = L̄⁺ + δL⁻ + m[P^z(−r⁻ sin θ̄⁻ θ̄̇⁻ + ṙ⁻ cos θ̄⁻) − P^x(−r⁻ cos θ̄⁻ θ̄̇⁻ − ṙ⁻ sin θ̄⁻)] δθ⁻`.
+/// `L⁺ = L̄⁺ + δL⁻ + σ m[P^z(−r⁻ sin θ̄⁻ θ̄̇⁻ + ṙ⁻ cos θ̄⁻) − P^x(−r⁻ cos θ̄⁻ θ̄̇⁻ − ṙ⁻ sin θ̄⁻)] δθ⁻`.
 /// eq. LAplusLinearizationError also perturbs θ̇⁻, which eq. LAplusImpact drops; with
-/// `δθ̇⁻ = δL⁻/(m r⁻²)` (eq. newALIP) it adds `(P^z cos θ̄⁻ + P^x sin θ̄⁻)/r⁻ · δL⁻`. We keep that
+/// `δθ̇⁻ = δL⁻/(m r⁻²)` (eq. newALIP) it adds `σ (P^z cos θ̄⁻ + P^x sin θ̄⁻)/r⁻ · δL⁻`. We keep that
 /// term, so this is the exact first-order expansion of eq. LAplus about the nominal (tests check
 /// the δ² error); the paper's literal form is this with `M11 = 1`.
 pub fn linearized(n: &Nominal) -> Affine {
@@ -104,15 +113,15 @@ pub fn linearized(n: &Nominal) -> Affine {
     } else {
         rm * tm.cos() / (rp * tp.cos())
     };
-    let m10 = n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin())); // eq. LAplusImpact
-    let m11 = 1.0 + (pz * tm.cos() + px * tm.sin()) / rm; // δθ̇⁻ term of eq. LAplusLinearizationError
+    let m10 = TRANSFER_SIGN * n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin())); // eq. LAplusImpact
+    let m11 = 1.0 + TRANSFER_SIGN * (pz * tm.cos() + px * tm.sin()) / rm; // δθ̇⁻ term of eq. LAplusLinearizationError
     let m = [[m00, 0.0], [m10, m11]];
     Affine { m, c: [tp - m00 * tm, lp - m10 * tm - m11 * lm] }
 }
 
 /// eqs. thetacPlusImpact, LAplusImpact as printed: the θ line of [`linearized`], and the L line
-/// `L⁺ = L̄⁺ + δL⁻ + m[P^z(−r⁻ sin θ̄⁻ θ̄̇⁻ + ṙ⁻ cos θ̄⁻) − P^x(−r⁻ cos θ̄⁻ θ̄̇⁻ − ṙ⁻ sin θ̄⁻)] δθ⁻`
-/// (θ̇⁻ held at its nominal, so `M11 = 1`). First-order accurate in δθ⁻ only.
+/// `L⁺ = L̄⁺ + δL⁻ + σ m[P^z(−r⁻ sin θ̄⁻ θ̄̇⁻ + ṙ⁻ cos θ̄⁻) − P^x(−r⁻ cos θ̄⁻ θ̄̇⁻ − ṙ⁻ sin θ̄⁻)] δθ⁻`
+/// (θ̇⁻ held at its nominal, so `M11 = 1`; σ as everywhere here, the one deviation from the print). First-order accurate in δθ⁻ only.
 pub fn linearized_literal(n: &Nominal) -> Affine {
     let mut a = linearized(n);
     let (tm, lm, lp) = (n.minus[0], n.minus[1], n.plus[1]);

@@ -14,7 +14,9 @@ fn nominal() -> Nominal {
     let tp = (xc / zc).atan();
     let xdot = rm * tm.cos() * thdm + rdm * tm.sin();
     let zdot = -rm * tm.sin() * thdm + rdm * tm.cos();
-    let lp = lm + m * (pz * xdot - px * zdot);
+    // momentum about the new contact from its definition, L = m (z xdot - x zdot) (eq. newALIP's sign)
+    let lp = m * (zc * xdot - xc * zdot);
+    assert!((m * (rm * tm.cos() * xdot - rm * tm.sin() * zdot) - lm).abs() < 1e-9); // L- about the old contact
     Nominal { minus: [tm, lm, rm, rdm, thdm], plus: [tp, lp, rp, 0.0, lp / (m * rp * rp)], p_st_sw: [px, pz], m }
 }
 
@@ -30,14 +32,16 @@ fn reduced_order_is_eq_laplus() {
     let th = n.minus[0] + 0.03;
     let xp = reduced_order([th, n.minus[1]], &n);
     assert!((n.minus[2] * th.cos() - (n.plus[2] * xp[0].cos() + n.p_st_sw[1])).abs() < 1e-12);
-    // L line: L+ = L- + m (P^z xdot - P^x zdot), xdot/zdot by differentiating x = r sin th, z = r cos th
+    // L line: the momentum about the new contact, m ((z - P^z) xdot - (x - P^x) zdot), with
+    // xdot/zdot by differentiating x = r sin th, z = r cos th
     let (l, rm, rdm) = (16.0, n.minus[2], n.minus[3]);
     let thd = l / (n.m * rm * rm);
     let h = 1e-6;
     let pos = |s: f64| ((rm + rdm * s) * (th + thd * s).sin(), (rm + rdm * s) * (th + thd * s).cos());
     let (a, b) = (pos(h), pos(-h));
     let (xdot, zdot) = ((a.0 - b.0) / (2.0 * h), (a.1 - b.1) / (2.0 * h));
-    let want = l + n.m * (n.p_st_sw[1] * xdot - n.p_st_sw[0] * zdot);
+    let (x, z) = pos(0.0);
+    let want = n.m * ((z - n.p_st_sw[1]) * xdot - (x - n.p_st_sw[0]) * zdot);
     let got = reduced_order([th, l], &n)[1];
     assert!((got - want).abs() < 1e-6, "{got} vs {want}");
 }
@@ -57,7 +61,8 @@ fn linearized_is_eqs_thetacplus_laplusimpact() {
     // eq. LAplusImpact's dtheta- coefficient (paper's expression, theta_dot held at nominal)
     let (rdm, thdm) = (n.minus[3], n.minus[4]);
     let [px, pz] = n.p_st_sw;
-    let coef = n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
+    // the printed bracket, with the physical transfer sign (-1, see runtime/impact.rs)
+    let coef = -n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
     assert!((a.m[1][0] - coef).abs() < 1e-12);
 }
 
@@ -110,7 +115,8 @@ fn linearized_literal_is_the_printed_equations() {
     let (tm, lm, rm, rdm, thdm) = (n.minus[0], n.minus[1], n.minus[2], n.minus[3], n.minus[4]);
     let (tp, lp, rp) = (n.plus[0], n.plus[1], n.plus[2]);
     let [px, pz] = n.p_st_sw;
-    let coef = n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
+    // the printed bracket, with the physical transfer sign (-1, see runtime/impact.rs)
+    let coef = -n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
     for (dth, dl) in [(0.0, 0.0), (0.01, 0.0), (0.0, 2.0), (-0.02, -1.5)] {
         let x = a.apply([tm + dth, lm + dl]);
         let want = [tp + rm * tm.sin() / (rp * tp.sin()) * dth, lp + dl + coef * dth];

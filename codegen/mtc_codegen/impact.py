@@ -12,9 +12,17 @@ sagittal plane. Point-mass relations: x_c = r sin(theta), z_c = r cos(theta), L 
 - `linearized`: the paper's map, eqs. thetacPlusImpact and LAplusImpact, as an affine map
   x+ = x_bar+ + M (x- - x_bar-). See `linearized` for what cancels and what we add.
 
+Sign of the momentum transfer: with eq. newALIP (theta_dot = L/(m r^2), theta = atan(x/z)),
+L = m (z xdot - x zdot) about the contact, so moving the reference point by P gives
+L+ = L- - m (P^z xdot - P^x zdot). eq. LAplus prints "+", which contradicts eq. newALIP; every map
+here uses the physical sign TRANSFER_SIGN = -1 (as runtime/impact.rs and the template orbits do).
+
 The same formulas are in runtime/impact.rs; tests compare the two.
 """
 import math
+
+# sigma: sign of the transfer term m (P^z xdot - P^x zdot) in the L line (see the module doc).
+TRANSFER_SIGN = -1.0
 
 
 def reduced_order(theta_m, L_m, r_m, rdot_m, r_p, P, m, theta_sign=-1.0):
@@ -26,7 +34,7 @@ def reduced_order(theta_m, L_m, r_m, rdot_m, r_p, P, m, theta_sign=-1.0):
     thd_m = L_m / (m * r_m * r_m)
     xdot = r_m * math.cos(theta_m) * thd_m + rdot_m * math.sin(theta_m)
     zdot = -r_m * math.sin(theta_m) * thd_m + rdot_m * math.cos(theta_m)
-    L_p = L_m + m * (Pz * xdot - Px * zdot)  # eq. LAplus
+    L_p = L_m + TRANSFER_SIGN * m * (Pz * xdot - Px * zdot)  # eq. LAplus (sigma)
     return th_p, L_p
 
 
@@ -45,7 +53,7 @@ def linearized(minus, plus, P, m):
         L+ = L_bar_B- + dL- - L_bar_A+ + m[bracket linearized in dtheta-] + L_bar+,
     whose zeroth-order part m[bracket(theta_bar-)] equals L_bar_A+ - L_bar_B- (eq.
     LAplusLinearization), so L_bar_B-, -L_bar_A+ and the zeroth-order bracket cancel, leaving
-        L+ = L_bar+ + dL- + m [P^z (-r- sin th- thd- + rdot- cos th-)
+        L+ = L_bar+ + dL- + sigma m [P^z (-r- sin th- thd- + rdot- cos th-)
                               - P^x (-r- cos th- thd- - rdot- sin th-)] dtheta-.
     eq. LAplusLinearizationError also perturbs theta_dot- (dropped in eq. LAplusImpact); with
     theta_dot = L/(m r^2) (eq. newALIP) that term is d theta_dot- = dL-/(m r-^2), adding
@@ -61,9 +69,9 @@ def linearized(minus, plus, P, m):
         m11 = rm * math.sin(tm) / den  # eq. thetacPlusImpact
     else:
         m11 = rm * math.cos(tm) / (rp * math.cos(tp))
-    m21 = m * (Pz * (-rm * math.sin(tm) * thdm + rdm * math.cos(tm))
+    m21 = TRANSFER_SIGN * m * (Pz * (-rm * math.sin(tm) * thdm + rdm * math.cos(tm))
                - Px * (-rm * math.cos(tm) * thdm - rdm * math.sin(tm)))  # eq. LAplusImpact
-    m22 = 1.0 + (Pz * math.cos(tm) + Px * math.sin(tm)) / rm  # d theta_dot- term, see above
+    m22 = 1.0 + TRANSFER_SIGN * (Pz * math.cos(tm) + Px * math.sin(tm)) / rm  # d theta_dot- term, see above
     M = [[m11, 0.0], [m21, m22]]
     xm = [tm, minus["L"]]
     c = [tp - m11 * xm[0], plus["L"] - m21 * xm[0] - m22 * xm[1]]
