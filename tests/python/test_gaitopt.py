@@ -80,3 +80,52 @@ def test_incline_60_is_reported_infeasible_before_solving():
     with pytest.raises(Infeasible, match="friction"):
         precheck(Spec({"kind": "incline", "deg": 60.0}, 0.3, 0.4))
     precheck(Spec({"kind": "incline", "deg": 20.0}, 0.3, 0.4))
+
+
+def _closed_q(rng):
+    """A random configuration on the achilles loop (springs rigid: shin = 0, tarsus = -(knee + shin))."""
+    q = np.zeros(20)
+    q[2] = 1.0
+    q[3:6] = rng.normal(0, 0.1, 3)
+    q[6:] = rng.normal(0, 0.15, 14)
+    q[[10, 17]] = 0.0
+    q[11], q[18] = -(q[9] + q[10]), -(q[16] + q[17])
+    return q
+
+
+def test_assembled_jacobian_and_hessian_match_casadi_ad(robot):
+    """The per-stage constraint Jacobian and Lagrangian Hessian handed to IPOPT (`jac_g`, `hess_lag`)
+    equal directional derivatives of the full NLP taken by CasADi's own AD (forward mode over the
+    MX graph, forward over reverse for the Hessian), at a random point, in random directions; and the
+    dynamics residual equals D a + C qd + G - B u - J' lambda from the model's public Functions."""
+    import casadi as ca
+    from mtc_codegen.gaitopt.problem import Problem, Spec
+    p = Problem(robot, Spec({"kind": "flat"}, 0.5, 0.4, nodes=2))
+    rng = np.random.default_rng(7)
+    lo, hi = np.maximum(p.lbw, -1.0), np.minimum(p.ubw, 1.0)
+    x = lo + (hi - lo) * rng.random(p._nw)
+    for name, _, a, b in p.names:
+        if name.startswith("q"):
+            x[a:b] = _closed_q(rng)
+    lam_g = rng.normal(size=p._ng)
+    d = rng.normal(size=p._nw)
+    g, J = (np.asarray(v) for v in p.jac_g()(x, []))
+    dd = ca.MX.sym("d", p._nw)
+    Jd_ad = np.asarray(ca.Function("Jd", [p.wv, dd], [ca.jtimes(p.gv, p.wv, dd)])(x, d)).ravel()
+    assert np.abs(J @ d - Jd_ad).max() < 1e-8 * max(1.0, np.abs(Jd_ad).max())
+    lf = ca.MX.sym("lf")
+    lg = ca.MX.sym("lg", p._ng)
+    L = lf * p.obj + ca.dot(lg, p.gv)
+    Hd_ad = np.asarray(ca.Function("Hd", [p.wv, lf, lg, dd], [ca.jtimes(ca.gradient(L, p.wv), p.wv, dd)])(x, 0.7, lam_g, d)).ravel()
+    Hu = np.asarray(ca.densify(p.hess_lag()(x, [], 0.7, lam_g)))
+    H = Hu + np.triu(Hu, 1).T
+    assert np.abs(H @ d - Hd_ad).max() < 1e-8 * max(1.0, np.abs(Hd_ad).max())
+    # the stage residual against the model's own D, Cqd, G (MX Functions, not the expanded ones)
+    for _ in range(3):
+        q, v, a = _closed_q(rng), rng.normal(size=20), rng.normal(size=20)
+        u, lam = rng.normal(size=10), rng.normal(size=9)
+        _, Jc = p.f_phi(q)
+        ref = (np.asarray(robot.m.D(q)) @ a + np.asarray(robot.m.Cqd(q, v)).ravel() + np.asarray(robot.m.G(q)).ravel()
+               - robot.B @ u - np.asarray(Jc).T @ lam)
+        res = np.asarray(p.f_res(np.r_[q, v, a, u, lam])).ravel()
+        assert np.abs(res - ref).max() < 1e-9 * max(1.0, np.abs(ref).max())

@@ -83,12 +83,14 @@ class Problem:
         self._nw += n
         return v
 
-    def _eq(self, g, tag):
-        self._con(g, 0.0, 0.0, tag)
+    def _eq(self, g, tag, block=None):
+        self._con(g, 0.0, 0.0, tag, block)
 
-    def _con(self, g, lb, ub, tag):
+    def _con(self, g, lb, ub, tag, block=None):
         g = ca.vec(g)
         n = g.numel()
+        if block is not None:          # (first variable index, stage Function): Hessian per stage
+            self.blocks.append((block[0], self._ng, self._ng + n, block[1]))
         self.g.append(g)
         self.lbg.append(np.full(n, lb, float))
         self.ubg.append(np.full(n, ub, float))
@@ -99,6 +101,7 @@ class Problem:
         r, sp, N, h = self.r, self.spec, self.N, self.h
         self.w, self.lbw, self.ubw, self.names, self._nw = [], [], [], [], 0
         self.g, self.lbg, self.ubg, self.gtags, self._ng = [], [], [], [], 0
+        self.blocks = []
         qs = ca.MX.sym("q", 20)
         vs = ca.MX.sym("v", 20)
         # Functions of one node (built once, called N+1 times: compact graphs).
@@ -113,6 +116,17 @@ class Problem:
         self.f_phi = ca.Function("phi", [qs], [phi, J]).expand()
         self.f_phiL = ca.Function("phiL", [qs], [phiL, JL]).expand()
         self.f_dyn = ca.Function("dyn", [qs, vs], [D, H]).expand()
+        self.f_D = ca.Function("D", [qs], [D]).expand()
+        # The dynamics residual of one node as one SX Function of z = (q, v, a, u, lambda) (79),
+        # with its own exact Hessian (built once, about 1 s; see `hess_lag`).
+        z = ca.SX.sym("z", 79)
+        Dz, Hz = self.f_dyn(z[0:20], z[20:40])
+        _, Jz = self.f_phi(z[0:20])
+        rz = ca.mtimes(Dz, z[40:60]) + Hz - ca.mtimes(ca.DM(r.B), z[60:70]) - ca.mtimes(Jz.T, z[70:79])
+        self.f_res = ca.Function("res", [z], [rz])
+        lz = ca.SX.sym("l", 20)
+        self.f_res_jac = ca.Function("res_jac", [z], [ca.jacobian(rz, z)])
+        self.f_res_hess = ca.Function("res_hess", [z, lz], [ca.triu(ca.hessian(ca.dot(lz, rz), z)[0])])
         toeL, heelL = r.feet_W(qs)["left"]
         toeR, heelR = r.feet_W(qs)["right"]
         self.f_feet = ca.Function("feet", [qs], [toeL, heelL, toeR, heelR]).expand()
@@ -146,9 +160,9 @@ class Problem:
         mu = sp.mu
         for k in range(N + 1):
             q, v, a, u, lam = self.Q[k], self.V[k], self.A[k], self.U[k], self.L[k]
-            D, H = self.f_dyn(q, v)
             ph, Jk = self.f_phi(q)
-            self._eq(ca.mtimes(D, a) + H - ca.mtimes(B, u) - ca.mtimes(Jk.T, lam), "dynamics")
+            o = next(a0 for nm, _, a0, _ in self.names if nm == "q%d" % k)
+            self._eq(self.f_res(ca.vertcat(q, v, a, u, lam)), "dynamics", (o, self.f_res_hess))
             # Stance foot flat on the terrain, fixed where it is at node 0; springs rigid.
             if k > 0:
                 self._eq(ca.vertcat(ph[2], ph[4], ph[5:9]), "stance foot height, springs")
@@ -198,7 +212,7 @@ class Problem:
         tS, hS = r.to_S(toeL), r.to_S(heelL)
         self._eq(ca.vertcat(tS[2] - hS[2]), "landing foot flat")
         # Rigid impact (left contact + springs), and the impulse is unilateral.
-        D, _ = self.f_dyn(qN, vN)
+        D = self.f_D(qN)
         _, JL = self.f_phiL(qN)
         self._eq(ca.mtimes(D, self.vplus - vN) - ca.mtimes(JL.T, self.Lam), "impact")
         self._eq(ca.mtimes(JL, self.vplus), "impact: new contact at rest")
@@ -216,6 +230,46 @@ class Problem:
         self.lbw, self.ubw = np.concatenate(self.lbw), np.concatenate(self.ubw)
         self.lbg, self.ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
         self.g_fun = ca.Function("g", [self.wv], [self.gv])
+
+    def _rest(self):
+        """The constraints outside the stage blocks: [(expression, first index)]."""
+        inblock = np.zeros(self._ng, bool)
+        for _, a, b, _ in self.blocks:
+            inblock[a:b] = True
+        return [(g, a) for g, (_, a, b) in zip(self.g, self.gtags) if not inblock[a]]
+
+    @staticmethod
+    def _sel(n, m, rows, cols):
+        return ca.DM(ca.Sparsity.triplet(n, m, list(rows), list(cols)), 1.0)
+
+    def jac_g(self):
+        """Constraint Jacobian, assembled like `hess_lag`: per-stage SX Jacobians of the dynamics."""
+        nw, ng = self._nw, self._ng
+        rest = self._rest()
+        grest = ca.vertcat(*[g for g, _ in rest])
+        rows = [a + i for g, a in rest for i in range(g.numel())]
+        J = ca.mtimes(self._sel(ng, len(rows), rows, range(len(rows))), ca.jacobian(grest, self.wv))
+        for o, a, b, fh in self.blocks:
+            n = fh.size1_in(0)
+            J = J + ca.mtimes([self._sel(ng, b - a, range(a, b), range(b - a)), self.f_res_jac(self.wv[o:o + n]),
+                               self._sel(n, nw, range(n), range(o, o + n))])
+        return ca.Function("nlp_jac_g", [self.wv, ca.MX.sym("p", 0)], [self.gv, J], ["x", "p"], ["g", "jac_g_x"])
+
+    def hess_lag(self):
+        """Exact Hessian of the Lagrangian (upper triangle), assembled per stage: the dynamics
+        residual's Hessian is one SX Function of its node's 79 variables, evaluated at every node
+        and added at that node's block; CasADi's own AD does the remaining (small) constraints."""
+        nw, ng = self._nw, self._ng
+        lam_f, lam_g, p = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng), ca.MX.sym("p", 0)
+        rest = self._rest()
+        L = lam_f * self.obj + sum(ca.dot(lam_g[a:a + g.numel()], g) for g, a in rest)
+        H = ca.triu(ca.hessian(L, self.wv)[0])
+        for o, a, b, fh in self.blocks:
+            n = fh.size1_in(0)
+            P = self._sel(n, nw, range(n), range(o, o + n))
+            H = H + ca.mtimes([P.T, fh(self.wv[o:o + n], lam_g[a:b]), P])
+        return ca.Function("nlp_hess_l", [self.wv, p, lam_f, lam_g], [ca.triu(H)],
+                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
 
     # ---- layout -----------------------------------------------------------------------------
     def unpack(self, x):
@@ -264,6 +318,9 @@ class Problem:
                 "print_time": False}
         if self.spec.hessian != "exact":
             opts["ipopt.hessian_approximation"] = "limited-memory"
+        else:
+            opts["hess_lag"] = self.hess_lag()
+        opts["jac_g"] = self.jac_g()
         solver = ca.nlpsol("gait", "ipopt", nlp, opts)
         res = solver(x0=x0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
         stats = solver.stats()
