@@ -2,7 +2,7 @@
 independently of the NLP: the equations of motion with the exported torques and forces, the
 stance-foot and spring constraints, friction and unilateral forces, torque limits, the landing
 point, and periodicity after the impact (recomputed here by a linear solve of the rigid impact)
-and the relabeling. Slow (a few minutes: CasADi builds the exact Hessian of the dynamics once)."""
+and the relabeling. About 20 s (the exact Hessian is assembled per stage, `Problem.hess_lag`)."""
 import json
 import os
 import subprocess

@@ -94,6 +94,8 @@ def _optimize(args):
     iters = int(stats.get("iter_count", -1))
     status = stats.get("return_status", "?")
     seconds = time.time() - t0
+    log("optimize: wall time in " + ", ".join("%s %.1f s" % (k[7:], v) for k, v in sorted(stats.items())
+                                              if k.startswith("t_wall_") and isinstance(v, float)))
     log("optimize: IPOPT %s after %d iterations, violation %.2e (worst: %s)" % (status, iters, viol, worst))
     if not stats.get("success", False) or viol > 1e-6:
         return fail(args, "%s: IPOPT %s after %d iterations, constraint violation %.2e (worst: %s)"

@@ -80,20 +80,37 @@ class Problem:
         self.lbw.append(np.broadcast_to(np.asarray(lb, float), (n,)).copy())
         self.ubw.append(np.broadcast_to(np.asarray(ub, float), (n,)).copy())
         self.names.append((name, shape, self._nw, self._nw + n))
+        self._offset[name] = self._nw
         self._nw += n
         return v
 
-    def _eq(self, g, tag, block=None):
-        self._con(g, 0.0, 0.0, tag, block)
+    def _eq(self, g, tag):
+        self._con(g, 0.0, 0.0, tag)
 
-    def _con(self, g, lb, ub, tag, block=None):
+    def _idx(self, v):
+        """Indices in w of the entries of a decision-variable symbol `v`."""
+        a = self._offset[v.name()]
+        return list(range(a, a + v.numel()))
+
+    def _stage(self, F, vs, lb, ub, tag):
+        """Constraint lb <= F(z) <= ub, z = vertcat(vs) (decision-variable symbols): a stage whose
+        Jacobian and Hessian are F's own SX derivatives (built once per F), placed at z's indices."""
+        idx = sum((self._idx(v) for v in vs), [])
+        if F.name() not in self._derivs:
+            z = ca.SX.sym("z", F.size1_in(0))
+            l = ca.SX.sym("l", F.size1_out(0))
+            y = F(z)
+            self._derivs[F.name()] = (ca.Function(F.name() + "_jac", [z], [ca.jacobian(y, z)]),
+                                      ca.Function(F.name() + "_hess", [z, l], [ca.hessian(ca.dot(l, y), z)[0]]))
+        self.blocks.append((idx, self._ng, self._ng + F.size1_out(0), self._derivs[F.name()]))
+        self._con(F(ca.vertcat(*vs)), lb, ub, tag)
+
+    def _con(self, g, lb, ub, tag):
         g = ca.vec(g)
         n = g.numel()
-        if block is not None:          # (first variable index, stage Function): Hessian per stage
-            self.blocks.append((block[0], self._ng, self._ng + n, block[1]))
         self.g.append(g)
-        self.lbg.append(np.full(n, lb, float))
-        self.ubg.append(np.full(n, ub, float))
+        self.lbg.append(np.broadcast_to(np.asarray(lb, float), (n,)).copy())
+        self.ubg.append(np.broadcast_to(np.asarray(ub, float), (n,)).copy())
         self.gtags.append((tag, self._ng, self._ng + n))
         self._ng += n
 
@@ -101,7 +118,7 @@ class Problem:
         r, sp, N, h = self.r, self.spec, self.N, self.h
         self.w, self.lbw, self.ubw, self.names, self._nw = [], [], [], [], 0
         self.g, self.lbg, self.ubg, self.gtags, self._ng = [], [], [], [], 0
-        self.blocks = []
+        self.blocks, self._derivs, self._offset = [], {}, {}
         qs = ca.MX.sym("q", 20)
         vs = ca.MX.sym("v", 20)
         # Functions of one node (built once, called N+1 times: compact graphs).
@@ -116,6 +133,11 @@ class Problem:
         self.f_phi = ca.Function("phi", [qs], [phi, J]).expand()
         self.f_phiL = ca.Function("phiL", [qs], [phiL, JL]).expand()
         self.f_dyn = ca.Function("dyn", [qs, vs], [D, H]).expand()
+        toeL, heelL = r.feet_W(qs)["left"]
+        toeR, heelR = r.feet_W(qs)["right"]
+        self.f_feet = ca.Function("feet", [qs], [toeL, heelL, toeR, heelR]).expand()
+        self.f_vfeetR = ca.Function("vfeetR", [qs, vs], [ca.jtimes(r.to_S(toeR), qs, vs), ca.jtimes(r.to_S(heelR), qs, vs)]).expand()
+        self.f_out = ca.Function("out", [qs], [r.outputs(qs, "right")]).expand()
         self.f_D = ca.Function("D", [qs], [D]).expand()
         # The dynamics residual of one node as one SX Function of z = (q, v, a, u, lambda) (79),
         # with its own exact Hessian (built once, about 1 s; see `hess_lag`).
@@ -124,14 +146,26 @@ class Problem:
         _, Jz = self.f_phi(z[0:20])
         rz = ca.mtimes(Dz, z[40:60]) + Hz - ca.mtimes(ca.DM(r.B), z[60:70]) - ca.mtimes(Jz.T, z[70:79])
         self.f_res = ca.Function("res", [z], [rz])
-        lz = ca.SX.sym("l", 20)
-        self.f_res_jac = ca.Function("res_jac", [z], [ca.jacobian(rz, z)])
-        self.f_res_hess = ca.Function("res_hess", [z, lz], [ca.triu(ca.hessian(ca.dot(lz, rz), z)[0])])
-        toeL, heelL = r.feet_W(qs)["left"]
-        toeR, heelR = r.feet_W(qs)["right"]
-        self.f_feet = ca.Function("feet", [qs], [toeL, heelL, toeR, heelR]).expand()
-        self.f_vfeetR = ca.Function("vfeetR", [qs, vs], [ca.jtimes(r.to_S(toeR), qs, vs), ca.jtimes(r.to_S(heelR), qs, vs)]).expand()
-        self.f_out = ca.Function("out", [qs], [r.outputs(qs, "right")]).expand()
+        # Stage Functions of the other per-node constraints (SX; see `_stage`).
+        q2, c = ca.SX.sym("q2", 20), ca.SX.sym("c", 9)
+        ph2, J2 = self.f_phi(z[0:20])
+        self.f_stance = ca.Function("stance", [z[0:40]], [ca.vertcat(ph2[2], ph2[4], ph2[5:9], ca.mtimes(J2, z[20:40]))])
+        phq2, Jq2 = self.f_phi(q2)
+        zf = ca.vertcat(z[0:20], q2)
+        self.f_fixed = ca.Function("fixed", [zf], [ca.vertcat(ph2[0], ph2[1], ph2[3]) - ca.vertcat(phq2[0], phq2[1], phq2[3])])
+        # z = [q_k, v_k, q_k+1, v_k+1, gamma_k]: the trapezoid in q with the projection (see above)
+        zc = ca.vertcat(z[0:40], q2, z[40:60], c)
+        self.f_colq = ca.Function("colq", [zc], [q2 - z[0:20] - self.h / 2 * (z[20:40] + z[40:60]) - ca.mtimes(Jq2.T, c)])
+        self.f_posture = ca.Function("posture", [z[0:20]], [self.f_out(z[0:20])[0:4]])
+        # rigid impact, z = [q_N, v_N, v+, Lambda]: D (v+ - v_N) - J_L' Lambda, and J_L v+
+        _, JLz = self.f_phiL(z[0:20])
+        self.f_impact = ca.Function("impact", [ca.vertcat(z[0:60], c)],
+                                    [ca.mtimes(self.f_D(z[0:20]), z[40:60] - z[20:40]) - ca.mtimes(JLz.T, c)])
+        self.f_rest = ca.Function("rest", [z[0:40]], [ca.mtimes(JLz, z[20:40])])
+        fq = self.f_feet(z[0:20])
+        # swing toe and heel: heights in S; on stairs z_W, x_W per point
+        self.f_swing = ca.Function("swing", [z[0:20]], [ca.vertcat(r.to_S(fq[0])[2], r.to_S(fq[1])[2])])
+        self.f_swing_stairs = ca.Function("swing_stairs", [z[0:20]], [ca.vertcat(fq[0][2], fq[0][0], fq[1][2], fq[1][0])])
         B = ca.DM(r.B)
 
         lo, hi = r.lower, r.upper
@@ -155,20 +189,16 @@ class Problem:
         # impact and periodicity constraints. Imposing them again would be redundant, and inconsistent
         # at the mm level because the SDF's legs are not exact mirror images; so the stance foot is
         # pinned from node 1 on, and gamma_0 absorbs the difference.
-        phi1, _ = self.f_phi(self.Q[1])
         obj = 0
         mu = sp.mu
         for k in range(N + 1):
             q, v, a, u, lam = self.Q[k], self.V[k], self.A[k], self.U[k], self.L[k]
-            ph, Jk = self.f_phi(q)
-            o = next(a0 for nm, _, a0, _ in self.names if nm == "q%d" % k)
-            self._eq(self.f_res(ca.vertcat(q, v, a, u, lam)), "dynamics", (o, self.f_res_hess))
+            self._stage(self.f_res, [q, v, a, u, lam], 0.0, 0.0, "dynamics")
             # Stance foot flat on the terrain, fixed where it is at node 0; springs rigid.
             if k > 0:
-                self._eq(ca.vertcat(ph[2], ph[4], ph[5:9]), "stance foot height, springs")
-                self._eq(ca.mtimes(Jk, v), "constraint velocity")
+                self._stage(self.f_stance, [q, v], 0.0, 0.0, "stance foot height, springs; constraint velocity")
             if k > 1:
-                self._eq(ca.vertcat(ph[0], ph[1], ph[3]) - ca.vertcat(phi1[0], phi1[1], phi1[3]), "stance foot fixed")
+                self._stage(self.f_fixed, [q, self.Q[1]], 0.0, 0.0, "stance foot fixed")
             # Ground force on the stance foot (S frame): toe (x, y, z) + heel (y, z).
             Fx, Fy, Fz = lam[0], lam[1] + lam[3], lam[2] + lam[4]
             self._con(ca.vertcat(lam[2], lam[4]), 0.0, np.inf, "unilateral")
@@ -180,26 +210,23 @@ class Problem:
                 # from node to node; a small penalty on their differences removes that.
                 obj += 1e-3 * h * ca.sumsqr(self.L[k + 1][0:5] - lam[0:5])
                 q1, v1, a1 = self.Q[k + 1], self.V[k + 1], self.A[k + 1]
-                _, J1 = self.f_phi(q1)
-                self._eq(q1 - q - h / 2 * (v + v1) - ca.mtimes(J1.T, self.Gm[k]), "collocation q")
+                self._stage(self.f_colq, [q, v, q1, v1, self.Gm[k]], 0.0, 0.0, "collocation q")
                 self._eq(v1 - v - h / 2 * (a + a1), "collocation v")
             # Posture: torso within 0.1 rad of upright (of the slope's quarter lean on inclines),
             # hip yaws within 0.1 rad; minimum-torque gaits otherwise lean back and twist.
-            y = self.f_out(q)
-            lean = sp.alpha / 4
-            self._con(ca.vertcat(y[0] - lean, y[1], y[2], y[3]), -0.1, 0.1, "posture")
+            lean = np.array([sp.alpha / 4, 0, 0, 0])
+            self._stage(self.f_posture, [q], lean - 0.1, lean + 0.1, "posture")
             # Swing foot clearance (interior nodes).
             if 0 < k < N:
                 s = k / N
-                toeL, heelL, _, _ = self.f_feet(q)
-                for p in (toeL, heelL):
-                    pS = r.to_S(p)
-                    if sp.terrain["kind"] == "stairs" and self.envelope is not None:
-                        xe, ze = self.envelope(s)
-                        self._con(p[2] - (ze - 0.03), 0.0, np.inf, "swing clearance (stairs envelope)")
-                        self._con((xe + 0.03) - p[0], 0.0, np.inf, "swing behind the envelope")
-                    else:
-                        self._con(pS[2] - sp.clearance * 4 * s * (1 - s), 0.0, np.inf, "swing clearance")
+                if sp.terrain["kind"] == "stairs" and self.envelope is not None:
+                    # above the envelope (z_W >= ze - 0.03) and behind it (x_W <= xe + 0.03)
+                    xe, ze = self.envelope(s)
+                    self._stage(self.f_swing_stairs, [q], [ze - 0.03, -np.inf] * 2, [np.inf, xe + 0.03] * 2,
+                                "swing clearance (stairs envelope), behind the envelope")
+                else:
+                    c = sp.clearance * 4 * s * (1 - s)
+                    self._stage(self.f_swing, [q], c, np.inf, "swing clearance")
         # Gauge: stance foot-line midpoint at the origin, foot along x (from node 1 on, see above).
         _, _, toeR1, heelR1 = self.f_feet(self.Q[1])
         midR1 = (toeR1 + heelR1) / 2
@@ -212,10 +239,8 @@ class Problem:
         tS, hS = r.to_S(toeL), r.to_S(heelL)
         self._eq(ca.vertcat(tS[2] - hS[2]), "landing foot flat")
         # Rigid impact (left contact + springs), and the impulse is unilateral.
-        D = self.f_D(qN)
-        _, JL = self.f_phiL(qN)
-        self._eq(ca.mtimes(D, self.vplus - vN) - ca.mtimes(JL.T, self.Lam), "impact")
-        self._eq(ca.mtimes(JL, self.vplus), "impact: new contact at rest")
+        self._stage(self.f_impact, [qN, vN, self.vplus, self.Lam], 0.0, 0.0, "impact")
+        self._stage(self.f_rest, [qN, self.vplus], 0.0, 0.0, "impact: new contact at rest")
         self._con(ca.vertcat(self.Lam[2], self.Lam[4]), 0.0, np.inf, "impact unilateral")
         vt, vh = self.f_vfeetR(qN, self.vplus)
         self._con(ca.vertcat(vt[2], vh[2]), 0.0, np.inf, "old stance foot lifts")
@@ -249,10 +274,10 @@ class Problem:
         grest = ca.vertcat(*[g for g, _ in rest])
         rows = [a + i for g, a in rest for i in range(g.numel())]
         J = ca.mtimes(self._sel(ng, len(rows), rows, range(len(rows))), ca.jacobian(grest, self.wv))
-        for o, a, b, fh in self.blocks:
-            n = fh.size1_in(0)
-            J = J + ca.mtimes([self._sel(ng, b - a, range(a, b), range(b - a)), self.f_res_jac(self.wv[o:o + n]),
-                               self._sel(n, nw, range(n), range(o, o + n))])
+        for idx, a, b, (fj, _) in self.blocks:
+            n = len(idx)
+            J = J + ca.mtimes([self._sel(ng, b - a, range(a, b), range(b - a)), fj(self.wv[idx]),
+                               self._sel(n, nw, range(n), idx)])
         return ca.Function("nlp_jac_g", [self.wv, ca.MX.sym("p", 0)], [self.gv, J], ["x", "p"], ["g", "jac_g_x"])
 
     def hess_lag(self):
@@ -264,10 +289,10 @@ class Problem:
         rest = self._rest()
         L = lam_f * self.obj + sum(ca.dot(lam_g[a:a + g.numel()], g) for g, a in rest)
         H = ca.triu(ca.hessian(L, self.wv)[0])
-        for o, a, b, fh in self.blocks:
-            n = fh.size1_in(0)
-            P = self._sel(n, nw, range(n), range(o, o + n))
-            H = H + ca.mtimes([P.T, fh(self.wv[o:o + n], lam_g[a:b]), P])
+        for idx, a, b, (_, fh) in self.blocks:
+            P = self._sel(len(idx), nw, range(len(idx)), idx)
+            # full block Hessian, upper triangle taken after the scatter (idx need not increase)
+            H = H + ca.triu(ca.mtimes([P.T, fh(self.wv[idx], lam_g[a:b]), P]))
         return ca.Function("nlp_hess_l", [self.wv, p, lam_f, lam_g], [ca.triu(H)],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
 
