@@ -22,6 +22,14 @@ leaves the ground after impact; torque, joint and velocity limits; torso pitch a
 yaws within 0.1 rad of the template's; swing-foot clearance above the
 terrain (and above the stair edges, as an envelope under the template's swing curve). Objective:
 integral of |u|^2 dt (plus 1e-3 x the squared node-to-node change of the contact forces).
+
+Derivatives (`jac_g`, `hess_lag`): every per-node constraint is a stage, an SX Function of a few
+decision variables (the dynamics residual of (q, v, a, u, lambda), the collocation, the stance and
+impact constraints...). Its exact Jacobian and Hessian are SX Functions built once per stage Function
+(about 1 s for the dynamics) and evaluated at every node, their values placed at that node's indices;
+CasADi's AD handles the remaining (linear or one-off) constraints. Letting CasADi differentiate the
+whole MX graph instead builds forward-over-reverse derivatives of the dynamics with many directions
+(minutes and GBs for 16 intervals).
 """
 import math
 
