@@ -129,3 +129,16 @@ def test_assembled_jacobian_and_hessian_match_casadi_ad(robot):
                - robot.B @ u - np.asarray(Jc).T @ lam)
         res = np.asarray(p.f_res(np.r_[q, v, a, u, lam])).ravel()
         assert np.abs(res - ref).max() < 1e-9 * max(1.0, np.abs(ref).max())
+
+
+def test_newton_euler_inverse_dynamics_equals_the_model_mass_matrix_form(robot):
+    """ID(q, qd, qdd) of gaitopt.inverse_dynamics (Newton-Euler, no D) equals D qdd + C qd + G of
+    the model's public Functions on random states on the closure loop."""
+    from mtc_codegen.gaitopt.inverse_dynamics import inverse_dynamics
+    ID = inverse_dynamics(robot.m)
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        q, qd, qdd = _closed_q(rng), rng.normal(0, 2, 20), rng.normal(0, 20, 20)
+        ref = np.asarray(robot.m.D(q)) @ qdd + np.asarray(robot.m.Cqd(q, qd)).ravel() + np.asarray(robot.m.G(q)).ravel()
+        got = np.asarray(ID(q, qd, qdd)).ravel()
+        assert np.abs(got - ref).max() < 1e-9 * max(1.0, np.abs(ref).max()), np.abs(got - ref).max()

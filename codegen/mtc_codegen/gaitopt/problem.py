@@ -36,6 +36,8 @@ import math
 import casadi as ca
 import numpy as np
 
+from .inverse_dynamics import inverse_dynamics
+
 
 class Spec:
     """Options of one optimization (SI units). terrain: dict as in mtc-gait/1 (`kind`, `deg`, ...)."""
@@ -150,9 +152,10 @@ class Problem:
         # The dynamics residual of one node as one SX Function of z = (q, v, a, u, lambda) (79),
         # with its own exact Hessian (built once, about 1 s; see `hess_lag`).
         z = ca.SX.sym("z", 79)
-        Dz, Hz = self.f_dyn(z[0:20], z[20:40])
+        # D a + C v + G by Newton-Euler (`inverse_dynamics`): smaller derivatives than the D, Cqd product
+        self.f_id = inverse_dynamics(r.m)
         _, Jz = self.f_phi(z[0:20])
-        rz = ca.mtimes(Dz, z[40:60]) + Hz - ca.mtimes(ca.DM(r.B), z[60:70]) - ca.mtimes(Jz.T, z[70:79])
+        rz = self.f_id(z[0:20], z[20:40], z[40:60]) - ca.mtimes(ca.DM(r.B), z[60:70]) - ca.mtimes(Jz.T, z[70:79])
         self.f_res = ca.Function("res", [z], [rz])
         # Stage Functions of the other per-node constraints (SX; see `_stage`).
         q2, c = ca.SX.sym("q2", 20), ca.SX.sym("c", 9)
