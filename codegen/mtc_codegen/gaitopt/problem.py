@@ -279,7 +279,7 @@ class Problem:
         return ca.DM(ca.Sparsity.triplet(n, m, list(rows), list(cols)), 1.0)
 
     def jac_g(self):
-        """Constraint Jacobian, assembled like `hess_lag`: per-stage SX Jacobians of the dynamics."""
+        """Constraint Jacobian (ng x nw), assembled like `hess_lag` from the stages' SX Jacobians."""
         nw, ng = self._nw, self._ng
         rest = self._rest()
         grest = ca.vertcat(*[g for g, _ in rest])
@@ -292,9 +292,10 @@ class Problem:
         return ca.Function("nlp_jac_g", [self.wv, ca.MX.sym("p", 0)], [self.gv, J], ["x", "p"], ["g", "jac_g_x"])
 
     def hess_lag(self):
-        """Exact Hessian of the Lagrangian (upper triangle), assembled per stage: the dynamics
-        residual's Hessian is one SX Function of its node's 79 variables, evaluated at every node
-        and added at that node's block; CasADi's own AD does the remaining (small) constraints."""
+        """Exact Hessian of the Lagrangian (upper triangle, nw x nw), assembled per stage: each stage's
+        Hessian (one SX Function per stage Function, e.g. the dynamics residual of a node's 79
+        variables) is evaluated with that stage's multipliers and added at its variables' indices;
+        CasADi's own AD does the objective and the remaining (linear or one-off) constraints."""
         nw, ng = self._nw, self._ng
         lam_f, lam_g, p = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng), ca.MX.sym("p", 0)
         rest = self._rest()
