@@ -22,11 +22,21 @@ leaves the ground after impact; torque, joint and velocity limits; torso pitch a
 yaws within 0.1 rad of the template's; swing-foot clearance above the
 terrain (and above the stair edges, as an envelope under the template's swing curve). Objective:
 integral of |u|^2 dt (plus 1e-3 x the squared node-to-node change of the contact forces).
+
+Derivatives (`jac_g`, `hess_lag`): every per-node constraint is a stage, an SX Function of a few
+decision variables (the dynamics residual of (q, v, a, u, lambda), the collocation, the stance and
+impact constraints...). Its exact Jacobian and Hessian are SX Functions built once per stage Function
+(about 1 s for the dynamics) and evaluated at every node, their values placed at that node's indices;
+CasADi's AD handles the remaining (linear or one-off) constraints. Letting CasADi differentiate the
+whole MX graph instead builds forward-over-reverse derivatives of the dynamics with many directions
+(minutes and GBs for 16 intervals).
 """
 import math
 
 import casadi as ca
 import numpy as np
+
+from .inverse_dynamics import inverse_dynamics
 
 
 class Spec:
@@ -80,18 +90,37 @@ class Problem:
         self.lbw.append(np.broadcast_to(np.asarray(lb, float), (n,)).copy())
         self.ubw.append(np.broadcast_to(np.asarray(ub, float), (n,)).copy())
         self.names.append((name, shape, self._nw, self._nw + n))
+        self._offset[name] = self._nw
         self._nw += n
         return v
 
     def _eq(self, g, tag):
         self._con(g, 0.0, 0.0, tag)
 
+    def _idx(self, v):
+        """Indices in w of the entries of a decision-variable symbol `v`."""
+        a = self._offset[v.name()]
+        return list(range(a, a + v.numel()))
+
+    def _stage(self, F, vs, lb, ub, tag):
+        """Constraint lb <= F(z) <= ub, z = vertcat(vs) (decision-variable symbols): a stage whose
+        Jacobian and Hessian are F's own SX derivatives (built once per F), placed at z's indices."""
+        idx = sum((self._idx(v) for v in vs), [])
+        if F.name() not in self._derivs:
+            z = ca.SX.sym("z", F.size1_in(0))
+            l = ca.SX.sym("l", F.size1_out(0))
+            y = F(z)
+            self._derivs[F.name()] = (ca.Function(F.name() + "_jac", [z], [ca.jacobian(y, z)]),
+                                      ca.Function(F.name() + "_hess", [z, l], [ca.hessian(ca.dot(l, y), z)[0]]))
+        self.blocks.append((idx, self._ng, self._ng + F.size1_out(0), self._derivs[F.name()]))
+        self._con(F(ca.vertcat(*vs)), lb, ub, tag)
+
     def _con(self, g, lb, ub, tag):
         g = ca.vec(g)
         n = g.numel()
         self.g.append(g)
-        self.lbg.append(np.full(n, lb, float))
-        self.ubg.append(np.full(n, ub, float))
+        self.lbg.append(np.broadcast_to(np.asarray(lb, float), (n,)).copy())
+        self.ubg.append(np.broadcast_to(np.asarray(ub, float), (n,)).copy())
         self.gtags.append((tag, self._ng, self._ng + n))
         self._ng += n
 
@@ -99,6 +128,7 @@ class Problem:
         r, sp, N, h = self.r, self.spec, self.N, self.h
         self.w, self.lbw, self.ubw, self.names, self._nw = [], [], [], [], 0
         self.g, self.lbg, self.ubg, self.gtags, self._ng = [], [], [], [], 0
+        self.blocks, self._derivs, self._offset = [], {}, {}
         qs = ca.MX.sym("q", 20)
         vs = ca.MX.sym("v", 20)
         # Functions of one node (built once, called N+1 times: compact graphs).
@@ -118,6 +148,35 @@ class Problem:
         self.f_feet = ca.Function("feet", [qs], [toeL, heelL, toeR, heelR]).expand()
         self.f_vfeetR = ca.Function("vfeetR", [qs, vs], [ca.jtimes(r.to_S(toeR), qs, vs), ca.jtimes(r.to_S(heelR), qs, vs)]).expand()
         self.f_out = ca.Function("out", [qs], [r.outputs(qs, "right")]).expand()
+        self.f_D = ca.Function("D", [qs], [D]).expand()
+        # The dynamics residual of one node as one SX Function of z = (q, v, a, u, lambda) (79),
+        # with its own exact Hessian (built once, about 1 s; see `hess_lag`).
+        z = ca.SX.sym("z", 79)
+        # D a + C v + G by Newton-Euler (`inverse_dynamics`): smaller derivatives than the D, Cqd product
+        self.f_id = inverse_dynamics(r.m)
+        _, Jz = self.f_phi(z[0:20])
+        rz = self.f_id(z[0:20], z[20:40], z[40:60]) - ca.mtimes(ca.DM(r.B), z[60:70]) - ca.mtimes(Jz.T, z[70:79])
+        self.f_res = ca.Function("res", [z], [rz])
+        # Stage Functions of the other per-node constraints (SX; see `_stage`).
+        q2, c = ca.SX.sym("q2", 20), ca.SX.sym("c", 9)
+        ph2, J2 = self.f_phi(z[0:20])
+        self.f_stance = ca.Function("stance", [z[0:40]], [ca.vertcat(ph2[2], ph2[4], ph2[5:9], ca.mtimes(J2, z[20:40]))])
+        phq2, Jq2 = self.f_phi(q2)
+        zf = ca.vertcat(z[0:20], q2)
+        self.f_fixed = ca.Function("fixed", [zf], [ca.vertcat(ph2[0], ph2[1], ph2[3]) - ca.vertcat(phq2[0], phq2[1], phq2[3])])
+        # z = [q_k, v_k, q_k+1, v_k+1, gamma_k]: the trapezoid in q with the projection (see above)
+        zc = ca.vertcat(z[0:40], q2, z[40:60], c)
+        self.f_colq = ca.Function("colq", [zc], [q2 - z[0:20] - self.h / 2 * (z[20:40] + z[40:60]) - ca.mtimes(Jq2.T, c)])
+        self.f_posture = ca.Function("posture", [z[0:20]], [self.f_out(z[0:20])[0:4]])
+        # rigid impact, z = [q_N, v_N, v+, Lambda]: D (v+ - v_N) - J_L' Lambda, and J_L v+
+        _, JLz = self.f_phiL(z[0:20])
+        self.f_impact = ca.Function("impact", [ca.vertcat(z[0:60], c)],
+                                    [ca.mtimes(self.f_D(z[0:20]), z[40:60] - z[20:40]) - ca.mtimes(JLz.T, c)])
+        self.f_rest = ca.Function("rest", [z[0:40]], [ca.mtimes(JLz, z[20:40])])
+        fq = self.f_feet(z[0:20])
+        # swing toe and heel: heights in S; on stairs z_W, x_W per point
+        self.f_swing = ca.Function("swing", [z[0:20]], [ca.vertcat(r.to_S(fq[0])[2], r.to_S(fq[1])[2])])
+        self.f_swing_stairs = ca.Function("swing_stairs", [z[0:20]], [ca.vertcat(fq[0][2], fq[0][0], fq[1][2], fq[1][0])])
         B = ca.DM(r.B)
 
         lo, hi = r.lower, r.upper
@@ -141,20 +200,16 @@ class Problem:
         # impact and periodicity constraints. Imposing them again would be redundant, and inconsistent
         # at the mm level because the SDF's legs are not exact mirror images; so the stance foot is
         # pinned from node 1 on, and gamma_0 absorbs the difference.
-        phi1, _ = self.f_phi(self.Q[1])
         obj = 0
         mu = sp.mu
         for k in range(N + 1):
             q, v, a, u, lam = self.Q[k], self.V[k], self.A[k], self.U[k], self.L[k]
-            D, H = self.f_dyn(q, v)
-            ph, Jk = self.f_phi(q)
-            self._eq(ca.mtimes(D, a) + H - ca.mtimes(B, u) - ca.mtimes(Jk.T, lam), "dynamics")
+            self._stage(self.f_res, [q, v, a, u, lam], 0.0, 0.0, "dynamics")
             # Stance foot flat on the terrain, fixed where it is at node 0; springs rigid.
             if k > 0:
-                self._eq(ca.vertcat(ph[2], ph[4], ph[5:9]), "stance foot height, springs")
-                self._eq(ca.mtimes(Jk, v), "constraint velocity")
+                self._stage(self.f_stance, [q, v], 0.0, 0.0, "stance foot height, springs; constraint velocity")
             if k > 1:
-                self._eq(ca.vertcat(ph[0], ph[1], ph[3]) - ca.vertcat(phi1[0], phi1[1], phi1[3]), "stance foot fixed")
+                self._stage(self.f_fixed, [q, self.Q[1]], 0.0, 0.0, "stance foot fixed")
             # Ground force on the stance foot (S frame): toe (x, y, z) + heel (y, z).
             Fx, Fy, Fz = lam[0], lam[1] + lam[3], lam[2] + lam[4]
             self._con(ca.vertcat(lam[2], lam[4]), 0.0, np.inf, "unilateral")
@@ -166,26 +221,23 @@ class Problem:
                 # from node to node; a small penalty on their differences removes that.
                 obj += 1e-3 * h * ca.sumsqr(self.L[k + 1][0:5] - lam[0:5])
                 q1, v1, a1 = self.Q[k + 1], self.V[k + 1], self.A[k + 1]
-                _, J1 = self.f_phi(q1)
-                self._eq(q1 - q - h / 2 * (v + v1) - ca.mtimes(J1.T, self.Gm[k]), "collocation q")
+                self._stage(self.f_colq, [q, v, q1, v1, self.Gm[k]], 0.0, 0.0, "collocation q")
                 self._eq(v1 - v - h / 2 * (a + a1), "collocation v")
             # Posture: torso within 0.1 rad of upright (of the slope's quarter lean on inclines),
             # hip yaws within 0.1 rad; minimum-torque gaits otherwise lean back and twist.
-            y = self.f_out(q)
-            lean = sp.alpha / 4
-            self._con(ca.vertcat(y[0] - lean, y[1], y[2], y[3]), -0.1, 0.1, "posture")
+            lean = np.array([sp.alpha / 4, 0, 0, 0])
+            self._stage(self.f_posture, [q], lean - 0.1, lean + 0.1, "posture")
             # Swing foot clearance (interior nodes).
             if 0 < k < N:
                 s = k / N
-                toeL, heelL, _, _ = self.f_feet(q)
-                for p in (toeL, heelL):
-                    pS = r.to_S(p)
-                    if sp.terrain["kind"] == "stairs" and self.envelope is not None:
-                        xe, ze = self.envelope(s)
-                        self._con(p[2] - (ze - 0.03), 0.0, np.inf, "swing clearance (stairs envelope)")
-                        self._con((xe + 0.03) - p[0], 0.0, np.inf, "swing behind the envelope")
-                    else:
-                        self._con(pS[2] - sp.clearance * 4 * s * (1 - s), 0.0, np.inf, "swing clearance")
+                if sp.terrain["kind"] == "stairs" and self.envelope is not None:
+                    # above the envelope (z_W >= ze - 0.03) and behind it (x_W <= xe + 0.03)
+                    xe, ze = self.envelope(s)
+                    self._stage(self.f_swing_stairs, [q], [ze - 0.03, -np.inf] * 2, [np.inf, xe + 0.03] * 2,
+                                "swing clearance (stairs envelope), behind the envelope")
+                else:
+                    c = sp.clearance * 4 * s * (1 - s)
+                    self._stage(self.f_swing, [q], c, np.inf, "swing clearance")
         # Gauge: stance foot-line midpoint at the origin, foot along x (from node 1 on, see above).
         _, _, toeR1, heelR1 = self.f_feet(self.Q[1])
         midR1 = (toeR1 + heelR1) / 2
@@ -198,10 +250,8 @@ class Problem:
         tS, hS = r.to_S(toeL), r.to_S(heelL)
         self._eq(ca.vertcat(tS[2] - hS[2]), "landing foot flat")
         # Rigid impact (left contact + springs), and the impulse is unilateral.
-        D, _ = self.f_dyn(qN, vN)
-        _, JL = self.f_phiL(qN)
-        self._eq(ca.mtimes(D, self.vplus - vN) - ca.mtimes(JL.T, self.Lam), "impact")
-        self._eq(ca.mtimes(JL, self.vplus), "impact: new contact at rest")
+        self._stage(self.f_impact, [qN, vN, self.vplus, self.Lam], 0.0, 0.0, "impact")
+        self._stage(self.f_rest, [qN, self.vplus], 0.0, 0.0, "impact: new contact at rest")
         self._con(ca.vertcat(self.Lam[2], self.Lam[4]), 0.0, np.inf, "impact unilateral")
         vt, vh = self.f_vfeetR(qN, self.vplus)
         self._con(ca.vertcat(vt[2], vh[2]), 0.0, np.inf, "old stance foot lifts")
@@ -216,6 +266,47 @@ class Problem:
         self.lbw, self.ubw = np.concatenate(self.lbw), np.concatenate(self.ubw)
         self.lbg, self.ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
         self.g_fun = ca.Function("g", [self.wv], [self.gv])
+
+    def _rest(self):
+        """The constraints outside the stage blocks: [(expression, first index)]."""
+        inblock = np.zeros(self._ng, bool)
+        for _, a, b, _ in self.blocks:
+            inblock[a:b] = True
+        return [(g, a) for g, (_, a, b) in zip(self.g, self.gtags) if not inblock[a]]
+
+    @staticmethod
+    def _sel(n, m, rows, cols):
+        return ca.DM(ca.Sparsity.triplet(n, m, list(rows), list(cols)), 1.0)
+
+    def jac_g(self):
+        """Constraint Jacobian (ng x nw), assembled like `hess_lag` from the stages' SX Jacobians."""
+        nw, ng = self._nw, self._ng
+        rest = self._rest()
+        grest = ca.vertcat(*[g for g, _ in rest])
+        rows = [a + i for g, a in rest for i in range(g.numel())]
+        J = ca.mtimes(self._sel(ng, len(rows), rows, range(len(rows))), ca.jacobian(grest, self.wv))
+        for idx, a, b, (fj, _) in self.blocks:
+            n = len(idx)
+            J = J + ca.mtimes([self._sel(ng, b - a, range(a, b), range(b - a)), fj(self.wv[idx]),
+                               self._sel(n, nw, range(n), idx)])
+        return ca.Function("nlp_jac_g", [self.wv, ca.MX.sym("p", 0)], [self.gv, J], ["x", "p"], ["g", "jac_g_x"])
+
+    def hess_lag(self):
+        """Exact Hessian of the Lagrangian (upper triangle, nw x nw), assembled per stage: each stage's
+        Hessian (one SX Function per stage Function, e.g. the dynamics residual of a node's 79
+        variables) is evaluated with that stage's multipliers and added at its variables' indices;
+        CasADi's own AD does the objective and the remaining (linear or one-off) constraints."""
+        nw, ng = self._nw, self._ng
+        lam_f, lam_g, p = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng), ca.MX.sym("p", 0)
+        rest = self._rest()
+        L = lam_f * self.obj + sum(ca.dot(lam_g[a:a + g.numel()], g) for g, a in rest)
+        H = ca.triu(ca.hessian(L, self.wv)[0])
+        for idx, a, b, (_, fh) in self.blocks:
+            P = self._sel(len(idx), nw, range(len(idx)), idx)
+            # full block Hessian, upper triangle taken after the scatter (idx need not increase)
+            H = H + ca.triu(ca.mtimes([P.T, fh(self.wv[idx], lam_g[a:b]), P]))
+        return ca.Function("nlp_hess_l", [self.wv, p, lam_f, lam_g], [ca.triu(H)],
+                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
 
     # ---- layout -----------------------------------------------------------------------------
     def unpack(self, x):
@@ -264,6 +355,9 @@ class Problem:
                 "print_time": False}
         if self.spec.hessian != "exact":
             opts["ipopt.hessian_approximation"] = "limited-memory"
+        else:
+            opts["hess_lag"] = self.hess_lag()
+        opts["jac_g"] = self.jac_g()
         solver = ca.nlpsol("gait", "ipopt", nlp, opts)
         res = solver(x0=x0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
         stats = solver.stats()
