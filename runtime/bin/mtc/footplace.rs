@@ -187,3 +187,23 @@ pub fn run(a: Args) -> Result<()> {
     }
     Ok(())
 }
+
+/// `mtc bench footplace`: median ns per evaluation of both methods; last line `lut_ns: X`.
+pub fn bench(terrain: Option<String>, per_batch: usize, batches: usize) -> Result<()> {
+    let terrain = match terrain {
+        Some(t) => t,
+        None => {
+            let av: Vec<&str> = mtc::foot_placement::registry::available().collect();
+            let t = if av.contains(&"flat") { "flat" } else { av.first().copied().unwrap_or("flat") };
+            t.to_string()
+        }
+    };
+    let t = table_of(&terrain)?;
+    let model = model_of(&terrain)?;
+    let r = mtc::foot_placement::bench::run(&model, &t, per_batch.max(1), batches.max(1));
+    println!("footplace bench: terrain {terrain}, {} random queries x {} batches, median ns per evaluation", r.per_batch, r.batches);
+    println!("direct_ns: {:.1}", r.direct_ns);
+    println!("ratio direct/lut: {:.1}", r.direct_ns / r.lut_ns);
+    println!("lut_ns: {:.1}", r.lut_ns);
+    Ok(())
+}
