@@ -44,6 +44,9 @@ pub struct RegenerateArgs {
     /// Folder of the shipped libraries.
     #[arg(long, value_name = "DIR", default_value = "trajectories")]
     dir: PathBuf,
+    /// Rebuild the template gaits (`mtc gait template`) instead of optimizing.
+    #[arg(long)]
+    template: bool,
 }
 
 /// The shipped libraries: file stem and the `mtc gait template` arguments that make it.
@@ -123,7 +126,9 @@ pub fn template(a: TemplateArgs) -> Result<()> {
     Ok(())
 }
 
-/// `mtc gait regenerate-all`: rebuilds every shipped library in `--dir`.
+/// `mtc gait regenerate-all`: rebuilds every shipped library in `--dir`, optimized
+/// (`mtc gait optimize`, one solve per speed, several speeds combined into a `vx` grid library)
+/// or, with `--template`, as template gaits.
 pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
     use clap::Parser;
     #[derive(Parser)]
@@ -131,18 +136,103 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
         #[command(flatten)]
         t: TemplateArgs,
     }
+    #[derive(Parser)]
+    struct O {
+        #[command(flatten)]
+        o: OptimizeArgs,
+    }
     let t0 = Instant::now();
     std::fs::create_dir_all(&a.dir).map_err(|e| Error::failed(format!("{}: {e}", a.dir.display())))?;
+    let mut summary = Vec::new();
     for (name, args) in SHIPPED {
         let out = a.dir.join(format!("{name}.json"));
         let mut argv = vec!["template".to_string()];
         argv.extend(args.iter().map(|s| s.to_string()));
         argv.extend(["-o".to_string(), out.display().to_string()]);
+        if a.template {
+            let p = P::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
+            template(p.t)?;
+            continue;
+        }
+        // One optimization per speed of the shipped spec, same speed and step time as the template.
         let p = P::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
-        template(p.t)?;
+        let spec = spec_of(&p.t)?;
+        let tmp = project::root().join("target").join(format!("mtc-regenerate-{}", std::process::id()));
+        std::fs::create_dir_all(&tmp).map_err(|e| Error::failed(format!("{}: {e}", tmp.display())))?;
+        let mut libs = Vec::new();
+        for v in &spec.speeds {
+            let t1 = Instant::now();
+            let file = tmp.join(format!("{name}.json"));
+            let argv = vec![
+                "optimize".to_string(),
+                "--terrain".into(),
+                spec.terrain.spec(),
+                "--speed".into(),
+                v.to_string(),
+                "--step-time".into(),
+                spec.step_time.to_string(),
+                "-o".into(),
+                file.display().to_string(),
+            ];
+            eprintln!("regenerate-all: {name} v={v} m/s T={} s: {}", spec.step_time, argv[1..argv.len() - 2].join(" "));
+            let o = O::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
+            let solved = optimize_run(o.o)?.unwrap_or_else(|| "solved: (no figures printed)".into());
+            summary.push(format!("{name} v={v}: {solved} (wall {:.1} s)", t1.elapsed().as_secs_f64()));
+            let lib: mtc::gait::GaitLibrary = mtc::gait::validate::load(&file)?;
+            libs.push((*v, lib));
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+        let lib = combine(name, libs)?;
+        let json = serde_json::to_string_pretty(&lib).map_err(|e| Error::failed(e.to_string()))? + "\n";
+        project::write_atomic(&out, json.as_bytes())?;
+        eprintln!("regenerate-all: wrote {} ({} gait(s))", out.display(), lib.gaits.len());
     }
-    eprintln!("regenerated {} libraries in {:.3} s", SHIPPED.len(), t0.elapsed().as_secs_f64());
+    for l in &summary {
+        eprintln!("regenerate-all: {l}");
+    }
+    eprintln!(
+        "regenerated {} libraries ({}) in {:.1} s",
+        SHIPPED.len(),
+        if a.template { "template" } else { "optimized" },
+        t0.elapsed().as_secs_f64()
+    );
     Ok(())
+}
+
+/// One library from per-speed optimized libraries: a single gait as is, several as a 1-D `vx`
+/// grid (speeds strictly increasing, as `spec_of` checks), each gait's `velocity` its grid value.
+fn combine(name: &str, mut libs: Vec<(f64, mtc::gait::GaitLibrary)>) -> Result<mtc::gait::GaitLibrary> {
+    use mtc::gait::format::{Axis, Grid};
+    if libs.len() == 1 {
+        let (_, mut lib) = libs.pop().expect("one library");
+        lib.name = name.to_string();
+        return Ok(lib);
+    }
+    let speeds: Vec<f64> = libs.iter().map(|(v, _)| *v).collect();
+    let sources: Vec<String> = libs.iter().map(|(_, l)| l.provenance.source.clone()).collect();
+    let mut gaits = Vec::new();
+    let mut first = None;
+    for (v, lib) in libs {
+        if lib.gaits.len() != 1 {
+            return Err(Error::failed(format!("{name} v={v}: optimizer wrote {} gaits, expected 1", lib.gaits.len())));
+        }
+        let mut g = lib.gaits.into_iter().next().expect("one gait");
+        g.velocity = vec![v];
+        gaits.push(g);
+        first.get_or_insert((lib.terrain, lib.provenance));
+    }
+    let (terrain, mut provenance) = first.expect("at least one library");
+    use sha2::Digest;
+    provenance.source = sources.join(" && ");
+    provenance.sha256 = sha2::Sha256::digest(provenance.source.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    Ok(mtc::gait::GaitLibrary {
+        format: mtc::gait::format::FORMAT.to_string(),
+        name: name.to_string(),
+        terrain,
+        grid: Grid { axes: vec![Axis { name: "vx".into(), values: speeds }] },
+        gaits,
+        provenance,
+    })
 }
 
 /// Options of `mtc gait optimize`.
@@ -180,6 +270,11 @@ pub struct OptimizeArgs {
 /// `mtc gait optimize`: full-order direct collocation in Python/CasADi/IPOPT
 /// (`codegen/mtc_codegen/gaitopt`), started from the template gait of the same spec.
 pub fn optimize(a: OptimizeArgs) -> Result<()> {
+    optimize_run(a).map(|_| ())
+}
+
+/// Runs the optimizer, forwarding its stderr; returns its last `solved: ...` line.
+fn optimize_run(a: OptimizeArgs) -> Result<Option<String>> {
     let t = terrain::parse_spec(&a.terrain)?;
     let name = name_of(&a.output)?;
     if !(2..=60).contains(&a.nodes) {
@@ -244,13 +339,31 @@ pub fn optimize(a: OptimizeArgs) -> Result<()> {
     if let Some(f) = &a.plot {
         cmd.arg("--plot").arg(f);
     }
-    let status = cmd.status().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
+    let status = run_forwarding(&mut cmd).map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
     let reason = std::fs::read_to_string(&err_file).ok();
     let _ = std::fs::remove_dir_all(&tmp);
-    let status = status?;
+    let (status, solved) = status?;
     match status.code() {
-        Some(0) => Ok(()),
+        Some(0) => Ok(solved),
         Some(2) => Err(Error::bad(reason.unwrap_or_else(|| "no feasible gait (see above)".into()))),
         _ => Err(Error::failed(format!("gait optimization failed ({status})"))),
     }
+}
+
+/// Runs `cmd` with its stderr copied line by line to ours; returns the exit status and the last
+/// line starting with `solved:`.
+fn run_forwarding(cmd: &mut std::process::Command) -> std::io::Result<(std::process::ExitStatus, Option<String>)> {
+    use std::io::BufRead;
+    let mut child = cmd.stderr(std::process::Stdio::piped()).spawn()?;
+    let mut solved = None;
+    if let Some(err) = child.stderr.take() {
+        for line in std::io::BufReader::new(err).lines() {
+            let line = line?;
+            eprintln!("{line}");
+            if line.starts_with("solved:") {
+                solved = Some(line);
+            }
+        }
+    }
+    Ok((child.wait()?, solved))
 }
