@@ -1,4 +1,4 @@
-//! `mtc gait template` and `regenerate-all`: shipped files current and deterministic, bad input
+//! `mtc gait template` and `regenerate-all --template`: template gaits deterministic, bad input
 //! rejected with exit 2 and nothing written, the orbit solver and impact map on their own.
 use mtc::gait::orbit::{self, OrbitSpec, State};
 use mtc::gait::terrain::parse_spec;
@@ -18,21 +18,31 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 #[test]
-fn regenerate_all_reproduces_the_shipped_files_byte_for_byte() {
-    let d = tmp("regen");
-    let out = mtc().args(["gait", "regenerate-all", "--dir"]).arg(&d).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("trajectories");
+fn template_regeneration_is_byte_identical_and_matches_the_template_command() {
+    // The shipped files are optimized gaits now; the template set is made here, twice.
+    let (d1, d2) = (tmp("regen1"), tmp("regen2"));
+    for d in [&d1, &d2] {
+        let out = mtc().args(["gait", "regenerate-all", "--template", "--dir"]).arg(d).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
     let mut n = 0;
-    for e in std::fs::read_dir(&d).unwrap() {
+    for e in std::fs::read_dir(&d1).unwrap() {
         let p = e.unwrap().path();
         let name = p.file_name().unwrap();
         let ours = std::fs::read(&p).unwrap();
-        let theirs = std::fs::read(shipped.join(name)).unwrap_or_default();
-        assert!(ours == theirs, "trajectories/{} is stale: run `mtc gait regenerate-all`", name.to_string_lossy());
+        let again = std::fs::read(d2.join(name)).unwrap_or_default();
+        assert!(ours == again, "{}: two template regenerations differ", name.to_string_lossy());
         n += 1;
     }
     assert_eq!(n, 8);
+    // regenerate-all --template is `mtc gait template` with the shipped arguments.
+    let d3 = tmp("regen3");
+    for (stem, args) in [("flat", &["--terrain", "flat", "--speed", "0.3,0.5"][..]), ("stairs-hw", &["--terrain", "stairs:0.0635x0.305"][..])] {
+        let f = d3.join(format!("{stem}.json"));
+        let out = mtc().args(["gait", "template"]).args(args).arg("-o").arg(&f).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(std::fs::read(&f).unwrap() == std::fs::read(d1.join(format!("{stem}.json"))).unwrap(), "{stem}");
+    }
 }
 
 fn expect_bad(args: &[&str], needle: &str) {

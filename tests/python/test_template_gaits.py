@@ -1,10 +1,15 @@
-"""Shipped template gaits (trajectories/*.json made by `mtc gait template`), checked independently
+"""Template gaits (made into a temporary folder by `mtc gait regenerate-all --template`, the
+`mtc gait template` arguments of the shipped set; trajectories/ holds optimized gaits), checked independently
 of the Rust code: the ALIP orbit is re-integrated with scipy from the file's initial state, the
 impact is recomputed from the definition of angular momentum about the new contact point, and
 the swing-foot curves are checked against the terrain geometry.
 """
 import json
+import atexit
 import math
+import shutil
+import subprocess
+import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -13,6 +18,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 ROOT = Path(__file__).resolve().parents[2]
+MTC = ROOT / "target" / "release" / "mtc"
+_TEMPLATES = []
 SHIPPED = ["march", "flat", "incline-4", "incline-8", "incline-15", "incline-20", "stairs-20x25", "stairs-hw"]
 OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
            "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
@@ -30,8 +37,21 @@ def bezier(a, s, d=0):
     return sum(a[j] * math.comb(m, j) * s**j * (1 - s) ** (m - j) for j in range(m + 1))
 
 
+def template_dir():
+    """The template set, made once per session into a temporary folder."""
+    if not _TEMPLATES:
+        if not MTC.is_file():
+            pytest.fail("target/release/mtc is not built (scripts/test builds it)")
+        d = Path(tempfile.mkdtemp(prefix="mtc-template-gaits-"))
+        r = subprocess.run([str(MTC), "gait", "regenerate-all", "--template", "--dir", str(d)], capture_output=True, text=True, cwd=ROOT)
+        assert r.returncode == 0, r.stderr
+        atexit.register(shutil.rmtree, d, True)
+        _TEMPLATES.append(d)
+    return _TEMPLATES[0]
+
+
 def load(name):
-    p = ROOT / "trajectories" / (name + ".json")
+    p = template_dir() / (name + ".json")
     return json.loads(p.read_text())
 
 

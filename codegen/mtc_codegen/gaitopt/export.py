@@ -64,7 +64,7 @@ def library(problem, sol, name, command, sha, degree):
     samples_r = {"coordinates": r.coords, "t": t, "q": [_f(c) for c in sol["q"].T], "dq": [_f(c) for c in sol["v"].T]}
     samples_l = {"coordinates": r.coords, "t": t, "q": [_f(S @ c) for c in sol["q"].T], "dq": [_f(S @ c) for c in sol["v"].T]}
     gait = {
-        "velocity": [] if sp.speed is None else [float(sp.speed)],
+        "velocity": [],  # one entry per grid axis; a one-gait library has none (speed in provenance)
         "step_time": T,
         "phase": {"variable": "time", "t0": 0.0, "tf": T},
         "bezier_degree": degree,
@@ -74,8 +74,6 @@ def library(problem, sol, name, command, sha, degree):
                  "fit_residual": _f(res), "samples": samples_l},
         "orbit": reduced_orbit(problem, sol),
     }
-    if sp.speed is None:
-        gait["velocity"] = []
     return {"format": "mtc-gait/1", "name": name, "terrain": sp.terrain, "grid": {"axes": []}, "gaits": [gait],
             "provenance": {"source": command, "sha256": sha, "tool": "mtc-gait-optimize 0.1.0 (casadi %s, ipopt)" % _casadi_version(),
                            "source_format": "mtc-optimize"}}

@@ -176,7 +176,7 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
             ];
             eprintln!("regenerate-all: {name} v={v} m/s T={} s: {}", spec.step_time, argv[1..argv.len() - 2].join(" "));
             let o = O::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
-            let solved = optimize_run(o.o)?.unwrap_or_else(|| "solved: (no figures printed)".into());
+            let solved = optimize_run(o.o, true)?.unwrap_or_else(|| "solved: (no figures printed)".into());
             summary.push(format!("{name} v={v}: {solved} (wall {:.1} s)", t1.elapsed().as_secs_f64()));
             let lib: mtc::gait::GaitLibrary = mtc::gait::validate::load(&file)?;
             libs.push((*v, lib));
@@ -188,9 +188,9 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
         eprintln!("regenerate-all: wrote {} ({} gait(s))", out.display(), lib.gaits.len());
     }
     for l in &summary {
-        eprintln!("regenerate-all: {l}");
+        println!("{l}");
     }
-    eprintln!(
+    println!(
         "regenerated {} libraries ({}) in {:.1} s",
         SHIPPED.len(),
         if a.template { "template" } else { "optimized" },
@@ -270,11 +270,11 @@ pub struct OptimizeArgs {
 /// `mtc gait optimize`: full-order direct collocation in Python/CasADi/IPOPT
 /// (`codegen/mtc_codegen/gaitopt`), started from the template gait of the same spec.
 pub fn optimize(a: OptimizeArgs) -> Result<()> {
-    optimize_run(a).map(|_| ())
+    optimize_run(a, false).map(|_| ())
 }
 
-/// Runs the optimizer, forwarding its stderr; returns its last `solved: ...` line.
-fn optimize_run(a: OptimizeArgs) -> Result<Option<String>> {
+/// Runs the optimizer (its `solved:` line to stdout, or to stderr when `quiet`); returns that line.
+fn optimize_run(a: OptimizeArgs, quiet: bool) -> Result<Option<String>> {
     let t = terrain::parse_spec(&a.terrain)?;
     let name = name_of(&a.output)?;
     if !(2..=60).contains(&a.nodes) {
@@ -339,7 +339,7 @@ fn optimize_run(a: OptimizeArgs) -> Result<Option<String>> {
     if let Some(f) = &a.plot {
         cmd.arg("--plot").arg(f);
     }
-    let status = run_forwarding(&mut cmd).map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
+    let status = run_forwarding(&mut cmd, quiet).map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
     let reason = std::fs::read_to_string(&err_file).ok();
     let _ = std::fs::remove_dir_all(&tmp);
     let (status, solved) = status?;
@@ -350,16 +350,20 @@ fn optimize_run(a: OptimizeArgs) -> Result<Option<String>> {
     }
 }
 
-/// Runs `cmd` with its stderr copied line by line to ours; returns the exit status and the last
-/// line starting with `solved:`.
-fn run_forwarding(cmd: &mut std::process::Command) -> std::io::Result<(std::process::ExitStatus, Option<String>)> {
+/// Runs `cmd` with its stdout copied line by line to ours (to stderr when `to_stderr`); returns
+/// the exit status and the last line starting with `solved:`.
+fn run_forwarding(cmd: &mut std::process::Command, to_stderr: bool) -> std::io::Result<(std::process::ExitStatus, Option<String>)> {
     use std::io::BufRead;
-    let mut child = cmd.stderr(std::process::Stdio::piped()).spawn()?;
+    let mut child = cmd.stdout(std::process::Stdio::piped()).spawn()?;
     let mut solved = None;
-    if let Some(err) = child.stderr.take() {
-        for line in std::io::BufReader::new(err).lines() {
+    if let Some(out) = child.stdout.take() {
+        for line in std::io::BufReader::new(out).lines() {
             let line = line?;
-            eprintln!("{line}");
+            if to_stderr {
+                eprintln!("{line}");
+            } else {
+                println!("{line}");
+            }
             if line.starts_with("solved:") {
                 solved = Some(line);
             }
