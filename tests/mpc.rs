@@ -208,7 +208,14 @@ fn reduced_order_map_in_the_horizon() {
     assert!(d.0 > 0.01 || d.1 > 0.3, "the prediction should move away from x_pre ({d:?})");
     let e = ((mpc.default.x_imp[0] - nl[0]).abs(), (mpc.default.x_imp[1] - nl[1]).abs());
     let d2 = d.0 * d.0 + (d.1 / 30.0) * (d.1 / 30.0); // theta and L/30 on a par (L about 30 theta)
-    assert!(e.0 < 0.2 * d2 && e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.default.x_imp);
+    assert!(e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.default.x_imp);
+    // theta line: second order, i.e. halving the step from x_pre quarters the error. (A fixed
+    // constant does not fit every orbit: eq. LAplus's theta line -acos((r- cos th - P^z)/r+) is a
+    // hyperbola in th with curvature ~1/|th+| at th = 0, where the optimized orbits impact.)
+    let half = [(x_pre[0] + xk[0]) / 2.0, (x_pre[1] + xk[1]) / 2.0];
+    let e_half = (p.map.apply(half)[0] - impact::reduced_order(half, &c.nominal)[0]).abs();
+    let ratio = e.0 / e_half;
+    assert!(e.0 < 1e-12 || (3.0..5.5).contains(&ratio), "theta error {} at {xk:?}, {e_half} at half the step: ratio {ratio}, not second order", e.0);
 }
 
 /// `QpData`'s fields are public: a QP whose vectors do not have the terrain's sizes, or whose
