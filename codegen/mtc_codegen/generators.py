@@ -14,6 +14,7 @@ Each must be deterministic (byte-identical output for the same inputs), open eve
 
 # Module names under mtc_codegen, run in this order.
 GENERATORS = [
+    "robot",
     "model",
     "footplace",
     "mpc",
