@@ -1,13 +1,14 @@
-//! Build script: compiles the checked-in generated C under `generated/` into the runtime.
+//! Build script of the core crate `mtc`: compiles the checked-in generated C under `generated/`.
 //!
-//! Every sub-folder of `generated/` that holds `.c` files becomes one static library
+//! Every sub-folder of `generated/` that holds `.c` files (except `mpc/`, the reference MPC
+//! solver, which `tools/build.rs` compiles into mtc-tools) becomes one static library
 //! (`mtc_gen_<ident>`, compiled by `cc` with warnings on and `-O3`) and one bindgen module
 //! (`mtc::ffi::<ident>`, from the folder's `.h` files). `<ident>` is the folder name with `-`
 //! replaced by `_` (`incline-8` -> `incline_8`), so generated C symbols must carry a per-folder
 //! prefix to stay unique in the final binary.
 //!
 //! Per-terrain firmware: `MTC_TERRAINS=flat,incline-8 cargo build --release` compiles only
-//! those terrain folders (plus `model/` and `mpc/`, the shared reference MPC solver, which are always needed). Unset: every folder.
+//! those terrain folders (plus `model/`, always needed). Unset: every folder.
 //! For each compiled folder the build sets `cfg(mtc_gen = "<ident>")`. Folders holding the MPC
 //! codegen (`mtc_<ident>_mpc_data.c`) are listed in `$OUT_DIR/mpc_registry.rs`, the terrain
 //! registry of `mtc::mpc::registry` (so terrains not compiled in are simply absent).
@@ -17,7 +18,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// Folders compiled whatever `MTC_TERRAINS` says.
-const ALWAYS: &[&str] = &["model", "mpc"];
+const ALWAYS: &[&str] = &["model"];
+/// Folders another crate compiles (`mpc/`: the reference solver, in mtc-tools).
+const ELSEWHERE: &[&str] = &["mpc"];
 
 fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(dir)
@@ -55,6 +58,9 @@ fn main() {
     let mut mpc_registry = String::from("&[\n");
     for dir in dirs {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
+        if ELSEWHERE.contains(&name.as_str()) {
+            continue;
+        }
         let always = ALWAYS.contains(&name.as_str());
         if !always {
             if let Some(sel) = &selected {

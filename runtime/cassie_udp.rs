@@ -8,7 +8,6 @@
 //! Units: positions rad (joint side), velocities rad/s, torques N m (joint side), gyro rad/s in the
 //! pelvis frame, acceleration m/s^2 in the pelvis frame with gravity included (+9.81 on z at rest),
 //! orientation a unit quaternion (w, x, y, z).
-use serde::{Deserialize, Serialize};
 
 /// Header bytes in front of every payload: `[own seq, last received seq]`.
 pub const HEADER_LEN: usize = 2;
@@ -114,7 +113,7 @@ impl std::fmt::Display for SizeError {
 }
 
 /// The 2-byte datagram header.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Header {
     /// The sender's own sequence number (wrapping).
     pub seq: u8,
@@ -156,7 +155,7 @@ impl SeqState {
 }
 
 /// Controller-to-robot command (`cassie_user_in_t`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CassieUserIn {
     /// Joint-side motor torques (N m), order L roll, yaw, pitch, knee, toe, then R.
     pub torque: [f32; NUM_MOTORS],
@@ -165,7 +164,7 @@ pub struct CassieUserIn {
 }
 
 /// One motor drive (30 bytes on the wire).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Drive {
     pub status_word: u16,
     /// Joint-side position (rad), from the motor encoder.
@@ -182,7 +181,7 @@ pub struct Drive {
 }
 
 /// One leg block (178 bytes on the wire).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Leg {
     /// Drives in order hip roll, hip yaw, hip pitch, knee, foot (index with [`HIP_ROLL`]...).
     pub drives: [Drive; DRIVES_PER_LEG],
@@ -200,7 +199,7 @@ pub struct Leg {
     pub reed_switch_state: u8,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Battery {
     pub data_good: u8,
     pub state_of_charge: f32,
@@ -209,7 +208,7 @@ pub struct Battery {
     pub temperature: [f32; 4],
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Radio {
     pub receiver_signal_good: u8,
     pub medulla_signal_good: u8,
@@ -217,7 +216,7 @@ pub struct Radio {
     pub channel: [f32; NUM_RADIO_CHANNELS],
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct VectorNav {
     pub data_good: u8,
     pub vpe_status: u16,
@@ -232,7 +231,7 @@ pub struct VectorNav {
     pub orientation: [f32; 4],
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Pelvis {
     pub medulla_counter: u8,
     pub medulla_cpu_load: u16,
@@ -243,7 +242,7 @@ pub struct Pelvis {
 }
 
 /// Robot-to-controller state (`cassie_out_t`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CassieOut {
     pub ether_cat_status: [i32; 6],
     pub ether_cat_notifications: [i32; 21],

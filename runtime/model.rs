@@ -47,14 +47,7 @@ pub const GEAR: [f64; NU] = [25.0, 25.0, 16.0, 16.0, 50.0, 25.0, 25.0, 16.0, 16.
 /// Joint-side torque limits (N m), protocol order.
 pub const TORQUE_LIMIT: [f64; NU] = [112.5, 112.5, 195.2, 195.2, 45.0, 112.5, 112.5, 195.2, 195.2, 45.0];
 
-/// Which foot is on the ground.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stance {
-    /// Left foot on the ground (index 0 of the per-leg arrays).
-    Left = 0,
-    /// Right foot on the ground (index 1).
-    Right = 1,
-}
+pub use crate::Stance;
 
 /// Why a model function returned no result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

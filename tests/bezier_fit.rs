@@ -1,7 +1,7 @@
 //! Least-squares Bezier fitting: exact for polynomials of degree <= M, end constraints hold,
 //! residuals are reported, degenerate inputs are refused.
 use mtc::bezier::eval;
-use mtc::bezier_fit::{fit, Ends};
+use mtc_tools::bezier_fit::{fit, Ends};
 
 /// A polynomial in the power basis (independent of the Bernstein code under test).
 fn poly(c: &[f64], s: f64) -> f64 {

@@ -1,9 +1,9 @@
 //! Lateral foot placement: the generated tables against the direct method, the direct method
 //! against Gong and Grizzle's closed form, clamping, NaN handling, symmetry, no allocation.
-use mtc::foot_placement::bench::{random_query, Rng};
-use mtc::foot_placement::lut::{lut, Lut};
-use mtc::foot_placement::{direct, registry, FpError, LateralModel, Query, N_EULER};
-use mtc::gait::{GaitLibrary, Stance};
+use mtc_tools::foot_placement::bench::{random_query, Rng};
+use mtc_tools::foot_placement::lut::{lut, Lut};
+use mtc_tools::foot_placement::{direct, registry, FpError, LateralModel, Query, N_EULER};
+use mtc_tools::gait::{GaitLibrary, Stance};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -26,7 +26,7 @@ fn allocs() -> usize {
 }
 
 fn root() -> std::path::PathBuf {
-    mtc::project::root()
+    mtc_tools::project::root()
 }
 
 /// Terrains with a trajectories/ file (all must have a compiled table in a full build).
@@ -313,7 +313,7 @@ fn direct_clamps_time_left_to_the_step() {
 
 #[test]
 fn placer_holds_the_last_good_placement_and_counts() {
-    use mtc::foot_placement::{Placer, Status};
+    use mtc_tools::foot_placement::{Placer, Status};
     for (t, _m, l) in cases() {
         let mut p = Placer::new(l);
         let bad = Query { stance: Stance::Right, y: f64::NAN, ydot: 0.0, time_left: 0.1, vy: 0.0 };

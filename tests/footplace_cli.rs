@@ -1,8 +1,9 @@
 //! `mtc footplace` and `mtc bench footplace` end to end (the real binary).
+mod common;
 use std::process::Command;
 
 fn mtc(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_mtc")).args(args).output().expect("run mtc");
+    let o = Command::new(common::mtc_bin()).args(args).output().expect("run mtc");
     (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
 }
 
@@ -12,7 +13,7 @@ fn json(s: &str) -> serde_json::Value {
 
 /// A terrain with a compiled table (flat in a full build).
 fn terrain() -> String {
-    let t = mtc::foot_placement::registry::available().next().expect("no compiled foot-placement table: run `mtc gen`");
+    let t = mtc_tools::foot_placement::registry::available().next().expect("no compiled foot-placement table: run `mtc gen`");
     t.to_string()
 }
 

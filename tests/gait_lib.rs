@@ -1,12 +1,12 @@
 //! Gait libraries on synthetic data: relabeling rules, validation messages, grid evaluation,
 //! terrain specs, samples fitting.
 use mtc::bezier::{eval as bez, Eval};
-use mtc::gait::eval::{blend, eval, eval_blended, Blended, EvalError};
-use mtc::gait::import::{grid_gaits, library, phase_from_range, rows_col_major};
-use mtc::gait::relabel::{mirror_name, mirror_sign, relabel};
-use mtc::gait::samples::{fit_library, SamplesFile};
-use mtc::gait::validate::validate;
-use mtc::gait::*;
+use mtc_tools::gait::eval::{blend, eval, eval_blended, Blended, EvalError};
+use mtc_tools::gait::import::{grid_gaits, library, phase_from_range, rows_col_major};
+use mtc_tools::gait::relabel::{mirror_name, mirror_sign, relabel};
+use mtc_tools::gait::samples::{fit_library, SamplesFile};
+use mtc_tools::gait::validate::validate;
+use mtc_tools::gait::*;
 
 fn domain(stance: Stance, outputs: &[&str], rows: Vec<Vec<f64>>) -> Domain {
     Domain {

@@ -1,13 +1,14 @@
 //! `mtc gait template` and `regenerate-all --template`: template gaits deterministic, bad input
 //! rejected with exit 2 and nothing written, the orbit solver and impact map on their own.
-use mtc::gait::orbit::{self, OrbitSpec, State};
-use mtc::gait::terrain::parse_spec;
-use mtc::gait::{GaitLibrary, Terrain};
-use std::path::{Path, PathBuf};
+mod common;
+use mtc_tools::gait::orbit::{self, OrbitSpec, State};
+use mtc_tools::gait::terrain::parse_spec;
+use mtc_tools::gait::{GaitLibrary, Terrain};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn mtc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mtc"))
+    Command::new(common::mtc_bin())
 }
 
 fn tmp(name: &str) -> PathBuf {

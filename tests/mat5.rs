@@ -1,6 +1,6 @@
 //! The MAT v5 reader on small files written by a tiny independent writer in this test
 //! (little-endian, MATLAB's layout: tags, small elements, padding, miCOMPRESSED).
-use mtc::mat5::{parse, Class, Value};
+use mtc_tools::mat5::{parse, Class, Value};
 use std::io::Write;
 
 fn tag(ty: u32, data: &[u8]) -> Vec<u8> {

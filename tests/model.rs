@@ -1,6 +1,7 @@
 //! The compiled control model (generated C through mtc::model): shapes, symmetry, identities that
 //! must hold for any correct Lagrangian model, derivatives by finite differences, NaN handling,
 //! and `mtc model check` end to end against MuJoCo.
+mod common;
 use mtc::model::{self, Kinematics, MatQ, ModelError, Stance, VecQ, Workspace};
 use nalgebra::Cholesky;
 
@@ -258,7 +259,7 @@ fn non_finite_input_is_an_error_not_a_panic() {
 
 #[test]
 fn mtc_model_check_against_mujoco() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtc"))
+    let out = std::process::Command::new(common::mtc_bin())
         .args(["model", "check", "--n", "25", "--seed", "11"])
         .output()
         .expect("run mtc model check");
@@ -273,7 +274,7 @@ fn mtc_model_check_against_mujoco() {
 
 #[test]
 fn mtc_model_check_json_and_show() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtc"))
+    let out = std::process::Command::new(common::mtc_bin())
         .args(["model", "check", "--json", "--n", "5"])
         .output()
         .expect("run mtc model check --json");
@@ -284,14 +285,14 @@ fn mtc_model_check_json_and_show() {
     assert!(v["compiled_c_vs_mujoco"]["rel_error"]["mass_matrix"].as_f64().unwrap() <= mx);
     let drop = v["casadi_vs_mujoco"]["drop_test"]["max_closure_violation_m"].as_f64().unwrap();
     assert!(drop < 1e-3 && drop > 0.0);
-    let show = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["model", "show"]).output().unwrap();
+    let show = std::process::Command::new(common::mtc_bin()).args(["model", "show"]).output().unwrap();
     assert!(show.status.success());
     let text = String::from_utf8_lossy(&show.stdout);
     for name in model::COORDS.iter().chain(model::MOTORS.iter()) {
         assert!(text.contains(name), "{name} missing:\n{text}");
     }
     assert!(text.contains(&format!("total mass {:.3} kg", model::info().total_mass)));
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["model", "check", "--n", "0"]).output().unwrap();
+    let bad = std::process::Command::new(common::mtc_bin()).args(["model", "check", "--n", "0"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().count(), 1);
 }

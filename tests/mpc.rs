@@ -1,9 +1,11 @@
 //! Stance-ankle MPC: default vs reference (both compiled generated C, called through FFI),
 //! bounds, bad inputs, and the generated stage data against the Rust ALIP discretization.
 #![allow(clippy::needless_range_loop)] // 2x2 blocks compared entry by entry
+mod common;
 use mtc::alip;
 use mtc::impact::{self, ImpactMap};
-use mtc::mpc::{random_cases, registry, Mpc, SolverKind, Status};
+use mtc::mpc::registry;
+use mtc_tools::mpc::{random_cases, Mpc, SolverKind, Status};
 
 fn terrains() -> Vec<&'static str> {
     let t: Vec<&str> = registry::TERRAINS.iter().map(|e| e.name).collect();
@@ -17,7 +19,7 @@ fn default_matches_reference_on_random_cases() {
     for (i, name) in terrains().into_iter().enumerate() {
         let mut mpc = Mpc::new(name).unwrap();
         let count = if i == 0 { 1000 } else { 150 };
-        let cases = random_cases(&mpc.consts, count, 11 + i as u64);
+        let cases = random_cases(mpc.consts(), count, 11 + i as u64);
         let (mut worst, mut with_active, mut with_free) = (0.0f64, 0usize, 0usize);
         for (j, p) in cases.iter().enumerate() {
             let sr = mpc.solve(SolverKind::Reference, p);
@@ -25,7 +27,7 @@ fn default_matches_reference_on_random_cases() {
             let tr = mpc.reference.tau.clone();
             let sd = mpc.solve(SolverKind::Default, p);
             assert_eq!(sd, Status::Optimal, "{name} case {j}: default {sd:?}");
-            let td = &mpc.default.tau;
+            let td = &mpc.core.default.tau;
             let mut active = false;
             for k in 0..td.len() {
                 let d = (td[k] - tr[k]).abs();
@@ -43,9 +45,9 @@ fn default_matches_reference_on_random_cases() {
                 with_free += 1;
             }
             // predicted states agree too (same dynamics)
-            for k in 0..mpc.default.x.len() {
+            for k in 0..mpc.core.default.x.len() {
                 for c in 0..2 {
-                    let (a, b) = (mpc.default.x[k][c], mpc.reference.x[k][c]);
+                    let (a, b) = (mpc.core.default.x[k][c], mpc.reference.x[k][c]);
                     assert!((a - b).abs() <= 1e-6 * (1.0 + a.abs()), "{name} case {j} x[{k}][{c}]: {a} vs {b}");
                 }
             }
@@ -103,11 +105,11 @@ fn bad_inputs_give_a_status() {
 fn generated_stage_data_matches_alip_zoh_and_grid() {
     for name in terrains() {
         let mut mpc = Mpc::new(name).unwrap();
-        let c = mpc.consts;
+        let c = *mpc.consts();
         for &t_imp in &[0.0005, 0.013, 0.1, 0.2, 0.333, c.t_step, 2.0 * c.t_step] {
             let p = mpc.params(0.0, 0.0, t_imp, ImpactMap::Linearized, None);
             assert_eq!(mpc.eval_data(&p), Status::Optimal);
-            let qp = &mpc.qp;
+            let qp = &mpc.core.qp;
             let n = qp.n;
             let tc = t_imp.clamp(c.t_imp_min, c.t_step);
             let kimp = ((n as f64 * tc / c.t_step + 0.5).floor() as usize).clamp(1, n);
@@ -164,8 +166,8 @@ fn zoh_matches_rk4() {
 fn generated_impact_constants_match_runtime() {
     for name in terrains() {
         let mpc = Mpc::new(name).unwrap();
-        let lin = impact::linearized(&mpc.consts.nominal);
-        let g = mpc.consts.linearized;
+        let lin = impact::linearized(&mpc.consts().nominal);
+        let g = mpc.consts().linearized;
         for i in 0..2 {
             assert!((lin.c[i] - g.c[i]).abs() < 1e-9 * (1.0 + g.c[i].abs()), "{name} c[{i}]");
             for j in 0..2 {
@@ -186,29 +188,29 @@ fn unknown_terrain_is_a_clear_error() {
 fn reduced_order_map_in_the_horizon() {
     let name = terrains()[0];
     let mut mpc = Mpc::new(name).unwrap();
-    let c = mpc.consts;
+    let c = *mpc.consts();
     let x_pre = [c.nominal.minus[0] + 0.02, c.nominal.minus[1] - 1.0];
     let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::ReducedOrder, Some(x_pre));
     assert_ne!(p.map, c.linearized);
     assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
     let tr = mpc.reference.tau.clone();
     assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
-    let d = tr.iter().zip(&mpc.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let d = tr.iter().zip(&mpc.core.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(d <= 1e-6, "max |dtau| {d}");
     // the post-impact prediction is eq. LAplus's tangent at x_pre applied to the pre-impact state
-    let xi = p.map.apply(mpc.default.x[mpc.qp.k_imp]);
-    assert_eq!(xi, mpc.default.x_imp);
+    let xi = p.map.apply(mpc.core.default.x[mpc.core.qp.k_imp]);
+    assert_eq!(xi, mpc.core.default.x_imp);
     // ... and it honours eq. LAplus itself: exact at x_pre, and at the predicted pre-impact
     // state (here about 0.03 rad, 1 N m s from x_pre) off the nonlinear map only to second order
     let at_pre = (p.map.apply(x_pre), impact::reduced_order(x_pre, &c.nominal));
     assert!((at_pre.0[0] - at_pre.1[0]).abs() < 1e-9 && (at_pre.0[1] - at_pre.1[1]).abs() < 1e-7, "{at_pre:?}");
-    let xk = mpc.default.x[mpc.qp.k_imp];
+    let xk = mpc.core.default.x[mpc.core.qp.k_imp];
     let nl = impact::reduced_order(xk, &c.nominal);
     let d = ((xk[0] - x_pre[0]).abs(), (xk[1] - x_pre[1]).abs());
     assert!(d.0 > 0.01 || d.1 > 0.3, "the prediction should move away from x_pre ({d:?})");
-    let e = ((mpc.default.x_imp[0] - nl[0]).abs(), (mpc.default.x_imp[1] - nl[1]).abs());
+    let e = ((mpc.core.default.x_imp[0] - nl[0]).abs(), (mpc.core.default.x_imp[1] - nl[1]).abs());
     let d2 = d.0 * d.0 + (d.1 / 30.0) * (d.1 / 30.0); // theta and L/30 on a par (L about 30 theta)
-    assert!(e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.default.x_imp);
+    assert!(e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.core.default.x_imp);
     // theta line: second order, i.e. halving the step from x_pre quarters the error. (A fixed
     // constant does not fit every orbit: eq. LAplus's theta line -acos((r- cos th - P^z)/r+) is a
     // hyperbola in th with curvature ~1/|th+| at th = 0, where the optimized orbits impact.)
@@ -227,7 +229,7 @@ fn wrongly_sized_qp_is_bad_input_not_a_panic() {
     let mut mpc = Mpc::new(name).unwrap();
     let good = mpc.params(-0.1, 12.0, 0.2, ImpactMap::Linearized, None);
     assert_eq!(mpc.eval_data(&good), Status::Optimal);
-    let qp0 = mpc.qp.clone();
+    let qp0 = mpc.core.qp.clone();
     let n = qp0.n;
     type Breaker = fn(&mut mtc::mpc::problem::QpData);
     let breakers: [(&str, Breaker); 7] = [
@@ -244,10 +246,10 @@ fn wrongly_sized_qp_is_bad_input_not_a_panic() {
     for (what, brk) in breakers {
         for kind in [SolverKind::Default, SolverKind::Reference] {
             // a good solve first, so a zeroed tau is the solver's doing
-            mpc.qp = qp0.clone();
+            mpc.core.qp = qp0.clone();
             assert_eq!(mpc.solve_data(kind), Status::Optimal, "{what}: good QP");
             assert!(mpc.tau(kind).iter().any(|&t| t != 0.0), "{what}: the good solve has a nonzero torque");
-            brk(&mut mpc.qp);
+            brk(&mut mpc.core.qp);
             assert_eq!(mpc.solve_data(kind), Status::BadInput, "{what}: {kind:?}");
             assert!(mpc.tau(kind).iter().all(|&t| t == 0.0), "{what}: {kind:?} tau zeroed");
             assert_eq!(mpc.tau(kind).len(), n);
@@ -255,8 +257,8 @@ fn wrongly_sized_qp_is_bad_input_not_a_panic() {
         if what.starts_with('k') {
             continue; // eval_data writes k_imp itself
         }
-        mpc.qp = qp0.clone();
-        brk(&mut mpc.qp);
+        mpc.core.qp = qp0.clone();
+        brk(&mut mpc.core.qp);
         assert_eq!(mpc.eval_data(&good), Status::BadInput, "{what}: eval_data");
     }
 }
@@ -266,7 +268,7 @@ fn wrongly_sized_qp_is_bad_input_not_a_panic() {
 #[test]
 fn bench_mpc_reports_agreement_and_speedup() {
     let name = terrains()[0];
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mtc"))
+    let out = std::process::Command::new(common::mtc_bin())
         .args(["bench", "mpc", "--terrain", name, "--cases", "40", "--json"])
         .output()
         .unwrap();
@@ -284,7 +286,7 @@ fn bench_mpc_reports_agreement_and_speedup() {
     assert_eq!(v["not_optimal"]["default"], 0, "{text}");
     assert!(v["max_abs_dtau"].as_f64().unwrap() <= 1e-6, "{text}");
     // zero cases is bad input, one line, exit 2
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mtc")).args(["bench", "mpc", "--cases", "0"]).output().unwrap();
+    let bad = std::process::Command::new(common::mtc_bin()).args(["bench", "mpc", "--cases", "0"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().filter(|l| l.contains("error")).count(), 1);
 }
@@ -295,15 +297,15 @@ fn bench_mpc_reports_agreement_and_speedup() {
 fn literal_linearized_map_in_the_horizon() {
     let name = terrains()[0];
     let mut mpc = Mpc::new(name).unwrap();
-    let c = mpc.consts;
+    let c = *mpc.consts();
     let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::LinearizedLiteral, None);
     assert_eq!(p.map, impact::linearized_literal(&c.nominal));
     assert_eq!(p.map.m[1][1], 1.0);
     assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
     let tr = mpc.reference.tau.clone();
     assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
-    assert_eq!(mpc.qp.map, p.map);
-    let d = tr.iter().zip(&mpc.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert_eq!(mpc.core.qp.map, p.map);
+    let d = tr.iter().zip(&mpc.core.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(d <= 1e-6, "max |dtau| {d}");
 }
 

@@ -1,18 +1,17 @@
 //! Stance-ankle MPC (paper section "Model Predictive Control using Quadratic Programming";
 //! eqs. newALIP, x_error, QP; formulation in docs/mpc.md and codegen/mtc_codegen/mpc.py).
 //!
-//! Per terrain, generated C gives the problem data of one tick ([`problem::DataEval`]) and the
-//! paper's sqpmethod + qrqp solver ([`reference::Reference`]); [`active_set::Solver`] is the
-//! `default` solver (Riccati-based active set, same solution, far faster). [`Mpc`] owns the
-//! workspaces of one terrain: build it once at set-up, then [`Mpc::solve`] per tick allocates
-//! nothing and never panics; the outcome is a [`Status`].
+//! Per terrain, generated C gives the problem data of one tick ([`problem::DataEval`]);
+//! [`active_set::Solver`] is the `riccati` solver (Riccati-based active set). The paper's
+//! sqpmethod + qrqp solver (`reference`, same solution, far slower) lives in mtc-tools
+//! (`mtc_tools::mpc`), not in the core. [`Mpc`] owns the workspaces of one terrain: build it
+//! once at set-up, then [`Mpc::solve`] per tick allocates nothing and never panics; the outcome
+//! is a [`Status`].
 //!
 //! Units: θ_c rad, L N m s, τ N m (stance ankle, about the contact point), times s.
 pub mod active_set;
 pub mod problem;
-pub mod reference;
 pub mod registry;
-pub mod standard;
 
 use crate::impact::{self, Affine, ImpactMap};
 use problem::{Consts, DataEval, Params, QpData};
@@ -45,17 +44,7 @@ impl Status {
     }
 }
 
-/// Which solver to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum SolverKind {
-    /// Riccati-based active set ([`active_set`]).
-    #[default]
-    Default,
-    /// CasADi sqpmethod + qrqp generated C ([`reference`]).
-    Reference,
-}
-
-/// The MPC of one terrain: constants, data evaluation, both solvers' workspaces, the result.
+/// The MPC of one terrain: constants, data evaluation, the solver's workspace, the result.
 pub struct Mpc {
     /// Terrain name.
     pub name: &'static str,
@@ -64,10 +53,8 @@ pub struct Mpc {
     data: DataEval,
     /// The last tick's QP.
     pub qp: QpData,
-    /// Default solver (workspace and result).
+    /// The Riccati active-set solver (workspace and result).
     pub default: active_set::Solver,
-    /// Reference solver (workspace and result).
-    pub reference: reference::Reference,
 }
 
 impl Mpc {
@@ -81,7 +68,6 @@ impl Mpc {
             data: DataEval::new(e, consts.n),
             qp: QpData::new(&consts),
             default: active_set::Solver::new(consts.n),
-            reference: reference::Reference::new(e, consts.n).map_err(|m| format!("terrain {terrain:?}: {m}"))?,
         })
     }
 
@@ -101,74 +87,38 @@ impl Mpc {
         Params { theta_c, l, t_imp, u_min: c.u_min, u_max: c.u_max, map: affine }
     }
 
-    /// One tick: evaluates the data and solves with `kind`. The torque to apply is `tau()[0]`.
-    pub fn solve(&mut self, kind: SolverKind, p: &Params) -> Status {
+    /// One tick: evaluates the data and solves. The torque to apply is `tau()[0]`.
+    pub fn solve(&mut self, p: &Params) -> Status {
         let s = self.eval_data(p);
         if s != Status::Optimal {
             return s;
         }
-        self.solve_data(kind)
+        self.solve_data()
     }
 
     /// First half of [`Mpc::solve`]: evaluates the generated problem data into `self.qp`.
     pub fn eval_data(&mut self, p: &Params) -> Status {
         let s = self.data.eval(p, &mut self.qp);
         if s != Status::Optimal {
-            for t in self.default.tau.iter_mut().chain(self.reference.tau.iter_mut()) {
+            for t in self.default.tau.iter_mut() {
                 *t = 0.0;
             }
         }
         s
     }
 
-    /// Second half of [`Mpc::solve`]: solves `self.qp` (as last evaluated) with `kind`.
-    pub fn solve_data(&mut self, kind: SolverKind) -> Status {
-        match kind {
-            SolverKind::Default => self.default.solve(&self.qp),
-            SolverKind::Reference => self.reference.solve(&self.qp),
-        }
+    /// Second half of [`Mpc::solve`]: solves `self.qp` (as last evaluated).
+    pub fn solve_data(&mut self) -> Status {
+        self.default.solve(&self.qp)
     }
 
-    /// The torque sequence of the last solve by `kind` (N m).
-    pub fn tau(&self, kind: SolverKind) -> &[f64] {
-        match kind {
-            SolverKind::Default => &self.default.tau,
-            SolverKind::Reference => &self.reference.tau,
-        }
+    /// The torque sequence of the last solve (N m).
+    pub fn tau(&self) -> &[f64] {
+        &self.default.tau
     }
 
-    /// Predicted states `x_0..x_N` of the last solve by `kind`.
-    pub fn x(&self, kind: SolverKind) -> &[[f64; 2]] {
-        match kind {
-            SolverKind::Default => &self.default.x,
-            SolverKind::Reference => &self.reference.x,
-        }
+    /// Predicted states `x_0..x_N` of the last solve.
+    pub fn x(&self) -> &[[f64; 2]] {
+        &self.default.x
     }
-}
-
-/// Deterministic random feasible cases around the nominal orbit (for tests and benchmarks):
-/// θ_c and L perturbed about the orbit's pre-impact/post-impact range, time to impact in
-/// `[0, 1.1 T]`, and in about a third of the cases tighter torque bounds so bounds are active.
-/// Allocates (offline use).
-pub fn random_cases(c: &Consts, count: usize, seed: u64) -> Vec<Params> {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-    let mut rnd = move || {
-        // xorshift64*
-        s ^= s >> 12;
-        s ^= s << 25;
-        s ^= s >> 27;
-        (s.wrapping_mul(2685821657736338717) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let (tp, tm) = (c.nominal.plus[0], c.nominal.minus[0]);
-    let (lp, lm) = (c.nominal.plus[1], c.nominal.minus[1]);
-    (0..count)
-        .map(|i| {
-            let t_imp = 1.1 * c.t_step * rnd();
-            let frac = (1.0 - t_imp / c.t_step).clamp(0.0, 1.0);
-            let theta = tp + (tm - tp) * frac + 0.15 * (2.0 * rnd() - 1.0);
-            let l = lp + (lm - lp) * frac + 10.0 * (2.0 * rnd() - 1.0);
-            let (u_min, u_max) = if i % 3 == 0 { (-5.0 - 20.0 * rnd(), 5.0 + 20.0 * rnd()) } else { (c.u_min, c.u_max) };
-            Params { theta_c: theta, l, t_imp, u_min, u_max, map: c.linearized }
-        })
-        .collect()
 }

@@ -17,12 +17,6 @@ pub struct Entry {
     pub data: CasadiFn,
     /// Work sizes of `data`.
     pub data_work: CasadiWork,
-    /// `mtc_mpc_ref` (generated/mpc/, shared by all terrains): sqpmethod + qrqp, the reference solver.
-    pub reference: CasadiFn,
-    /// Work sizes of `reference`.
-    pub reference_work: CasadiWork,
-    /// `[N, NLP parameter length]` of `reference`.
-    pub reference_consts: fn() -> &'static [f64],
 }
 
 macro_rules! mpc_entry {
@@ -32,9 +26,6 @@ macro_rules! mpc_entry {
             consts: || unsafe { &*std::ptr::addr_of!(crate::ffi::$ident::$consts) },
             data: crate::ffi::$ident::$data,
             data_work: crate::ffi::$ident::$data_work,
-            reference: crate::ffi::mpc::mtc_mpc_ref,
-            reference_work: crate::ffi::mpc::mtc_mpc_ref_work,
-            reference_consts: || unsafe { &*std::ptr::addr_of!(crate::ffi::mpc::mtc_mpc_ref_consts) },
         }
     };
 }

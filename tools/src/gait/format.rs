@@ -103,20 +103,38 @@ pub struct Phase {
     pub tf: f64,
 }
 
-/// Which leg is on the ground.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Stance {
-    /// Right foot on the ground.
-    Right,
-    /// Left foot on the ground.
+/// Which leg is on the ground: the core's one [`mtc::Stance`], `"right"` / `"left"` in files.
+pub use mtc::Stance;
+
+/// serde view of [`Stance`] (the core carries no serde).
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "Stance", rename_all = "snake_case")]
+enum StanceDef {
     Left,
+    Right,
+}
+
+/// serde view of `Option<Stance>`.
+mod opt_stance {
+    use super::{Stance, StanceDef};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct W(#[serde(with = "StanceDef")] Stance);
+
+    pub fn serialize<S: Serializer>(v: &Option<Stance>, s: S) -> Result<S::Ok, S::Error> {
+        v.map(W).serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Stance>, D::Error> {
+        Ok(Option::<W>::deserialize(d)?.map(|w| w.0))
+    }
 }
 
 /// One stance domain: named outputs and their Bezier coefficients.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Domain {
     /// Stance leg of this domain.
+    #[serde(with = "StanceDef")]
     pub stance: Stance,
     /// Output names, in the source's order (one per coefficient row).
     pub outputs: Vec<String>,
@@ -128,7 +146,7 @@ pub struct Domain {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase: Option<Phase>,
     /// `Some("right")` when this domain was made by relabeling the other one.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_stance")]
     pub relabeled_from: Option<Stance>,
     /// RMS residual per output of the Bezier fit to the samples, when fitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]

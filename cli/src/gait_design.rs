@@ -1,10 +1,10 @@
 //! `mtc gait template | optimize | regenerate-all`: gait design without MATLAB.
 use clap::Args as ClapArgs;
-use mtc::error::{Error, Result};
-use mtc::gait::template::{self, TemplateSpec};
-use mtc::gait::terrain;
-use mtc::gait::Terrain;
-use mtc::project;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::gait::template::{self, TemplateSpec};
+use mtc_tools::gait::terrain;
+use mtc_tools::gait::Terrain;
+use mtc_tools::project;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -178,7 +178,7 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
             let o = O::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
             let solved = optimize_run(o.o, true)?.unwrap_or_else(|| "solved: (no figures printed)".into());
             summary.push(format!("{name} v={v}: {solved} (wall {:.1} s)", t1.elapsed().as_secs_f64()));
-            let lib: mtc::gait::GaitLibrary = mtc::gait::validate::load(&file)?;
+            let lib: mtc_tools::gait::GaitLibrary = mtc_tools::gait::validate::load(&file)?;
             libs.push((*v, lib));
         }
         let _ = std::fs::remove_dir_all(&tmp);
@@ -201,8 +201,8 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
 
 /// One library from per-speed optimized libraries: a single gait as is, several as a 1-D `vx`
 /// grid (speeds strictly increasing, as `spec_of` checks), each gait's `velocity` its grid value.
-fn combine(name: &str, mut libs: Vec<(f64, mtc::gait::GaitLibrary)>) -> Result<mtc::gait::GaitLibrary> {
-    use mtc::gait::format::{Axis, Grid};
+fn combine(name: &str, mut libs: Vec<(f64, mtc_tools::gait::GaitLibrary)>) -> Result<mtc_tools::gait::GaitLibrary> {
+    use mtc_tools::gait::format::{Axis, Grid};
     if libs.len() == 1 {
         let (_, mut lib) = libs.pop().expect("one library");
         lib.name = name.to_string();
@@ -225,8 +225,8 @@ fn combine(name: &str, mut libs: Vec<(f64, mtc::gait::GaitLibrary)>) -> Result<m
     use sha2::Digest;
     provenance.source = sources.join(" && ");
     provenance.sha256 = sha2::Sha256::digest(provenance.source.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
-    Ok(mtc::gait::GaitLibrary {
-        format: mtc::gait::format::FORMAT.to_string(),
+    Ok(mtc_tools::gait::GaitLibrary {
+        format: mtc_tools::gait::format::FORMAT.to_string(),
         name: name.to_string(),
         terrain,
         grid: Grid { axes: vec![Axis { name: "vx".into(), values: speeds }] },

@@ -2,8 +2,9 @@
 //! Each subcommand execs `python -m mtc_sim ...`; `mtc bench sim` drives it over loopback UDP from Rust.
 use clap::{Args as ClapArgs, Subcommand};
 use mtc::cassie_udp::{self as udp, CassieOut, CassieUserIn, Header, SeqState};
-use mtc::error::{Error, Result};
-use mtc::project;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::project;
+use mtc_tools::wire_json::{OutFrame, UserInFrame};
 use std::io::{BufRead, BufReader, Read};
 use std::net::UdpSocket;
 use std::os::unix::process::CommandExt;
@@ -225,12 +226,6 @@ fn unhex(s: &str) -> Result<Vec<u8>> {
         .collect()
 }
 
-#[derive(serde::Serialize, serde::Deserialize)]
-struct Framed<T> {
-    seq: u8,
-    ack: u8,
-    data: T,
-}
 
 fn pack_test(what: &str) -> Result<()> {
     let mut input = String::new();
@@ -239,24 +234,24 @@ fn pack_test(what: &str) -> Result<()> {
     let size = |e: udp::SizeError| Error::bad(format!("stdin: {e}"));
     match what {
         "out-pack" => {
-            let f: Framed<CassieOut> = serde_json::from_str(&input).map_err(bad)?;
+            let f: OutFrame = serde_json::from_str(&input).map_err(bad)?;
             let mut d = [0u8; udp::OUT_DATAGRAM_LEN];
             udp::pack_out_datagram(Header { seq: f.seq, ack: f.ack }, &f.data, &mut d);
             println!("{}", hex(&d));
         }
         "out-unpack" => {
             let (h, s) = udp::unpack_out_datagram(&unhex(&input)?).map_err(size)?;
-            println!("{}", serde_json::to_string(&Framed { seq: h.seq, ack: h.ack, data: s }).map_err(bad)?);
+            println!("{}", serde_json::to_string(&OutFrame { seq: h.seq, ack: h.ack, data: s }).map_err(bad)?);
         }
         "in-pack" => {
-            let f: Framed<CassieUserIn> = serde_json::from_str(&input).map_err(bad)?;
+            let f: UserInFrame = serde_json::from_str(&input).map_err(bad)?;
             let mut d = [0u8; udp::USER_IN_DATAGRAM_LEN];
             udp::pack_user_in_datagram(Header { seq: f.seq, ack: f.ack }, &f.data, &mut d);
             println!("{}", hex(&d));
         }
         "in-unpack" => {
             let (h, u) = udp::unpack_user_in_datagram(&unhex(&input)?).map_err(size)?;
-            println!("{}", serde_json::to_string(&Framed { seq: h.seq, ack: h.ack, data: u }).map_err(bad)?);
+            println!("{}", serde_json::to_string(&UserInFrame { seq: h.seq, ack: h.ack, data: u }).map_err(bad)?);
         }
         _ => return Err(Error::bad(format!("pack-test {what:?}: expected out-pack, out-unpack, in-pack or in-unpack"))),
     }

@@ -6,9 +6,9 @@
 //! (`mtc::model`) on the same configurations and compares. Last line: `max_rel_error: X`
 //! (`--json`: one JSON object holding `max_rel_error`).
 use clap::{Args as ClapArgs, Subcommand};
-use mtc::error::{Error, Result};
+use mtc_tools::error::{Error, Result};
 use mtc::model::{self, Kinematics, MatQ, Stance, VecQ, Workspace};
-use mtc::project;
+use mtc_tools::project;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 

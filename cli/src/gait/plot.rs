@@ -1,13 +1,13 @@
 //! `mtc gait plot`: each output over the phase, right and left stance, as a PNG. Rust evaluates
-//! the curves (the runtime's [`mtc::gait::eval`]); `codegen/mtc_codegen/plot_gait.py`
+//! the curves (the runtime's [`mtc_tools::gait::eval`]); `codegen/mtc_codegen/plot_gait.py`
 //! (matplotlib, in `.venv`) draws them from JSON on stdin and writes the PNG to stdout; the PNG
 //! is then written atomically.
 use super::{load, parse_velocity, representative};
 use clap::Args;
 use mtc::bezier::Eval;
-use mtc::error::{Error, Result};
-use mtc::gait::{eval, Stance};
-use mtc::project::{python_module, write_atomic};
+use mtc_tools::error::{Error, Result};
+use mtc_tools::gait::{eval, Stance};
+use mtc_tools::project::{python_module, write_atomic};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;

@@ -2,19 +2,19 @@
 //! file under `gait/`; to add a command: one variant with a doc comment and `after_help`
 //! example, one match arm.
 use clap::{Args as ClapArgs, Subcommand};
-use mtc::error::{Error, Result};
-use mtc::gait::import::{import, Format};
-use mtc::gait::samples::{fit_library, SamplesFile, SAMPLES_FORMAT};
-use mtc::gait::validate::{from_value_with_path, parse_json};
-use mtc::gait::{GaitLibrary, Provenance, Stance, Terrain};
-use mtc::project::write_atomic;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::gait::import::{import, Format};
+use mtc_tools::gait::samples::{fit_library, SamplesFile, SAMPLES_FORMAT};
+use mtc_tools::gait::validate::{from_value_with_path, parse_json};
+use mtc_tools::gait::{GaitLibrary, Provenance, Stance, Terrain};
+use mtc_tools::project::write_atomic;
 use std::path::{Path, PathBuf};
 
 mod eval;
 mod plot;
 mod show;
 
-pub use mtc::gait::load;
+pub use mtc_tools::gait::load;
 
 #[derive(ClapArgs)]
 pub struct Args {

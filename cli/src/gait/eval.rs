@@ -1,10 +1,10 @@
 //! `mtc gait eval`: desired outputs at one phase and velocity, via the runtime's allocation-free
-//! [`mtc::gait::eval`].
+//! [`mtc_tools::gait::eval`].
 use super::{load, parse_stance, parse_velocity};
 use clap::Args;
 use mtc::bezier::Eval;
-use mtc::error::{Error, Result};
-use mtc::gait::{eval, Stance};
+use mtc_tools::error::{Error, Result};
+use mtc_tools::gait::{eval, Stance};
 use serde::Serialize;
 use std::path::PathBuf;
 

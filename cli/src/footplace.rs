@@ -1,10 +1,10 @@
 //! `mtc footplace`: lateral foot placement for one state (`lut` or `direct` method), or the
 //! table's axes and ranges.
 use clap::{Args as ClapArgs, ValueEnum};
-use mtc::error::{Error, Result};
-use mtc::foot_placement::{self, lut, registry, LateralModel, Query};
-use mtc::gait::{GaitLibrary, Stance};
-use mtc::project;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::foot_placement::{self, lut, registry, LateralModel, Query};
+use mtc_tools::gait::{GaitLibrary, Stance};
+use mtc_tools::project;
 
 #[derive(Clone, Copy, ValueEnum)]
 pub enum Method {
@@ -193,14 +193,14 @@ pub fn bench(terrain: Option<String>, per_batch: usize, batches: usize) -> Resul
     let terrain = match terrain {
         Some(t) => t,
         None => {
-            let av: Vec<&str> = mtc::foot_placement::registry::available().collect();
+            let av: Vec<&str> = mtc_tools::foot_placement::registry::available().collect();
             let t = if av.contains(&"flat") { "flat" } else { av.first().copied().unwrap_or("flat") };
             t.to_string()
         }
     };
     let t = table_of(&terrain)?;
     let model = model_of(&terrain)?;
-    let r = mtc::foot_placement::bench::run(&model, &t, per_batch.max(1), batches.max(1));
+    let r = mtc_tools::foot_placement::bench::run(&model, &t, per_batch.max(1), batches.max(1));
     println!("footplace bench: terrain {terrain}, {} random queries x {} batches, median ns per evaluation", r.per_batch, r.batches);
     println!("direct_ns: {:.1}", r.direct_ns);
     println!("ratio direct/lut: {:.1}", r.direct_ns / r.lut_ns);

@@ -1,8 +1,8 @@
 //! `mtc gait show`: a library as readable tables (or JSON).
 use super::{load, representative};
-use mtc::error::{Error, Result};
-use mtc::gait::{Domain, Gait, GaitLibrary, Stance};
-use mtc::project::emit;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::gait::{Domain, Gait, GaitLibrary, Stance};
+use mtc_tools::project::emit;
 use std::path::Path;
 
 /// Appends one formatted line to a `String` (the tables are built first, then written at once).

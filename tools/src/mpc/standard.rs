@@ -1,7 +1,7 @@
 //! The QP of a [`QpData`] in standard dense form over `z = [x_0..x_N, x_imp, u_0..u_{N−1}]`:
 //! `min ½ zᵀPz + qᵀz  s.t.  A_eq z = b_eq,  lb <= z <= ub` (constant term dropped), for
 //! independent re-solving (`mtc mpc solve --json`, tests). Offline only: allocates.
-use super::problem::QpData;
+use mtc::mpc::problem::QpData;
 
 /// Dense standard form (row-major matrices).
 #[derive(Debug, Clone, PartialEq)]

@@ -1,7 +1,7 @@
 //! `mtc gen`: regenerates `generated/` from `trajectories/` through the Python codegen, or checks it.
 use clap::Args as ClapArgs;
-use mtc::error::{Error, Result};
-use mtc::project;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::project;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 

@@ -3,11 +3,13 @@ use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The project root: `$MTC_ROOT`, else the folder this crate was built from.
+/// The project root: `$MTC_ROOT`, else the workspace this crate was built from (the parent of
+/// `tools/`).
 pub fn root() -> PathBuf {
-    std::env::var_os("MTC_ROOT")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
+    std::env::var_os("MTC_ROOT").map(PathBuf::from).unwrap_or_else(|| {
+        let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+        here.parent().unwrap_or(here).to_path_buf()
+    })
 }
 
 /// The Python interpreter for codegen and sim: `$MTC_PYTHON`, else `<root>/.venv/bin/python`.

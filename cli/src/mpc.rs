@@ -2,10 +2,10 @@
 //! the predicted states and the QP it solved (for independent re-solving), and the
 //! `mtc bench mpc` benchmark (reference vs default on the same inputs).
 use clap::{Args as ClapArgs, Subcommand, ValueEnum};
-use mtc::error::{Error, Result};
+use mtc_tools::error::{Error, Result};
 use mtc::impact::ImpactMap;
-use mtc::mpc::{standard::standard, Mpc, SolverKind, Status};
-use mtc::project::emit;
+use mtc_tools::mpc::{standard::standard, Mpc, SolverKind, Status};
+use mtc_tools::project::emit;
 use serde_json::json;
 use std::time::Instant;
 
@@ -111,24 +111,21 @@ fn solve(a: SolveArgs) -> Result<()> {
     if !a.json {
         return emit(&format!(
             "terrain {} solver {} status {} solve_us {:.1}\nk_imp {} tau[0] {:.6} N m\n",
-            mpc.name,
+            mpc.name(),
             kind_name(kind),
             status.name(),
             us,
-            mpc.qp.k_imp,
+            mpc.qp().k_imp,
             tau[0]
         ));
     }
-    let qp = &mpc.qp;
+    let qp = mpc.qp();
     let stages: Vec<serde_json::Value> =
         (0..qp.n).map(|k| json!({"dt": qp.dt[k], "r_c": qp.r_c[k], "A": m2(&qp.a[k]), "b": qp.b[k]})).collect();
     let st = standard(qp);
-    let x_imp = match kind {
-        SolverKind::Default => mpc.default.x_imp,
-        SolverKind::Reference => mpc.reference.x_imp,
-    };
+    let x_imp = mpc.x_imp(kind);
     let out = json!({
-        "terrain": mpc.name,
+        "terrain": mpc.name(),
         "solver": kind_name(kind),
         "status": status.name(),
         "solve_us": us,
@@ -176,7 +173,7 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
         return Err(Error::bad("--cases: must be at least 1"));
     }
     let mut mpc = Mpc::new(terrain).map_err(Error::bad)?;
-    let inputs = mtc::mpc::random_cases(&mpc.consts, cases, 7);
+    let inputs = mtc_tools::mpc::random_cases(mpc.consts(), cases, 7);
     let mut tr = Vec::with_capacity(cases);
     let mut td = Vec::with_capacity(cases);
     let mut tdata = Vec::with_capacity(cases);
@@ -184,7 +181,7 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let mut maxdiff: f64 = 0.0;
     // cases a solver did not solve to optimality (their torques are left out of max |delta tau|)
     let (mut bad_ref, mut bad_def) = (0usize, 0usize);
-    let mut tau_ref = vec![0.0; mpc.consts.n];
+    let mut tau_ref = vec![0.0; mpc.consts().n];
     eprintln!("bench mpc: {terrain}, {cases} cases");
     for p in &inputs {
         let t0 = Instant::now();

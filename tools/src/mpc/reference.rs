@@ -1,12 +1,23 @@
 //! The `reference` solver: the paper's configuration, CasADi `sqpmethod` + `qrqp`, as generated C
-//! (`mtc_mpc_ref` in generated/mpc/, one for all terrains), over the same [`QpData`] as the
-//! default solver. Its NLP parameter is
+//! (`mtc_mpc_ref` in generated/mpc/, one for all terrains, compiled by `tools/build.rs`), over
+//! the same [`QpData`] as the core's Riccati solver. Its NLP parameter is
 //! the tick's problem data (layout in codegen/mtc_codegen/mpc.py `Problem.nlp`), so both solvers
 //! solve the identical problem. The NLP's variables are `[x_0..x_N, u_0..u_{N−1}]` (x_imp
 //! eliminated, `x_imp = M x_{k_imp} + c`). Buffers are allocated once; a solve allocates nothing.
-use super::problem::{CasadiCall, QpData};
-use super::registry::Entry;
-use super::Status;
+use mtc::mpc::problem::{CasadiCall, QpData};
+use mtc::mpc::Status;
+
+/// Raw bindings to `generated/mpc/` (compiled by `tools/build.rs`).
+#[allow(non_camel_case_types, non_snake_case, non_upper_case_globals, dead_code, clippy::all)]
+pub mod ffi {
+    include!(concat!(env!("OUT_DIR"), "/gen_mpc.rs"));
+}
+
+/// `[N, NLP parameter length]` the shared reference solver was generated for.
+pub fn consts() -> &'static [f64] {
+    // SAFETY: an immutable `static const double[]` defined in the generated mtc_mpc_ref_consts.c.
+    unsafe { &*std::ptr::addr_of!(ffi::mtc_mpc_ref_consts) }
+}
 
 /// Serializes calls into the generated reference solvers (static solver memory in the C).
 static REF_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -43,10 +54,10 @@ pub struct Reference {
 }
 
 impl Reference {
-    /// Buffers for terrain `e` with `n` intervals (allocates; call at set-up). Fails when the
-    /// shared reference solver was generated for another N.
-    pub fn new(e: &Entry, n: usize) -> Result<Reference, String> {
-        let rc = (e.reference_consts)();
+    /// Buffers for `n` intervals (allocates; call at set-up). Fails when the shared reference
+    /// solver was generated for another N.
+    pub fn new(n: usize) -> Result<Reference, String> {
+        let rc = consts();
         if rc.len() != 2 || rc[0] as usize != n || rc[1] as usize != npd(n) {
             return Err(format!("the reference solver (generated/mpc) is for N = {}, the terrain has N = {n} (regenerate with `mtc gen`)", rc.first().copied().unwrap_or(f64::NAN)));
         }
@@ -54,7 +65,7 @@ impl Reference {
         let ng = 2 * n + 2;
         Ok(Reference {
             n,
-            call: CasadiCall::new(e.reference, e.reference_work),
+            call: CasadiCall::new(ffi::mtc_mpc_ref, ffi::mtc_mpc_ref_work),
             z0: vec![0.0; nz],
             pd: vec![0.0; npd(n)],
             lbx: vec![f64::NEG_INFINITY; nz],

@@ -2,7 +2,7 @@
 //! measured in the same run); its last line is the headline figure (`speedup: X`, `lut_ns: X`, ...).
 //! Each variant delegates to the module of the part it measures.
 use clap::{Args as ClapArgs, Subcommand};
-use mtc::error::Result;
+use mtc_tools::error::Result;
 
 use crate::footplace;
 
