@@ -1,23 +1,20 @@
-//! Build script of the core crate `mtc`: compiles the checked-in generated C under `generated/`.
+//! Build script of the core crate `mtc`.
 //!
-//! Every sub-folder of `generated/` that holds `.c` files (except `mpc/`, the reference MPC
-//! solver, which `tools/build.rs` compiles into mtc-tools) becomes one static library
-//! (`mtc_gen_<ident>`, compiled by `cc` with warnings on and `-O3`) and one bindgen module
-//! (`mtc::ffi::<ident>`, from the folder's `.h` files). `<ident>` is the folder name with `-`
-//! replaced by `_` (`incline-8` -> `incline_8`), so generated C symbols must carry a per-folder
-//! prefix to stay unique in the final binary.
+//! - `generated/model/` (the control model's CasADi C, the only C of the core) becomes the
+//!   static library `mtc_gen_model` (cc, warnings on, `-O3`) and the bindgen module
+//!   `mtc::ffi::model`. `generated/mpc/` (the reference MPC solver) is compiled by
+//!   `tools/build.rs` into mtc-tools instead.
+//! - Each terrain folder's registry `generated/<terrain>/terrain.rs` (pure Rust data) is included
+//!   as `mtc::terrain::generated::<ident>`, and `mtc::terrain::TERRAINS` lists them.
 //!
-//! Per-terrain firmware: `MTC_TERRAINS=flat,incline-8 cargo build --release` compiles only
-//! those terrain folders (plus `model/`, always needed). Unset: every folder.
-//! For each compiled folder the build sets `cfg(mtc_gen = "<ident>")`. Folders holding the MPC
-//! codegen (`mtc_<ident>_mpc_data.c`) are listed in `$OUT_DIR/mpc_registry.rs`, the terrain
-//! registry of `mtc::mpc::registry` (so terrains not compiled in are simply absent).
-//! Reruns only when `generated/` or `MTC_TERRAINS` changes.
+//! Per-terrain firmware: `MTC_TERRAINS=flat,incline-8 cargo build --release` includes only those
+//! terrains (the model is always compiled). Unset: every terrain. Reruns only when `generated/`
+//! or `MTC_TERRAINS` changes.
 use std::env;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// Folders compiled whatever `MTC_TERRAINS` says.
+/// Folders whose C is compiled into the core (whatever `MTC_TERRAINS` says).
 const ALWAYS: &[&str] = &["model"];
 /// Folders another crate compiles (`mpc/`: the reference solver, in mtc-tools).
 const ELSEWHERE: &[&str] = &["mpc"];
@@ -40,7 +37,6 @@ fn main() {
     let gen = root.join("generated");
     println!("cargo:rerun-if-changed=generated");
     println!("cargo:rerun-if-env-changed=MTC_TERRAINS");
-    println!("cargo::rustc-check-cfg=cfg(mtc_gen, values(any()))");
 
     let selected: Option<Vec<String>> = env::var("MTC_TERRAINS").ok().map(|s| {
         s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect()
@@ -53,27 +49,31 @@ fn main() {
 
     let mut mods = String::new();
     let mut compiled = Vec::new();
-    // Terrain MPC registry (runtime/mpc/registry.rs): one entry per compiled folder that holds
-    // the MPC codegen's `mtc_<ident>_mpc_data.c`.
-    let mut mpc_registry = String::from("&[\n");
+    let mut terrains = String::new();
+    let mut all = Vec::new();
     for dir in dirs {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         if ELSEWHERE.contains(&name.as_str()) {
             continue;
         }
-        let always = ALWAYS.contains(&name.as_str());
-        if !always {
+        let ident = name.replace('-', "_");
+        let registry = dir.join("terrain.rs");
+        if registry.is_file() {
             if let Some(sel) = &selected {
                 if !sel.iter().any(|s| s == &name) {
                     continue;
                 }
             }
+            terrains.push_str(&format!(
+                "/// Terrain `{name}` (`generated/{name}/terrain.rs`).\npub mod {ident} {{ include!({:?}); }}\n",
+                registry.display().to_string()
+            ));
+            all.push(format!("&{ident}::TERRAIN"));
         }
         let c_files = files_with_ext(&dir, "c");
-        if c_files.is_empty() {
+        if c_files.is_empty() || !ALWAYS.contains(&name.as_str()) {
             continue;
         }
-        let ident = name.replace('-', "_");
         cc::Build::new()
             .files(&c_files)
             .include(&dir)
@@ -103,23 +103,16 @@ fn main() {
         mods.push_str(&format!(
             "#[allow(non_camel_case_types, non_snake_case, non_upper_case_globals, dead_code, clippy::all)]\npub mod {ident} {{ include!(concat!(env!(\"OUT_DIR\"), \"/gen_{ident}.rs\")); }}\n"
         ));
-        println!("cargo:rustc-cfg=mtc_gen=\"{ident}\"");
-        if dir.join(format!("mtc_{ident}_mpc_data.c")).is_file() {
-            let f = |s: &str| format!("mtc_{ident}_mpc_{s}");
-            mpc_registry.push_str(&format!(
-                "    mpc_entry!({ident}, {name:?}, {}, {}, {}),\n",
-                f("consts"),
-                f("data"),
-                f("data_work")
-            ));
-        }
         compiled.push(name);
     }
     let list: Vec<String> = compiled.iter().map(|n| format!("{n:?}")).collect();
     mods.push_str(&format!("/// Folders of `generated/` compiled into this build.\npub const COMPILED: &[&str] = &[{}];\n", list.join(", ")));
     fs::write(out.join("generated_mods.rs"), mods).expect("write generated_mods.rs");
-    mpc_registry.push_str("]\n");
-    fs::write(out.join("mpc_registry.rs"), mpc_registry).expect("write mpc_registry.rs");
+    terrains.push_str(&format!(
+        "/// Every terrain included in this build, sorted by name.\npub static ALL: &[&crate::terrain::Terrain] = &[{}];\n",
+        all.join(", ")
+    ));
+    fs::write(out.join("terrains.rs"), terrains).expect("write terrains.rs");
 }
 
 fn regex_escape(s: &str) -> String {

@@ -2,114 +2,175 @@
 //! payload) and `cassie_user_in_t` (controller -> robot, 58-byte payload), each behind a 2-byte header
 //! `[own sequence number, last sequence number received from the peer]`.
 //!
-//! Wire format: little-endian, unpadded, every floating-point field as f32. Every offset and size of
-//! DESIGN.md is a named constant below. Packing and unpacking work on fixed-size byte arrays, allocate
-//! nothing and never panic; a datagram of the wrong size is rejected with [`SizeError`].
+//! Wire format: little-endian, unpadded, every floating-point field as f32. Every offset and size
+//! is a named constant below, taken from the generated layout (`mtc::robot::protocol`, from
+//! `codegen/cassie.yaml`; unit tests check them against DESIGN.md's table). Packing and
+//! unpacking work on fixed-size byte arrays, allocate nothing and never panic; a datagram of the
+//! wrong size is rejected with [`Fault::BadPacketSize`].
+//!
+//! The wire carries every joint angle in the robot's (Agility's) convention; [`decode`] turns a
+//! `cassie_out_t` into a [`RobotState`] in the control model's (SDF) coordinates and
+//! [`encode`] turns model-convention torques into a `cassie_user_in_t`: the one conversion of the
+//! controller's side (`wire = WIRE_SIGN * model + WIRE_OFFSET`, velocities and torques by the sign
+//! only; DESIGN.md, "Joint angles on the wire are the robot's").
 //! Units: positions rad (joint side), velocities rad/s, torques N m (joint side), gyro rad/s in the
 //! pelvis frame, acceleration m/s^2 in the pelvis frame with gravity included (+9.81 on z at rest),
 //! orientation a unit quaternion (w, x, y, z).
 
+use crate::robot::protocol as p;
+use crate::Fault;
+
+pub use crate::robot_state::{decode, encode, to_model, to_wire, Command, RobotState, LEG_JOINTS, MAX_JOINT_SPEED, MOTOR_JOINT, RANGE_MARGIN};
+
 /// Header bytes in front of every payload: `[own seq, last received seq]`.
-pub const HEADER_LEN: usize = 2;
+pub const HEADER_LEN: usize = p::HEADER_LEN;
 /// `cassie_out_t` payload size (bytes).
-pub const OUT_LEN: usize = 697;
+pub const OUT_LEN: usize = p::cassie_out_t::SIZE;
 /// `cassie_user_in_t` payload size (bytes).
-pub const USER_IN_LEN: usize = 58;
+pub const USER_IN_LEN: usize = p::cassie_user_in_t::SIZE;
 /// Robot-to-controller datagram size (header + `cassie_out_t`).
 pub const OUT_DATAGRAM_LEN: usize = HEADER_LEN + OUT_LEN;
 /// Controller-to-robot datagram size (header + `cassie_user_in_t`).
 pub const USER_IN_DATAGRAM_LEN: usize = HEADER_LEN + USER_IN_LEN;
 /// The robot (or simulator) listens here.
-pub const ROBOT_PORT: u16 = 25000;
+pub const ROBOT_PORT: u16 = p::ROBOT_PORT;
 /// The controller conventionally binds here.
-pub const CONTROLLER_PORT: u16 = 25001;
+pub const CONTROLLER_PORT: u16 = p::CONTROLLER_PORT;
 
 /// Motors in `torque[]` order: L hip roll, L hip yaw, L hip pitch, L knee, L toe, then the same for R.
-pub const NUM_MOTORS: usize = 10;
+pub const NUM_MOTORS: usize = crate::robot::NUM_MOTORS;
 /// Drives per leg, in order hip roll, hip yaw, hip pitch, knee, foot (toe).
-pub const DRIVES_PER_LEG: usize = 5;
-/// Index of each drive within a leg (and within each half of `torque[]`).
+pub const DRIVES_PER_LEG: usize = p::leg::DRIVES_LEN;
+/// Index of the hip roll drive within a leg (and within each half of `torque[]`).
 pub const HIP_ROLL: usize = 0;
+/// Index of the hip yaw drive.
 pub const HIP_YAW: usize = 1;
+/// Index of the hip pitch drive.
 pub const HIP_PITCH: usize = 2;
+/// Index of the knee drive.
 pub const KNEE: usize = 3;
+/// Index of the foot (toe) drive.
 pub const FOOT: usize = 4;
 
-// ---- cassie_user_in_t (offsets within the payload) ----
+// ---- cassie_user_in_t (offsets within the payload; generated from codegen/cassie.yaml) ----
 /// `torque` f32[10].
-pub const USER_IN_TORQUE: usize = 0;
+pub const USER_IN_TORQUE: usize = p::cassie_user_in_t::TORQUE;
 /// `telemetry` i16[9].
-pub const USER_IN_TELEMETRY: usize = 40;
-pub const NUM_TELEMETRY: usize = 9;
+pub const USER_IN_TELEMETRY: usize = p::cassie_user_in_t::TELEMETRY;
+/// Telemetry words.
+pub const NUM_TELEMETRY: usize = p::cassie_user_in_t::TELEMETRY_LEN;
 
 // ---- cassie_out_t (offsets within the payload) ----
-pub const OUT_ETHERCAT_STATUS: usize = 0; // i32[6]
-pub const OUT_ETHERCAT_NOTIFICATIONS: usize = 24; // i32[21]
-pub const OUT_TASK_EXECUTION_TIME: usize = 108; // f32
-pub const OUT_OVERLOAD_COUNTER: usize = 112; // u32
-pub const OUT_CPU_TEMPERATURE: usize = 116; // f32
-pub const OUT_BATTERY_DATA_GOOD: usize = 120; // u8
-pub const OUT_BATTERY_STATE_OF_CHARGE: usize = 121; // f32
-pub const OUT_BATTERY_VOLTAGE: usize = 125; // f32[12]
-pub const OUT_BATTERY_CURRENT: usize = 173; // f32
-pub const OUT_BATTERY_TEMPERATURE: usize = 177; // f32[4]
-pub const OUT_RADIO_RECEIVER_SIGNAL_GOOD: usize = 193; // u8
-pub const OUT_RADIO_MEDULLA_SIGNAL_GOOD: usize = 194; // u8
-pub const OUT_RADIO_CHANNEL: usize = 195; // f32[16]
-pub const OUT_VN_DATA_GOOD: usize = 259; // u8
-pub const OUT_VN_VPE_STATUS: usize = 260; // u16
-pub const OUT_VN_PRESSURE: usize = 262; // f32
-pub const OUT_VN_TEMPERATURE: usize = 266; // f32
-pub const OUT_VN_MAGNETIC_FIELD: usize = 270; // f32[3]
-pub const OUT_VN_ANGULAR_VELOCITY: usize = 282; // f32[3]
-pub const OUT_VN_LINEAR_ACCELERATION: usize = 294; // f32[3]
-pub const OUT_VN_ORIENTATION: usize = 306; // f32[4] w, x, y, z
-pub const OUT_PELVIS_MEDULLA_COUNTER: usize = 322; // u8
-pub const OUT_PELVIS_MEDULLA_CPU_LOAD: usize = 323; // u16
-pub const OUT_PELVIS_BLEEDER_STATE: usize = 325; // u8
-pub const OUT_PELVIS_LEFT_REED: usize = 326; // u8
-pub const OUT_PELVIS_RIGHT_REED: usize = 327; // u8
-pub const OUT_PELVIS_VTM_TEMPERATURE: usize = 328; // f32
-pub const OUT_LEFT_LEG: usize = 332; // leg block
-pub const OUT_RIGHT_LEG: usize = 510; // leg block
-pub const OUT_IS_CALIBRATED: usize = 688; // u8
-pub const OUT_MESSAGES: usize = 689; // i16[4]
-pub const NUM_RADIO_CHANNELS: usize = 16;
+use p::{battery as bat, cassie_out_t as o, pelvis as pel, radio as rad, vector_nav as vn};
+/// i32[6].
+pub const OUT_ETHERCAT_STATUS: usize = o::ETHER_CAT_STATUS;
+/// i32[21].
+pub const OUT_ETHERCAT_NOTIFICATIONS: usize = o::ETHER_CAT_NOTIFICATIONS;
+/// f32.
+pub const OUT_TASK_EXECUTION_TIME: usize = o::TASK_EXECUTION_TIME;
+/// u32.
+pub const OUT_OVERLOAD_COUNTER: usize = o::OVERLOAD_COUNTER;
+/// f32.
+pub const OUT_CPU_TEMPERATURE: usize = o::CPU_TEMPERATURE;
+/// u8.
+pub const OUT_BATTERY_DATA_GOOD: usize = o::BATTERY + bat::DATA_GOOD;
+/// f32.
+pub const OUT_BATTERY_STATE_OF_CHARGE: usize = o::BATTERY + bat::STATE_OF_CHARGE;
+/// f32[12].
+pub const OUT_BATTERY_VOLTAGE: usize = o::BATTERY + bat::VOLTAGE;
+/// f32.
+pub const OUT_BATTERY_CURRENT: usize = o::BATTERY + bat::CURRENT;
+/// f32[4].
+pub const OUT_BATTERY_TEMPERATURE: usize = o::BATTERY + bat::TEMPERATURE;
+/// u8.
+pub const OUT_RADIO_RECEIVER_SIGNAL_GOOD: usize = o::RADIO + rad::RECEIVER_SIGNAL_GOOD;
+/// u8.
+pub const OUT_RADIO_MEDULLA_SIGNAL_GOOD: usize = o::RADIO + rad::MEDULLA_SIGNAL_GOOD;
+/// f32[16].
+pub const OUT_RADIO_CHANNEL: usize = o::RADIO + rad::CHANNEL;
+/// u8.
+pub const OUT_VN_DATA_GOOD: usize = o::VECTOR_NAV + vn::DATA_GOOD;
+/// u16.
+pub const OUT_VN_VPE_STATUS: usize = o::VECTOR_NAV + vn::VPE_STATUS;
+/// f32.
+pub const OUT_VN_PRESSURE: usize = o::VECTOR_NAV + vn::PRESSURE;
+/// f32.
+pub const OUT_VN_TEMPERATURE: usize = o::VECTOR_NAV + vn::TEMPERATURE;
+/// f32[3].
+pub const OUT_VN_MAGNETIC_FIELD: usize = o::VECTOR_NAV + vn::MAGNETIC_FIELD;
+/// f32[3].
+pub const OUT_VN_ANGULAR_VELOCITY: usize = o::VECTOR_NAV + vn::ANGULAR_VELOCITY;
+/// f32[3].
+pub const OUT_VN_LINEAR_ACCELERATION: usize = o::VECTOR_NAV + vn::LINEAR_ACCELERATION;
+/// f32[4] w, x, y, z.
+pub const OUT_VN_ORIENTATION: usize = o::VECTOR_NAV + vn::ORIENTATION;
+/// u8.
+pub const OUT_PELVIS_MEDULLA_COUNTER: usize = o::PELVIS + pel::MEDULLA_COUNTER;
+/// u16.
+pub const OUT_PELVIS_MEDULLA_CPU_LOAD: usize = o::PELVIS + pel::MEDULLA_CPU_LOAD;
+/// u8.
+pub const OUT_PELVIS_BLEEDER_STATE: usize = o::PELVIS + pel::BLEEDER_STATE;
+/// u8.
+pub const OUT_PELVIS_LEFT_REED: usize = o::PELVIS + pel::LEFT_REED_SWITCH_STATE;
+/// u8.
+pub const OUT_PELVIS_RIGHT_REED: usize = o::PELVIS + pel::RIGHT_REED_SWITCH_STATE;
+/// f32.
+pub const OUT_PELVIS_VTM_TEMPERATURE: usize = o::PELVIS + pel::VTM_TEMPERATURE;
+/// Leg block.
+pub const OUT_LEFT_LEG: usize = o::LEFT_LEG;
+/// Leg block.
+pub const OUT_RIGHT_LEG: usize = o::RIGHT_LEG;
+/// u8.
+pub const OUT_IS_CALIBRATED: usize = o::IS_CALIBRATED;
+/// i16[4].
+pub const OUT_MESSAGES: usize = o::MESSAGES;
+/// Radio channels.
+pub const NUM_RADIO_CHANNELS: usize = rad::CHANNEL_LEN;
 /// Radio channel holding safe torque off: a value `< 1` means the robot zeroes all torques.
-pub const RADIO_STO_CHANNEL: usize = 8;
+pub const RADIO_STO_CHANNEL: usize = p::RADIO_STO_CHANNEL;
 
 // ---- leg block (offsets within it) ----
-pub const LEG_LEN: usize = 178;
-pub const DRIVE_LEN: usize = 30;
-pub const DRIVE_STATUS_WORD: usize = 0; // u16
-pub const DRIVE_POSITION: usize = 2; // f32
-pub const DRIVE_VELOCITY: usize = 6; // f32
-pub const DRIVE_TORQUE: usize = 10; // f32
-pub const DRIVE_TEMPERATURE: usize = 14; // f32
-pub const DRIVE_DC_LINK_VOLTAGE: usize = 18; // f32
-pub const DRIVE_TORQUE_LIMIT: usize = 22; // f32
-pub const DRIVE_GEAR_RATIO: usize = 26; // f32
-pub const LEG_SHIN_POSITION: usize = 150; // f32
-pub const LEG_SHIN_VELOCITY: usize = 154;
-pub const LEG_TARSUS_POSITION: usize = 158;
-pub const LEG_TARSUS_VELOCITY: usize = 162;
-pub const LEG_FOOT_POSITION: usize = 166;
-pub const LEG_FOOT_VELOCITY: usize = 170;
-pub const LEG_MEDULLA_COUNTER: usize = 174; // u8
-pub const LEG_MEDULLA_CPU_LOAD: usize = 175; // u16
-pub const LEG_REED_SWITCH_STATE: usize = 177; // u8
+/// Size of a leg block.
+pub const LEG_LEN: usize = p::leg::SIZE;
+/// Size of a drive block.
+pub const DRIVE_LEN: usize = p::drive::SIZE;
+/// u16.
+pub const DRIVE_STATUS_WORD: usize = p::drive::STATUS_WORD;
+/// f32.
+pub const DRIVE_POSITION: usize = p::drive::POSITION;
+/// f32.
+pub const DRIVE_VELOCITY: usize = p::drive::VELOCITY;
+/// f32.
+pub const DRIVE_TORQUE: usize = p::drive::TORQUE;
+/// f32.
+pub const DRIVE_TEMPERATURE: usize = p::drive::DRIVE_TEMPERATURE;
+/// f32.
+pub const DRIVE_DC_LINK_VOLTAGE: usize = p::drive::DC_LINK_VOLTAGE;
+/// f32.
+pub const DRIVE_TORQUE_LIMIT: usize = p::drive::TORQUE_LIMIT;
+/// f32.
+pub const DRIVE_GEAR_RATIO: usize = p::drive::GEAR_RATIO;
+/// f32.
+pub const LEG_SHIN_POSITION: usize = p::leg::SHIN_POSITION;
+/// f32.
+pub const LEG_SHIN_VELOCITY: usize = p::leg::SHIN_VELOCITY;
+/// f32.
+pub const LEG_TARSUS_POSITION: usize = p::leg::TARSUS_POSITION;
+/// f32.
+pub const LEG_TARSUS_VELOCITY: usize = p::leg::TARSUS_VELOCITY;
+/// f32.
+pub const LEG_FOOT_POSITION: usize = p::leg::FOOT_POSITION;
+/// f32.
+pub const LEG_FOOT_VELOCITY: usize = p::leg::FOOT_VELOCITY;
+/// u8.
+pub const LEG_MEDULLA_COUNTER: usize = p::leg::MEDULLA_COUNTER;
+/// u16.
+pub const LEG_MEDULLA_CPU_LOAD: usize = p::leg::MEDULLA_CPU_LOAD;
+/// u8.
+pub const LEG_REED_SWITCH_STATE: usize = p::leg::REED_SWITCH_STATE;
 
-/// A datagram of the wrong size (it is dropped, as the robot does).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SizeError {
-    pub expected: usize,
-    pub got: usize,
-}
-
-impl std::fmt::Display for SizeError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "datagram of {} bytes, expected {}", self.got, self.expected)
-    }
+fn size_fault(expected: usize, got: usize) -> Fault {
+    Fault::BadPacketSize { expected, got }
 }
 
 /// The 2-byte datagram header.
@@ -267,18 +328,22 @@ impl CassieOut {
     }
 }
 
-// ---- little-endian field access on fixed arrays (offsets are constants within bounds) ----
+// ---- little-endian field access on fixed arrays. Offsets are constants within the checked
+// sizes, so the fallbacks (0 read, nothing written) are never taken; they keep this panic-free.
 macro_rules! rw {
     ($get:ident, $put:ident, $t:ty, $n:expr) => {
         #[inline]
         fn $get(b: &[u8], o: usize) -> $t {
-            let mut a = [0u8; $n];
-            a.copy_from_slice(&b[o..o + $n]);
-            <$t>::from_le_bytes(a)
+            match b.get(o..o + $n).and_then(|s| <[u8; $n]>::try_from(s).ok()) {
+                Some(a) => <$t>::from_le_bytes(a),
+                None => <$t>::default(),
+            }
         }
         #[inline]
         fn $put(b: &mut [u8], o: usize, v: $t) {
-            b[o..o + $n].copy_from_slice(&v.to_le_bytes());
+            if let Some(s) = b.get_mut(o..o + $n) {
+                s.copy_from_slice(&v.to_le_bytes());
+            }
         }
     };
 }
@@ -287,6 +352,17 @@ rw!(get_i32, put_i32, i32, 4);
 rw!(get_u32, put_u32, u32, 4);
 rw!(get_u16, put_u16, u16, 2);
 rw!(get_i16, put_i16, i16, 2);
+
+#[inline]
+fn get_u8(b: &[u8], o: usize) -> u8 {
+    b.get(o).copied().unwrap_or(0)
+}
+#[inline]
+fn put_u8(b: &mut [u8], o: usize, v: u8) {
+    if let Some(x) = b.get_mut(o) {
+        *x = v;
+    }
+}
 
 fn get_f32s<const N: usize>(b: &[u8], o: usize) -> [f32; N] {
     let mut a = [0f32; N];
@@ -319,9 +395,9 @@ fn pack_leg(leg: &Leg, b: &mut [u8], o: usize) {
     put_f32(b, o + LEG_TARSUS_VELOCITY, leg.tarsus_velocity);
     put_f32(b, o + LEG_FOOT_POSITION, leg.foot_position);
     put_f32(b, o + LEG_FOOT_VELOCITY, leg.foot_velocity);
-    b[o + LEG_MEDULLA_COUNTER] = leg.medulla_counter;
+    put_u8(b, o + LEG_MEDULLA_COUNTER, leg.medulla_counter);
     put_u16(b, o + LEG_MEDULLA_CPU_LOAD, leg.medulla_cpu_load);
-    b[o + LEG_REED_SWITCH_STATE] = leg.reed_switch_state;
+    put_u8(b, o + LEG_REED_SWITCH_STATE, leg.reed_switch_state);
 }
 
 fn unpack_leg(b: &[u8], o: usize) -> Leg {
@@ -345,9 +421,9 @@ fn unpack_leg(b: &[u8], o: usize) -> Leg {
     leg.tarsus_velocity = get_f32(b, o + LEG_TARSUS_VELOCITY);
     leg.foot_position = get_f32(b, o + LEG_FOOT_POSITION);
     leg.foot_velocity = get_f32(b, o + LEG_FOOT_VELOCITY);
-    leg.medulla_counter = b[o + LEG_MEDULLA_COUNTER];
+    leg.medulla_counter = get_u8(b, o + LEG_MEDULLA_COUNTER);
     leg.medulla_cpu_load = get_u16(b, o + LEG_MEDULLA_CPU_LOAD);
-    leg.reed_switch_state = b[o + LEG_REED_SWITCH_STATE];
+    leg.reed_switch_state = get_u8(b, o + LEG_REED_SWITCH_STATE);
     leg
 }
 
@@ -362,16 +438,16 @@ pub fn pack_out(s: &CassieOut, b: &mut [u8; OUT_LEN]) {
     put_f32(b, OUT_TASK_EXECUTION_TIME, s.task_execution_time);
     put_u32(b, OUT_OVERLOAD_COUNTER, s.overload_counter);
     put_f32(b, OUT_CPU_TEMPERATURE, s.cpu_temperature);
-    b[OUT_BATTERY_DATA_GOOD] = s.battery.data_good;
+    put_u8(b, OUT_BATTERY_DATA_GOOD, s.battery.data_good);
     put_f32(b, OUT_BATTERY_STATE_OF_CHARGE, s.battery.state_of_charge);
     put_f32s(b, OUT_BATTERY_VOLTAGE, &s.battery.voltage);
     put_f32(b, OUT_BATTERY_CURRENT, s.battery.current);
     put_f32s(b, OUT_BATTERY_TEMPERATURE, &s.battery.temperature);
-    b[OUT_RADIO_RECEIVER_SIGNAL_GOOD] = s.radio.receiver_signal_good;
-    b[OUT_RADIO_MEDULLA_SIGNAL_GOOD] = s.radio.medulla_signal_good;
+    put_u8(b, OUT_RADIO_RECEIVER_SIGNAL_GOOD, s.radio.receiver_signal_good);
+    put_u8(b, OUT_RADIO_MEDULLA_SIGNAL_GOOD, s.radio.medulla_signal_good);
     put_f32s(b, OUT_RADIO_CHANNEL, &s.radio.channel);
     let vn = &s.vector_nav;
-    b[OUT_VN_DATA_GOOD] = vn.data_good;
+    put_u8(b, OUT_VN_DATA_GOOD, vn.data_good);
     put_u16(b, OUT_VN_VPE_STATUS, vn.vpe_status);
     put_f32(b, OUT_VN_PRESSURE, vn.pressure);
     put_f32(b, OUT_VN_TEMPERATURE, vn.temperature);
@@ -380,24 +456,24 @@ pub fn pack_out(s: &CassieOut, b: &mut [u8; OUT_LEN]) {
     put_f32s(b, OUT_VN_LINEAR_ACCELERATION, &vn.linear_acceleration);
     put_f32s(b, OUT_VN_ORIENTATION, &vn.orientation);
     let p = &s.pelvis;
-    b[OUT_PELVIS_MEDULLA_COUNTER] = p.medulla_counter;
+    put_u8(b, OUT_PELVIS_MEDULLA_COUNTER, p.medulla_counter);
     put_u16(b, OUT_PELVIS_MEDULLA_CPU_LOAD, p.medulla_cpu_load);
-    b[OUT_PELVIS_BLEEDER_STATE] = p.bleeder_state;
-    b[OUT_PELVIS_LEFT_REED] = p.left_reed_switch_state;
-    b[OUT_PELVIS_RIGHT_REED] = p.right_reed_switch_state;
+    put_u8(b, OUT_PELVIS_BLEEDER_STATE, p.bleeder_state);
+    put_u8(b, OUT_PELVIS_LEFT_REED, p.left_reed_switch_state);
+    put_u8(b, OUT_PELVIS_RIGHT_REED, p.right_reed_switch_state);
     put_f32(b, OUT_PELVIS_VTM_TEMPERATURE, p.vtm_temperature);
     pack_leg(&s.left_leg, b, OUT_LEFT_LEG);
     pack_leg(&s.right_leg, b, OUT_RIGHT_LEG);
-    b[OUT_IS_CALIBRATED] = s.is_calibrated;
+    put_u8(b, OUT_IS_CALIBRATED, s.is_calibrated);
     for (i, v) in s.messages.iter().enumerate() {
         put_i16(b, OUT_MESSAGES + 2 * i, *v);
     }
 }
 
 /// Unpacks a `cassie_out_t` payload; wrong size rejected.
-pub fn unpack_out(b: &[u8]) -> Result<CassieOut, SizeError> {
+pub fn unpack_out(b: &[u8]) -> Result<CassieOut, Fault> {
     if b.len() != OUT_LEN {
-        return Err(SizeError { expected: OUT_LEN, got: b.len() });
+        return Err(size_fault(OUT_LEN, b.len()));
     }
     let mut s = CassieOut::default();
     for (i, v) in s.ether_cat_status.iter_mut().enumerate() {
@@ -410,19 +486,19 @@ pub fn unpack_out(b: &[u8]) -> Result<CassieOut, SizeError> {
     s.overload_counter = get_u32(b, OUT_OVERLOAD_COUNTER);
     s.cpu_temperature = get_f32(b, OUT_CPU_TEMPERATURE);
     s.battery = Battery {
-        data_good: b[OUT_BATTERY_DATA_GOOD],
+        data_good: get_u8(b, OUT_BATTERY_DATA_GOOD),
         state_of_charge: get_f32(b, OUT_BATTERY_STATE_OF_CHARGE),
         voltage: get_f32s(b, OUT_BATTERY_VOLTAGE),
         current: get_f32(b, OUT_BATTERY_CURRENT),
         temperature: get_f32s(b, OUT_BATTERY_TEMPERATURE),
     };
     s.radio = Radio {
-        receiver_signal_good: b[OUT_RADIO_RECEIVER_SIGNAL_GOOD],
-        medulla_signal_good: b[OUT_RADIO_MEDULLA_SIGNAL_GOOD],
+        receiver_signal_good: get_u8(b, OUT_RADIO_RECEIVER_SIGNAL_GOOD),
+        medulla_signal_good: get_u8(b, OUT_RADIO_MEDULLA_SIGNAL_GOOD),
         channel: get_f32s(b, OUT_RADIO_CHANNEL),
     };
     s.vector_nav = VectorNav {
-        data_good: b[OUT_VN_DATA_GOOD],
+        data_good: get_u8(b, OUT_VN_DATA_GOOD),
         vpe_status: get_u16(b, OUT_VN_VPE_STATUS),
         pressure: get_f32(b, OUT_VN_PRESSURE),
         temperature: get_f32(b, OUT_VN_TEMPERATURE),
@@ -432,16 +508,16 @@ pub fn unpack_out(b: &[u8]) -> Result<CassieOut, SizeError> {
         orientation: get_f32s(b, OUT_VN_ORIENTATION),
     };
     s.pelvis = Pelvis {
-        medulla_counter: b[OUT_PELVIS_MEDULLA_COUNTER],
+        medulla_counter: get_u8(b, OUT_PELVIS_MEDULLA_COUNTER),
         medulla_cpu_load: get_u16(b, OUT_PELVIS_MEDULLA_CPU_LOAD),
-        bleeder_state: b[OUT_PELVIS_BLEEDER_STATE],
-        left_reed_switch_state: b[OUT_PELVIS_LEFT_REED],
-        right_reed_switch_state: b[OUT_PELVIS_RIGHT_REED],
+        bleeder_state: get_u8(b, OUT_PELVIS_BLEEDER_STATE),
+        left_reed_switch_state: get_u8(b, OUT_PELVIS_LEFT_REED),
+        right_reed_switch_state: get_u8(b, OUT_PELVIS_RIGHT_REED),
         vtm_temperature: get_f32(b, OUT_PELVIS_VTM_TEMPERATURE),
     };
     s.left_leg = unpack_leg(b, OUT_LEFT_LEG);
     s.right_leg = unpack_leg(b, OUT_RIGHT_LEG);
-    s.is_calibrated = b[OUT_IS_CALIBRATED];
+    s.is_calibrated = get_u8(b, OUT_IS_CALIBRATED);
     for (i, v) in s.messages.iter_mut().enumerate() {
         *v = get_i16(b, OUT_MESSAGES + 2 * i);
     }
@@ -457,9 +533,9 @@ pub fn pack_user_in(u: &CassieUserIn, b: &mut [u8; USER_IN_LEN]) {
 }
 
 /// Unpacks a `cassie_user_in_t` payload; wrong size rejected.
-pub fn unpack_user_in(b: &[u8]) -> Result<CassieUserIn, SizeError> {
+pub fn unpack_user_in(b: &[u8]) -> Result<CassieUserIn, Fault> {
     if b.len() != USER_IN_LEN {
-        return Err(SizeError { expected: USER_IN_LEN, got: b.len() });
+        return Err(size_fault(USER_IN_LEN, b.len()));
     }
     let mut u = CassieUserIn { torque: get_f32s(b, USER_IN_TORQUE), ..Default::default() };
     for (i, v) in u.telemetry.iter_mut().enumerate() {
@@ -468,11 +544,14 @@ pub fn unpack_user_in(b: &[u8]) -> Result<CassieUserIn, SizeError> {
     Ok(u)
 }
 
-fn split_header(d: &[u8], payload: usize) -> Result<(Header, &[u8]), SizeError> {
+fn split_header(d: &[u8], payload: usize) -> Result<(Header, &[u8]), Fault> {
     if d.len() != HEADER_LEN + payload {
-        return Err(SizeError { expected: HEADER_LEN + payload, got: d.len() });
+        return Err(size_fault(HEADER_LEN + payload, d.len()));
     }
-    Ok((Header { seq: d[0], ack: d[1] }, &d[HEADER_LEN..]))
+    match d.split_first_chunk::<HEADER_LEN>() {
+        Some((&[seq, ack], rest)) => Ok((Header { seq, ack }, rest)),
+        None => Err(size_fault(HEADER_LEN + payload, d.len())),
+    }
 }
 
 /// Writes the header into the first two bytes of `d`; returns the payload part.
@@ -493,7 +572,7 @@ pub fn pack_out_datagram(h: Header, s: &CassieOut, d: &mut [u8; OUT_DATAGRAM_LEN
 }
 
 /// Unpacks a robot-to-controller datagram; wrong size rejected.
-pub fn unpack_out_datagram(d: &[u8]) -> Result<(Header, CassieOut), SizeError> {
+pub fn unpack_out_datagram(d: &[u8]) -> Result<(Header, CassieOut), Fault> {
     let (h, p) = split_header(d, OUT_LEN)?;
     Ok((h, unpack_out(p)?))
 }
@@ -506,7 +585,7 @@ pub fn pack_user_in_datagram(h: Header, u: &CassieUserIn, d: &mut [u8; USER_IN_D
 }
 
 /// Unpacks a controller-to-robot datagram; wrong size rejected.
-pub fn unpack_user_in_datagram(d: &[u8]) -> Result<(Header, CassieUserIn), SizeError> {
+pub fn unpack_user_in_datagram(d: &[u8]) -> Result<(Header, CassieUserIn), Fault> {
     let (h, p) = split_header(d, USER_IN_LEN)?;
     Ok((h, unpack_user_in(p)?))
 }
@@ -545,7 +624,7 @@ mod tests {
         assert!(unpack_out_datagram(&[0u8; OUT_LEN]).is_err());
         assert_eq!(
             unpack_user_in_datagram(&[0u8; 61]),
-            Err(SizeError { expected: USER_IN_DATAGRAM_LEN, got: 61 })
+            Err(size_fault(USER_IN_DATAGRAM_LEN, 61))
         );
         assert!(unpack_user_in(&[0u8; USER_IN_LEN]).is_ok());
     }

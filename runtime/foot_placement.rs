@@ -5,12 +5,15 @@
 //!
 //! Two methods with the same model and the same answer (within 2 mm over the operating range,
 //! checked by `tests/foot_placement.rs`):
-//! - [`direct`]: Euler-integrates the model now (about 300 Euler steps).
-//! - [`lut::lut`]: trilinear interpolation in the per-terrain table generated offline by
-//!   `codegen/mtc_codegen/footplace.py` (same model, same Euler steps) and compiled from
-//!   `generated/<terrain>/footplace.c`; found through [`registry::table`].
-//! - [`Placer`]: the per-tick wrapper of `lut` for the control loop (never fails: holds the last
-//!   good placement on bad input, counts errors and clamps).
+//! - `direct` (in mtc-tools, `mtc_tools::foot_placement::direct`): Euler-integrates the model
+//!   now (about 300 Euler steps), the reference.
+//! - [`lut::lut`]: trilinear interpolation in a table generated offline by
+//!   `codegen/mtc_codegen/footplace.py` (same model, same Euler steps), one per gait of the
+//!   terrain's velocity grid, in the terrain's registry (`mtc::terrain`,
+//!   `generated/<terrain>/terrain.rs`).
+//! - [`Placer`]: the per-tick wrapper for the control loop: the placements of the grid gaits
+//!   interpolated by the commanded velocity (the same rule as the MPC's orbit), never fails
+//!   (holds the last good placement on bad input), counts errors and clamps.
 //!
 //! # Frames, signs, units
 //! Heading frame of the stance foot: x forward, y left, z up. `y` (m) is the lateral position
@@ -38,8 +41,9 @@
 //! projection of the leg on the y-z plane, whose length is `z_c` to first order; for an orbit
 //! of constant `r_c` and `θ_c = 0` both coincide. `Ḣ(t)` (only used to turn the measured `ẏ`
 //! into `L`) is interpolated linearly between central differences of the samples (one-sided at
-//! the ends), so it is continuous. The orbit is that of the gait with the smallest commanded
-//! velocity norm that has one (ties: lowest index).
+//! the ends), so it is continuous. Each grid gait has its own table from its own orbit;
+//! [`Placer`] interpolates their placements (`y_des`, `L_pred`, `L_des`) with the grid weights
+//! of the commanded velocity.
 //!
 //! # Step-to-step prediction (what the placement changes)
 //! 1. Now: `t₀ = T - time_left`, `φ₀ = y / H(t₀)`, `L₀ = -m H(t₀) ẏ + m y Ḣ(t₀)`
@@ -73,10 +77,10 @@
 //! `y_f = cosh(lT) y + sinh(lT) u/(m H l)`; `tests/foot_placement.rs` checks the Euler
 //! prediction against it to 1e-6.
 pub mod lut;
-pub mod registry;
 
-use crate::Stance;
-use core::fmt;
+use crate::interp::Weights;
+use crate::terrain::{BadTerrain, Terrain};
+use crate::{Fault, Stance};
 
 /// Forward-Euler sub-steps per integrated segment (same as the generator's `N_EULER`).
 pub const N_EULER: usize = 100;
@@ -111,29 +115,11 @@ pub struct Placement {
     pub clamped: bool,
 }
 
-/// Why a placement could not be computed. The caller keeps its last placement (safe value).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FpError {
-    /// An input was NaN or infinite (field name).
-    NonFinite(&'static str),
-    /// `L2 == L1`: the placement does not move the predicted momentum.
-    Degenerate,
-}
-
-impl fmt::Display for FpError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FpError::NonFinite(n) => write!(f, "foot placement: input {n} is not finite"),
-            FpError::Degenerate => f.write_str("foot placement: L2 == L1, placement has no effect on L"),
-        }
-    }
-}
-
 /// Checks every input for NaN/inf.
-pub fn check(q: &Query) -> std::result::Result<(), FpError> {
+pub fn check(q: &Query) -> Result<(), Fault> {
     for (v, n) in [(q.y, "y"), (q.ydot, "ydot"), (q.time_left, "time_left"), (q.vy, "vy")] {
         if !v.is_finite() {
-            return Err(FpError::NonFinite(n));
+            return Err(Fault::FootPlacementInput(n));
         }
     }
     Ok(())
@@ -156,16 +142,16 @@ pub fn l_des(m: f64, h: f64, l: f64, w: f64, t: f64, vy: f64) -> f64 {
 
 /// `L_des` on the line through `(y1, L1)`, `(y2, L2)`: the placement.
 #[inline]
-pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> std::result::Result<f64, FpError> {
+pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> Result<f64, Fault> {
     let d = l2 - l1;
     if d.is_nan() || d.abs() <= 1e-9 {
-        return Err(FpError::Degenerate);
+        return Err(Fault::FootPlacementDegenerate);
     }
     let y = y1 + (l_des - l1) * (y2 - y1) / d;
     if y.is_finite() {
         Ok(y)
     } else {
-        Err(FpError::NonFinite("y_des"))
+        Err(Fault::FootPlacementInput("y_des"))
     }
 }
 
@@ -175,18 +161,21 @@ pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> std::result
 pub enum Status {
     /// A fresh placement from in-range inputs.
     Ok,
-    /// A fresh placement, but an input was clamped to the table.
+    /// A fresh placement, but an input (or the velocity command) was clamped to the table (grid).
     Clamped,
     /// The inputs were rejected; the last good placement was returned (safe value).
-    Held(FpError),
+    Held(Fault),
 }
 
-/// Per-tick wrapper of the `lut` method for the control loop: never fails, holds the last good
-/// placement on bad input, and counts what happened. Allocation-free.
+/// Per-tick foot placement of one terrain for the control loop: the `lut` placements of the
+/// grid gaits next to the commanded velocity, interpolated with the grid weights (at most four
+/// tables), holding the last good placement on bad input, counting errors and clamps.
+/// Allocation-free after [`Placer::new`] (which allocates nothing either).
 #[derive(Debug, Clone, Copy)]
-pub struct Placer<'a> {
-    /// The terrain's table.
-    pub table: lut::Lut<'a>,
+pub struct Placer {
+    terrain: &'static Terrain,
+    weights: Weights,
+    luts: [Option<lut::Lut<'static>>; 4],
     /// Last good placement (starts at the nominal step width for right stance, W).
     pub last: Placement,
     /// Rejected inputs so far.
@@ -195,17 +184,66 @@ pub struct Placer<'a> {
     pub clamps: u32,
 }
 
-impl<'a> Placer<'a> {
-    /// A placer whose safe value before the first good query is the nominal placement `W`
-    /// (right stance; mirrored to `-W` when a left-stance query is held).
-    pub fn new(table: lut::Lut<'a>) -> Self {
-        let w = table.params.step_width;
-        Placer { table, last: Placement { y_des: w, l_pred: 0.0, l_des: 0.0, clamped: false }, errors: 0, clamps: 0 }
+impl Placer {
+    /// A placer at the terrain's representative command, whose safe value before the first
+    /// good query is the nominal placement `W` (right stance; mirrored to `-W` when a
+    /// left-stance query is held). Checks the terrain's data once ([`Terrain::check`]).
+    pub fn new(terrain: &'static Terrain) -> Result<Placer, BadTerrain> {
+        terrain.check()?;
+        let mut p = Placer {
+            terrain,
+            weights: Weights { index: [0; 4], weight: [1.0, 0.0, 0.0, 0.0], len: 1, clamped: false },
+            luts: [None; 4],
+            last: Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: false },
+            errors: 0,
+            clamps: 0,
+        };
+        p.set_velocity(terrain.representative_velocity()).map_err(|_| BadTerrain("gaits: no representative gait"))?;
+        p.last.y_des = p.luts.iter().flatten().next().map_or(0.0, |t| t.params.step_width);
+        Ok(p)
+    }
+
+    /// The commanded velocity `[vx, vy]` (m/s) whose grid gaits are interpolated (clamped at the
+    /// grid's edges). NaN/inf: `FootPlacementInput("velocity")`, nothing changed.
+    pub fn set_velocity(&mut self, v: [f64; 2]) -> Result<(), Fault> {
+        let w = self.terrain.weights(v).ok_or(Fault::FootPlacementInput("velocity"))?;
+        let mut luts = [None; 4];
+        for (slot, &i) in luts.iter_mut().zip(&w.index).take(w.len) {
+            // the terrain was checked in `new`: every table makes a valid view
+            *slot = self.terrain.gaits.get(i).and_then(|g| lut::Lut::of(&g.footplace));
+            if slot.is_none() {
+                return Err(Fault::FootPlacementInput("velocity"));
+            }
+        }
+        self.weights = w;
+        self.luts = luts;
+        Ok(())
+    }
+
+    /// The table of the `k`-th interpolated gait (for inspection; `k < 4`).
+    pub fn table(&self, k: usize) -> Option<&lut::Lut<'static>> {
+        self.luts.get(k).and_then(|t| t.as_ref())
+    }
+
+    /// The placement for `q`: the grid gaits' `lut` placements interpolated by the command.
+    pub fn place(&self, q: &Query) -> Result<Placement, Fault> {
+        let mut out = Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: self.weights.clamped };
+        for (t, &w) in self.luts.iter().zip(&self.weights.weight).take(self.weights.len) {
+            if w == 0.0 {
+                continue;
+            }
+            let p = lut::lut(t.as_ref().ok_or(Fault::FootPlacementDegenerate)?, q)?;
+            out.y_des += w * p.y_des;
+            out.l_pred += w * p.l_pred;
+            out.l_des += w * p.l_des;
+            out.clamped |= p.clamped;
+        }
+        Ok(out)
     }
 
     /// One tick: the placement for `q` and what happened.
     pub fn step(&mut self, q: &Query) -> (Placement, Status) {
-        match lut::lut(&self.table, q) {
+        match self.place(q) {
             Ok(p) => {
                 self.last = p;
                 if p.clamped {

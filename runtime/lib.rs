@@ -5,27 +5,45 @@
 //! `mtc-tools` crate, the command line `mtc-cli`). Layers, each with one public API:
 //!
 //! - [`Stance`]: which foot is on the ground (one type for every module).
-//! - [`bezier`]: FROST Bezier curves, value and time derivatives, allocation-free.
-//! - [`interp`]: clamped linear interpolation across a library's velocity grid.
-//! - [`foot_placement`]: lateral foot placement from angular momentum (the generated `lut`).
-//! - [`cassie_udp`]: Cassie's UDP robot link (`cassie_out_t`, `cassie_user_in_t`), allocation-free.
+//! - [`Fault`]: the one real-time failure type, [`fault::FaultCounters`] to count them.
+//! - [`robot`]: Cassie's facts (motors, encoders, wire convention, ranges, protocol layout),
+//!   generated from `codegen/cassie.yaml`.
+//! - [`cassie_udp`]: Cassie's UDP robot link: the wire structs, and [`cassie_udp::decode`] /
+//!   [`cassie_udp::encode`] between the wire (robot angles) and model coordinates.
+//! - [`link`]: the controller's UDP client (robot address, sequence numbers, loss, delay).
 //! - [`model`]: the 20-DoF Cassie control model (generated C: D, C qd, G, contact, springs, outputs).
+//! - [`terrain`]: the generated per-terrain registry (MPC orbit, foot-placement and gait tables
+//!   per grid gait), interpolated by the commanded velocity.
+//! - [`mpc`]: the stance-ankle MPC (stage data from the orbit, Riccati active set with warm
+//!   start and budget).
+//! - [`foot_placement`]: lateral foot placement from angular momentum (the generated `lut`).
+//! - [`gait_table`]: the compiled gait tables (desired outputs of eq. h).
 //! - [`alip`]: the time-varying ALIP model (eq. newALIP) and its exact ZOH discretization.
 //! - [`impact`]: reduced-order impact maps (eqs. LAplus, thetacPlusImpact, LAplusImpact).
-//! - [`mpc`]: the stance-ankle MPC per terrain (generated data + the Riccati active-set solver).
+//! - [`bezier`], [`interp`]: FROST Bezier curves; clamped interpolation across velocity grids.
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
+//!
+//! Every tick-time entry point allocates nothing, never panics and checks its inputs for
+//! NaN/inf, reporting a [`Fault`] (`tests/alloc.rs` counts allocations over all of them).
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
 //! Frames follow Drake's monogram notation where frames matter (`p_WF`: position of F in W).
 pub mod alip;
 pub mod bezier;
 pub mod cassie_udp;
+pub mod fault;
 pub mod ffi;
 pub mod foot_placement;
+pub mod gait_table;
 pub mod impact;
 pub mod interp;
+pub mod link;
 pub mod model;
 pub mod mpc;
+pub mod robot;
+mod robot_state;
 mod stance;
+pub mod terrain;
 
+pub use fault::Fault;
 pub use stance::Stance;

@@ -17,6 +17,7 @@
 //! its inputs and outputs for NaN/inf and returns [`ModelError`] instead of panicking. Each function
 //! evaluates the legs once; the controller should call [`evaluate`] (everything, one pass) per tick.
 use crate::ffi::model as c;
+use crate::Fault;
 use nalgebra::{SMatrix, SVector, Vector3};
 use std::os::raw::{c_int, c_longlong};
 
@@ -42,30 +43,17 @@ pub const MOTORS: [&str; NU] = [
     "left_hip_roll", "left_hip_yaw", "left_hip_pitch", "left_knee", "left_toe",
     "right_hip_roll", "right_hip_yaw", "right_hip_pitch", "right_knee", "right_toe",
 ];
-/// Gear ratios, protocol order.
-pub const GEAR: [f64; NU] = [25.0, 25.0, 16.0, 16.0, 50.0, 25.0, 25.0, 16.0, 16.0, 50.0];
-/// Joint-side torque limits (N m), protocol order.
-pub const TORQUE_LIMIT: [f64; NU] = [112.5, 112.5, 195.2, 195.2, 45.0, 112.5, 112.5, 195.2, 195.2, 45.0];
+/// Gear ratios, protocol order (from `codegen/cassie.yaml`).
+pub const GEAR: [f64; NU] = crate::robot::GEAR;
+/// Joint-side torque limits (N m), protocol order (from `codegen/cassie.yaml`).
+pub const TORQUE_LIMIT: [f64; NU] = crate::robot::TORQUE_LIMIT;
 
 pub use crate::Stance;
 
-/// Why a model function returned no result.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ModelError {
-    /// An input was NaN or infinite.
-    BadInput,
-    /// The generated code failed or produced NaN/inf (e.g. a configuration where a rod cannot close).
-    BadOutput,
-}
-
-impl std::fmt::Display for ModelError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ModelError::BadInput => write!(f, "model input is NaN or infinite"),
-            ModelError::BadOutput => write!(f, "model output is NaN or infinite (rods cannot close?)"),
-        }
-    }
-}
+/// Why a model function returned no result: [`Fault::ModelInput`] (an input was NaN or
+/// infinite) or [`Fault::ModelOutput`] (the generated code failed or produced NaN/inf, e.g. a
+/// configuration where a rod cannot close).
+pub type ModelError = Fault;
 
 const SZ_ARG: usize = c::MTC_MODEL_SZ_ARG as usize;
 const SZ_RES: usize = c::MTC_MODEL_SZ_RES as usize;
@@ -95,7 +83,7 @@ fn finite(x: &[f64]) -> bool {
 /// input/output (guaranteed by the fixed-size types of the callers, checked by tests/model.rs).
 fn call(ws: &mut Workspace, f: CFn, args: &[&[f64]], res: &mut [&mut [f64]]) -> Result<(), ModelError> {
     if !args.iter().all(|a| finite(a)) {
-        return Err(ModelError::BadInput);
+        return Err(Fault::ModelInput);
     }
     let mut a: [*const f64; SZ_ARG] = [std::ptr::null(); SZ_ARG];
     let mut r: [*mut f64; SZ_RES] = [std::ptr::null_mut(); SZ_RES];
@@ -109,7 +97,7 @@ fn call(ws: &mut Workspace, f: CFn, args: &[&[f64]], res: &mut [&mut [f64]]) -> 
     // the generator's maxima (MTC_MODEL_SZ_*); the generated code is pure (mem 0 unused).
     let rc = unsafe { f(a.as_mut_ptr(), r.as_mut_ptr(), ws.iw.as_mut_ptr(), ws.w.as_mut_ptr(), 0) };
     if rc != 0 || !res.iter().all(|x| finite(x)) {
-        return Err(ModelError::BadOutput);
+        return Err(Fault::ModelOutput);
     }
     Ok(())
 }
@@ -214,7 +202,7 @@ pub fn springs(ws: &mut Workspace, q: &VecQ, qd: &VecQ, out: &mut Kinematics<4>)
     )
 }
 
-/// The paper's nine outputs h0(q) (eq. h) for a stance leg, order `gait::format::PAPER_OUTPUTS`:
+/// The paper's nine outputs h0(q) (eq. h) for a stance leg, order `mtc::robot::OUTPUTS`:
 /// torso pitch, torso roll (rad, of R_WB), stance hip yaw, swing hip yaw (rad), r_c = |p_CoM - p_st| (m),
 /// p_st->sw x, y, z (m, W; foot-line midpoints), swing toe pitch (rad, of the toe-heel line, toe down > 0).
 pub fn outputs(ws: &mut Workspace, stance: Stance, q: &VecQ, qd: &VecQ, out: &mut Kinematics<9>) -> Result<(), ModelError> {

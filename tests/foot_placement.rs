@@ -2,7 +2,8 @@
 //! against Gong and Grizzle's closed form, clamping, NaN handling, symmetry, no allocation.
 use mtc_tools::foot_placement::bench::{random_query, Rng};
 use mtc_tools::foot_placement::lut::{lut, Lut};
-use mtc_tools::foot_placement::{direct, registry, FpError, LateralModel, Query, N_EULER};
+use mtc::Fault;
+use mtc_tools::foot_placement::{direct, direct_at, LateralModel, Query, N_EULER};
 use mtc_tools::gait::{GaitLibrary, Stance};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -45,32 +46,32 @@ fn terrains() -> Vec<String> {
     v
 }
 
-fn model_of(terrain: &str) -> Option<LateralModel> {
+fn library(terrain: &str) -> (GaitLibrary, String) {
     let rel = format!("trajectories/{terrain}.json");
     let lib: GaitLibrary = serde_json::from_str(&std::fs::read_to_string(root().join(&rel)).unwrap()).unwrap();
-    if lib.gaits.iter().all(|g| g.orbit.is_none()) {
-        return None;
-    }
-    Some(LateralModel::from_library(&lib, &rel).unwrap())
+    (lib, rel)
 }
 
-/// (terrain, model, table) for every terrain of trajectories/ that has an orbit. Fails when a
-/// terrain with an orbit has no compiled table in a full build, or when there is none at all.
+/// (terrain gait, model, table) for every gait of every terrain of trajectories/ (each has its
+/// own table in the terrain's registry). Fails when a terrain has no compiled registry in a full
+/// build, or when there is none at all.
 fn cases() -> Vec<(String, LateralModel, Lut<'static>)> {
     let mut out = Vec::new();
     let all_compiled = std::env::var_os("MTC_TERRAINS").is_none();
     for t in terrains() {
-        let Some(m) = model_of(&t) else {
-            eprintln!("{t}: no orbit, no table expected");
-            continue;
-        };
-        match registry::table(&t) {
-            Some(l) => out.push((t, m, l)),
-            None if !registry::KNOWN.contains(&t.as_str()) => eprintln!("{t}: not in registry::KNOWN"),
-            None => assert!(!all_compiled, "{t}: no compiled table: run `mtc gen` and rebuild"),
+        let (lib, rel) = library(&t);
+        let models = LateralModel::all_of(&lib, &rel).unwrap();
+        match mtc::terrain::find(&t) {
+            Ok(tr) => {
+                assert_eq!(tr.gaits.len(), models.len(), "{t}: one table per grid gait");
+                for (k, (m, g)) in models.into_iter().zip(tr.gaits).enumerate() {
+                    out.push((format!("{t}[{k}]"), m, Lut::of(&g.footplace).expect("valid table")));
+                }
+            }
+            Err(e) => assert!(!all_compiled, "{e}"),
         }
     }
-    assert!(!out.is_empty(), "no terrain with an orbit and a compiled table: nothing checked (trajectories/ empty?)");
+    assert!(!out.is_empty(), "no terrain with a compiled table: nothing checked (trajectories/ empty?)");
     out
 }
 
@@ -175,8 +176,8 @@ fn nan_and_inf_inputs_give_an_error_value() {
                 (Query { time_left: bad, ..base }, "time_left"),
                 (Query { vy: bad, ..base }, "vy"),
             ] {
-                assert_eq!(lut(&l, &q), Err(FpError::NonFinite(field)), "{t}: lut {field}={bad}");
-                assert_eq!(direct(&m, &q), Err(FpError::NonFinite(field)), "{t}: direct {field}={bad}");
+                assert_eq!(lut(&l, &q), Err(Fault::FootPlacementInput(field)), "{t}: lut {field}={bad}");
+                assert_eq!(direct(&m, &q), Err(Fault::FootPlacementInput(field)), "{t}: direct {field}={bad}");
             }
         }
     }
@@ -313,22 +314,58 @@ fn direct_clamps_time_left_to_the_step() {
 
 #[test]
 fn placer_holds_the_last_good_placement_and_counts() {
-    use mtc_tools::foot_placement::{Placer, Status};
-    for (t, _m, l) in cases() {
-        let mut p = Placer::new(l);
+    use mtc::foot_placement::{Placer, Status};
+    for tr in mtc::terrain::TERRAINS {
+        let t = tr.name;
+        let mut p = Placer::new(tr).unwrap();
+        let w = Lut::of(&tr.gaits[tr.representative()].footplace).unwrap().params.step_width;
         let bad = Query { stance: Stance::Right, y: f64::NAN, ydot: 0.0, time_left: 0.1, vy: 0.0 };
         let (a, s) = p.step(&bad);
-        assert_eq!(s, Status::Held(FpError::NonFinite("y")));
-        assert_eq!(a.y_des, l.params.step_width, "{t}: safe value before any good query is W");
+        assert_eq!(s, Status::Held(Fault::FootPlacementInput("y")));
+        assert_eq!(a.y_des, w, "{t}: safe value before any good query is W");
         let good = Query { stance: Stance::Left, y: -0.1, ydot: 0.1, time_left: 0.2, vy: 0.0 };
         let (g, s) = p.step(&good);
         assert_eq!(s, Status::Ok);
         let (h, s) = p.step(&Query { ydot: f64::INFINITY, ..good });
-        assert_eq!(s, Status::Held(FpError::NonFinite("ydot")));
+        assert_eq!(s, Status::Held(Fault::FootPlacementInput("ydot")));
         assert_eq!(h.y_des, g.y_des, "{t}: holds the last good placement");
         let (_, s) = p.step(&Query { y: -5.0, ..good });
         assert_eq!(s, Status::Clamped);
         assert_eq!((p.errors, p.clamps), (2, 1));
+        assert_eq!(p.set_velocity([f64::NAN, 0.0]), Err(Fault::FootPlacementInput("velocity")));
+    }
+}
+
+/// The placer interpolates the grid gaits' placements by the commanded velocity, as the direct
+/// method does with the same weights: on a library with a velocity grid, midway between two
+/// grid speeds it differs from both ends and matches the interpolated direct placements.
+#[test]
+fn placer_interpolates_across_the_velocity_grid_like_direct() {
+    use mtc::foot_placement::Placer;
+    let mut checked = 0;
+    for tr in mtc::terrain::TERRAINS.iter().filter(|t| !t.axes.is_empty()) {
+        let (lib, rel) = library(tr.name);
+        let models = LateralModel::all_of(&lib, &rel).unwrap();
+        let vs = tr.axes[0].values;
+        let mut p = Placer::new(tr).unwrap();
+        let q = Query { stance: Stance::Right, y: 0.12, ydot: -0.2, time_left: 0.25, vy: 0.05 };
+        let mut at = |vx: f64| {
+            p.set_velocity([vx, 0.0]).unwrap();
+            let l = p.place(&q).unwrap();
+            let w = tr.weights([vx, 0.0]).unwrap();
+            (l, direct_at(&models, &w, &q).unwrap())
+        };
+        let (lo, hi, mid) = (at(vs[0]), at(vs[1]), at(0.5 * (vs[0] + vs[1])));
+        for (l, d) in [lo, hi, mid] {
+            assert!((l.y_des - d.y_des).abs() < 2e-3, "{}: lut {} vs direct {}", tr.name, l.y_des, d.y_des);
+        }
+        assert!((mid.0.y_des - 0.5 * (lo.0.y_des + hi.0.y_des)).abs() < 1e-12, "{}: linear in the weights", tr.name);
+        assert!((lo.0.y_des - hi.0.y_des).abs() > 1e-6, "{}: the two grid gaits place alike: nothing interpolated", tr.name);
+        assert!(at(vs[0] - 1.0).0.clamped, "{}: a command outside the grid is clamped and says so", tr.name);
+        checked += 1;
+    }
+    if std::env::var_os("MTC_TERRAINS").is_none() {
+        assert!(checked > 0, "no terrain with a velocity grid (flat has one)");
     }
 }
 
@@ -340,7 +377,7 @@ fn malformed_views_and_models_give_errors_not_panics() {
         for k in 0..3 {
             let mut bad = l;
             bad.axes[k] = &[];
-            assert_eq!(lut(&bad, &q), Err(FpError::Degenerate), "{t}: empty axis {k}");
+            assert_eq!(lut(&bad, &q), Err(Fault::FootPlacementDegenerate), "{t}: empty axis {k}");
             let one = [0.0];
             bad.axes[k] = &one;
             assert!(lut(&bad, &q).is_err(), "{t}: one-node axis {k}");

@@ -13,8 +13,8 @@ fn json(s: &str) -> serde_json::Value {
 
 /// A terrain with a compiled table (flat in a full build).
 fn terrain() -> String {
-    let t = mtc_tools::foot_placement::registry::available().next().expect("no compiled foot-placement table: run `mtc gen`");
-    t.to_string()
+    let t = mtc::terrain::TERRAINS.first().expect("no terrain compiled in: run `mtc gen`");
+    t.name.to_string()
 }
 
 #[test]

@@ -245,13 +245,13 @@ fn non_finite_input_is_an_error_not_a_panic() {
     let mut q = config(&mut Lcg(5));
     q[9] = f64::NAN;
     let mut d = MatQ::zeros();
-    assert_eq!(model::mass_matrix(&mut ws, &q, &mut d), Err(ModelError::BadInput));
+    assert_eq!(model::mass_matrix(&mut ws, &q, &mut d), Err(ModelError::ModelInput));
     let mut q = config(&mut Lcg(5));
     let mut qd = VecQ::zeros();
     qd[0] = f64::INFINITY;
     let mut c = VecQ::zeros();
-    assert_eq!(model::coriolis(&mut ws, &q, &qd, &mut c), Err(ModelError::BadInput));
-    assert_eq!(model::com(&mut ws, &VecQ::repeat(f64::NEG_INFINITY)), Err(ModelError::BadInput));
+    assert_eq!(model::coriolis(&mut ws, &q, &qd, &mut c), Err(ModelError::ModelInput));
+    assert_eq!(model::com(&mut ws, &VecQ::repeat(f64::NEG_INFINITY)), Err(ModelError::ModelInput));
     // the error leaves a usable workspace
     q[9] = -1.0;
     assert!(model::gravity(&mut ws, &q, &mut c).is_ok());

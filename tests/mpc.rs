@@ -1,14 +1,17 @@
-//! Stance-ankle MPC: default vs reference (both compiled generated C, called through FFI),
-//! bounds, bad inputs, and the generated stage data against the Rust ALIP discretization.
+//! Stance-ankle MPC: the core's riccati solver vs the reference (CasADi generated C, through
+//! FFI), bounds, bad inputs, warm start and budget, the stage data against the ALIP
+//! discretization and the grid rule, and the orbit interpolated across the velocity grid.
 #![allow(clippy::needless_range_loop)] // 2x2 blocks compared entry by entry
 mod common;
 use mtc::alip;
 use mtc::impact::{self, ImpactMap};
-use mtc::mpc::registry;
-use mtc_tools::mpc::{random_cases, Mpc, SolverKind, Status};
+use mtc::Fault;
+use mtc_tools::mpc::{random_cases, tick_sequence, Mpc, SolverKind, Status, N};
+
+const BAD: Status = Status::Failed(Fault::MpcBadInput);
 
 fn terrains() -> Vec<&'static str> {
-    let t: Vec<&str> = registry::TERRAINS.iter().map(|e| e.name).collect();
+    let t: Vec<&str> = mtc::terrain::TERRAINS.iter().map(|e| e.name).collect();
     assert!(!t.is_empty(), "no terrain MPC compiled in (run `mtc gen`; MTC_TERRAINS must include one)");
     t
 }
@@ -25,9 +28,9 @@ fn default_matches_reference_on_random_cases() {
             let sr = mpc.solve(SolverKind::Reference, p);
             assert_eq!(sr, Status::Optimal, "{name} case {j}: reference {sr:?} for {p:?}");
             let tr = mpc.reference.tau.clone();
-            let sd = mpc.solve(SolverKind::Default, p);
-            assert_eq!(sd, Status::Optimal, "{name} case {j}: default {sd:?}");
-            let td = &mpc.core.default.tau;
+            let sd = mpc.solve(SolverKind::Riccati, p);
+            assert_eq!(sd, Status::Optimal, "{name} case {j}: riccati {sd:?}");
+            let td = mpc.core.tau();
             let mut active = false;
             for k in 0..td.len() {
                 let d = (td[k] - tr[k]).abs();
@@ -45,9 +48,9 @@ fn default_matches_reference_on_random_cases() {
                 with_free += 1;
             }
             // predicted states agree too (same dynamics)
-            for k in 0..mpc.core.default.x.len() {
+            for k in 0..=N {
                 for c in 0..2 {
-                    let (a, b) = (mpc.core.default.x[k][c], mpc.reference.x[k][c]);
+                    let (a, b) = (mpc.core.x()[k][c], mpc.reference.x[k][c]);
                     assert!((a - b).abs() <= 1e-6 * (1.0 + a.abs()), "{name} case {j} x[{k}][{c}]: {a} vs {b}");
                 }
             }
@@ -63,28 +66,28 @@ fn bad_inputs_give_a_status() {
     let name = terrains()[0];
     let mut mpc = Mpc::new(name).unwrap();
     let good = mpc.params(-0.1, 12.0, 0.2, ImpactMap::Linearized, None);
-    for kind in [SolverKind::Default, SolverKind::Reference] {
+    for kind in [SolverKind::Riccati, SolverKind::Reference] {
         assert_eq!(mpc.solve(kind, &good), Status::Optimal);
         let mut p = good;
         p.theta_c = f64::NAN;
-        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "NaN theta");
+        assert_eq!(mpc.solve(kind, &p), BAD, "NaN theta");
         assert!(mpc.tau(kind).iter().all(|&t| t == 0.0), "tau zeroed on bad input");
         let mut p = good;
         p.l = f64::INFINITY;
-        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "inf L");
+        assert_eq!(mpc.solve(kind, &p), BAD, "inf L");
         let mut p = good;
         p.t_imp = -0.01;
-        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "negative time to impact");
+        assert_eq!(mpc.solve(kind, &p), BAD, "negative time to impact");
         let mut p = good;
         p.t_imp = f64::NAN;
-        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "NaN time to impact");
+        assert_eq!(mpc.solve(kind, &p), BAD, "NaN time to impact");
         let mut p = good;
         p.map.m[1][0] = f64::NAN;
-        assert_eq!(mpc.solve(kind, &p), Status::BadInput, "NaN impact map");
+        assert_eq!(mpc.solve(kind, &p), BAD, "NaN impact map");
         let mut p = good;
         p.u_min = 10.0;
         p.u_max = -10.0;
-        assert_eq!(mpc.solve(kind, &p), Status::Infeasible, "empty bounds");
+        assert_eq!(mpc.solve(kind, &p), Status::Failed(Fault::MpcInfeasible), "empty bounds");
         // zero time to impact and beyond the step are clamped, still solvable
         let mut p = good;
         p.t_imp = 0.0;
@@ -108,31 +111,40 @@ fn generated_stage_data_matches_alip_zoh_and_grid() {
         let c = *mpc.consts();
         for &t_imp in &[0.0005, 0.013, 0.1, 0.2, 0.333, c.t_step, 2.0 * c.t_step] {
             let p = mpc.params(0.0, 0.0, t_imp, ImpactMap::Linearized, None);
-            assert_eq!(mpc.eval_data(&p), Status::Optimal);
-            let qp = &mpc.core.qp;
-            let n = qp.n;
+            assert_eq!(mpc.eval_data(&p), Ok(()));
+            let qp = mpc.qp();
+            let n = qp.n();
             let tc = t_imp.clamp(c.t_imp_min, c.t_step);
             let kimp = ((n as f64 * tc / c.t_step + 0.5).floor() as usize).clamp(1, n);
-            assert_eq!(qp.k_imp, kimp, "{name} t_imp {t_imp}");
-            let pre: f64 = qp.dt[..kimp].iter().sum();
-            let all: f64 = qp.dt.iter().sum();
+            assert_eq!(qp.k_imp(), kimp, "{name} t_imp {t_imp}");
+            let pre: f64 = qp.dt()[..kimp].iter().sum();
+            let all: f64 = qp.dt().iter().sum();
             assert!((pre - tc).abs() < 1e-12, "{name}: intervals before impact sum to {pre}, want {tc}");
             if kimp < n {
                 assert!((all - c.t_step).abs() < 1e-12, "{name}: horizon {all}, want one step {}", c.t_step);
             }
             for k in 0..n {
-                let (a, b) = alip::zoh(qp.r_c[k], qp.dt[k], c.m, c.g);
+                let (a, b) = alip::zoh(qp.r_c()[k], qp.dt()[k], c.m, c.g);
                 for i in 0..2 {
-                    assert!((qp.b[k][i] - b[i]).abs() <= 1e-12 * (1.0 + b[i].abs()), "{name} b[{k}]");
+                    assert!((qp.b()[k][i] - b[i]).abs() <= 1e-12 * (1.0 + b[i].abs()), "{name} b[{k}]");
                     for j in 0..2 {
-                        assert!((qp.a[k][i][j] - a[i][j]).abs() <= 1e-12 * (1.0 + a[i][j].abs()), "{name} A[{k}]");
+                        assert!((qp.a()[k][i][j] - a[i][j]).abs() <= 1e-12 * (1.0 + a[i][j].abs()), "{name} A[{k}]");
                     }
                 }
             }
             // node k_imp is the pre-impact state of the orbit; the impact target is its plus state
             let xm = [c.nominal.minus[0], c.nominal.minus[1]];
-            assert!((qp.x_des[kimp][0] - xm[0]).abs() < 1e-9 && (qp.x_des[kimp][1] - xm[1]).abs() < 1e-6, "{name}: x_des at k_imp");
-            assert_eq!(qp.x_imp_des, [c.nominal.plus[0], c.nominal.plus[1]]);
+            assert!((qp.x_des()[kimp][0] - xm[0]).abs() < 1e-9 && (qp.x_des()[kimp][1] - xm[1]).abs() < 1e-6, "{name}: x_des at k_imp");
+            assert_eq!(qp.x_imp_des(), [c.nominal.plus[0], c.nominal.plus[1]]);
+            // r_c of every interval is the orbit's at the interval's midpoint time
+            let tnow = c.t_step - tc;
+            let mut t0 = 0.0;
+            for k in 0..n {
+                let tm = if k < kimp { tnow + t0 + 0.5 * qp.dt()[k] } else { t0 - tc + 0.5 * qp.dt()[k] };
+                let want = mpc.core.orbit().at(tm.clamp(0.0, c.t_step))[0];
+                assert!((qp.r_c()[k] - want).abs() < 1e-9, "{name} t_imp {t_imp}: r_c[{k}] {} vs orbit {want}", qp.r_c()[k]);
+                t0 += qp.dt()[k];
+            }
         }
     }
 }
@@ -161,17 +173,18 @@ fn zoh_matches_rk4() {
     }
 }
 
-/// The generated linearized-map constants (Python) equal the Rust implementation.
+/// The generated linearized-map constants (Python, per grid gait) equal the Rust implementation.
 #[test]
 fn generated_impact_constants_match_runtime() {
-    for name in terrains() {
-        let mpc = Mpc::new(name).unwrap();
-        let lin = impact::linearized(&mpc.consts().nominal);
-        let g = mpc.consts().linearized;
-        for i in 0..2 {
-            assert!((lin.c[i] - g.c[i]).abs() < 1e-9 * (1.0 + g.c[i].abs()), "{name} c[{i}]");
-            for j in 0..2 {
-                assert!((lin.m[i][j] - g.m[i][j]).abs() < 1e-9 * (1.0 + g.m[i][j].abs()), "{name} M[{i}][{j}]");
+    for t in mtc::terrain::TERRAINS {
+        for (k, g) in t.gaits.iter().enumerate() {
+            let lin = impact::linearized(&g.orbit.nominal());
+            let gm = g.orbit.linearized;
+            for i in 0..2 {
+                assert!((lin.c[i] - gm.c[i]).abs() < 1e-9 * (1.0 + gm.c[i].abs()), "{}[{k}] c[{i}]", t.name);
+                for j in 0..2 {
+                    assert!((lin.m[i][j] - gm.m[i][j]).abs() < 1e-9 * (1.0 + gm.m[i][j].abs()), "{}[{k}] M[{i}][{j}]", t.name);
+                }
             }
         }
     }
@@ -181,6 +194,9 @@ fn generated_impact_constants_match_runtime() {
 fn unknown_terrain_is_a_clear_error() {
     let e = Mpc::new("no-such-terrain").err().expect("must fail");
     assert!(e.contains("no-such-terrain") && e.contains("compiled"), "{e}");
+    for t in terrains() {
+        assert!(e.contains(t), "the message lists the compiled terrains: {e}");
+    }
 }
 
 /// The earlier map (eq. LAplus linearized at a pre-impact state) runs through both solvers alike.
@@ -194,23 +210,24 @@ fn reduced_order_map_in_the_horizon() {
     assert_ne!(p.map, c.linearized);
     assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
     let tr = mpc.reference.tau.clone();
-    assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
-    let d = tr.iter().zip(&mpc.core.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert_eq!(mpc.solve(SolverKind::Riccati, &p), Status::Optimal);
+    let d = tr.iter().zip(mpc.core.tau()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(d <= 1e-6, "max |dtau| {d}");
     // the post-impact prediction is eq. LAplus's tangent at x_pre applied to the pre-impact state
-    let xi = p.map.apply(mpc.core.default.x[mpc.core.qp.k_imp]);
-    assert_eq!(xi, mpc.core.default.x_imp);
+    let xi = p.map.apply(mpc.core.x()[mpc.qp().k_imp()]);
+    assert_eq!(xi, mpc.core.x_imp());
     // ... and it honours eq. LAplus itself: exact at x_pre, and at the predicted pre-impact
     // state (here about 0.03 rad, 1 N m s from x_pre) off the nonlinear map only to second order
     let at_pre = (p.map.apply(x_pre), impact::reduced_order(x_pre, &c.nominal));
     assert!((at_pre.0[0] - at_pre.1[0]).abs() < 1e-9 && (at_pre.0[1] - at_pre.1[1]).abs() < 1e-7, "{at_pre:?}");
-    let xk = mpc.core.default.x[mpc.core.qp.k_imp];
+    let xk = mpc.core.x()[mpc.qp().k_imp()];
     let nl = impact::reduced_order(xk, &c.nominal);
     let d = ((xk[0] - x_pre[0]).abs(), (xk[1] - x_pre[1]).abs());
     assert!(d.0 > 0.01 || d.1 > 0.3, "the prediction should move away from x_pre ({d:?})");
-    let e = ((mpc.core.default.x_imp[0] - nl[0]).abs(), (mpc.core.default.x_imp[1] - nl[1]).abs());
+    let x_imp = mpc.core.x_imp();
+    let e = ((x_imp[0] - nl[0]).abs(), (x_imp[1] - nl[1]).abs());
     let d2 = d.0 * d.0 + (d.1 / 30.0) * (d.1 / 30.0); // theta and L/30 on a par (L about 30 theta)
-    assert!(e.1 < 10.0 * d2, "x_imp {:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})", mpc.core.default.x_imp);
+    assert!(e.1 < 10.0 * d2, "x_imp {x_imp:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})");
     // theta line: second order, i.e. halving the step from x_pre quarters the error. (A fixed
     // constant does not fit every orbit: eq. LAplus's theta line -acos((r- cos th - P^z)/r+) is a
     // hyperbola in th with curvature ~1/|th+| at th = 0, where the optimized orbits impact.)
@@ -220,46 +237,101 @@ fn reduced_order_map_in_the_horizon() {
     assert!(e.0 < 1e-12 || (3.0..5.5).contains(&ratio), "theta error {} at {xk:?}, {e_half} at half the step: ratio {ratio}, not second order", e.0);
 }
 
-/// `QpData`'s fields are public: a QP whose vectors do not have the terrain's sizes, or whose
-/// impact node is out of range, is `BadInput` with tau zeroed for both solvers and for the data
-/// evaluation, never an out-of-bounds panic.
+/// Warm start: on closed-loop tick sequences the warm-started riccati solver reaches the same
+/// optimum as a cold start, in fewer Riccati sweeps on average.
 #[test]
-fn wrongly_sized_qp_is_bad_input_not_a_panic() {
+fn warm_start_matches_cold_and_saves_sweeps() {
     let name = terrains()[0];
     let mut mpc = Mpc::new(name).unwrap();
-    let good = mpc.params(-0.1, 12.0, 0.2, ImpactMap::Linearized, None);
-    assert_eq!(mpc.eval_data(&good), Status::Optimal);
-    let qp0 = mpc.core.qp.clone();
-    let n = qp0.n;
-    type Breaker = fn(&mut mtc::mpc::problem::QpData);
-    let breakers: [(&str, Breaker); 7] = [
-        ("a one longer", |q| q.a.push([[1.0, 0.0], [0.0, 1.0]])),
-        ("b one shorter", |q| {
-            q.b.pop();
-        }),
-        ("x_des emptied", |q| q.x_des.clear()),
-        ("dt one longer", |q| q.dt.push(0.01)),
-        ("n larger than the vectors", |q| q.n += 1),
-        ("k_imp zero", |q| q.k_imp = 0),
-        ("k_imp beyond N", |q| q.k_imp = q.n + 1),
-    ];
-    for (what, brk) in breakers {
-        for kind in [SolverKind::Default, SolverKind::Reference] {
-            // a good solve first, so a zeroed tau is the solver's doing
-            mpc.core.qp = qp0.clone();
-            assert_eq!(mpc.solve_data(kind), Status::Optimal, "{what}: good QP");
-            assert!(mpc.tau(kind).iter().any(|&t| t != 0.0), "{what}: the good solve has a nonzero torque");
-            brk(&mut mpc.core.qp);
-            assert_eq!(mpc.solve_data(kind), Status::BadInput, "{what}: {kind:?}");
-            assert!(mpc.tau(kind).iter().all(|&t| t == 0.0), "{what}: {kind:?} tau zeroed");
-            assert_eq!(mpc.tau(kind).len(), n);
+    let starts = random_cases(mpc.consts(), 30, 5);
+    let (mut cold_sweeps, mut warm_sweeps, mut ticks, mut active) = (0, 0, 0, 0);
+    for p0 in &starts {
+        let seq = tick_sequence(&mut mpc, p0, 30);
+        assert!(seq.len() > 1);
+        assert_eq!(mpc.core.solve(&seq[0]), Status::Optimal);
+        for p in &seq[1..] {
+            assert_eq!(mpc.core.solve_warm(p, 1000), Status::Optimal, "{name}: warm, full budget");
+            let warm = *mpc.core.tau();
+            warm_sweeps += mpc.core.solver().iterations();
+            active += usize::from(mpc.core.solver().active() > 0);
+            let mut cold = mpc.core.clone();
+            assert_eq!(cold.solve(p), Status::Optimal);
+            cold_sweeps += cold.solver().iterations();
+            ticks += 1;
+            for (a, b) in warm.iter().zip(cold.tau()) {
+                assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{name}: warm {a} vs cold {b}");
+            }
         }
-        if what.starts_with('k') {
-            continue; // eval_data writes k_imp itself
+    }
+    eprintln!("{name}: {ticks} ticks ({active} with active bounds): {warm_sweeps} warm sweeps, {cold_sweeps} cold");
+    assert!(active >= ticks / 10, "too few ticks with active bounds ({active} of {ticks}): warm start barely exercised");
+    assert!(warm_sweeps < cold_sweeps, "warm start used {warm_sweeps} sweeps, cold {cold_sweeps}");
+}
+
+/// A budget too small for the active set returns `BudgetExhausted` with a feasible result:
+/// torques inside the bounds, states that are the dynamics' simulation of them.
+#[test]
+fn exhausted_budget_gives_a_feasible_clamped_result() {
+    let name = terrains()[0];
+    let mut mpc = Mpc::new(name).unwrap();
+    let mut seen = 0;
+    for p in random_cases(mpc.consts(), 60, 3) {
+        if mpc.core.solve(&p) != Status::Optimal || mpc.core.solver().iterations() < 3 {
+            continue; // an easy case: one or two sweeps solve it
         }
-        mpc.core.qp = qp0.clone();
-        brk(&mut mpc.core.qp);
-        assert_eq!(mpc.eval_data(&good), Status::BadInput, "{what}: eval_data");
+        let s = mpc.core.solve_with(&p, false, 1);
+        assert_eq!(s, Status::BudgetExhausted, "{name}: one cold sweep cannot settle a case that needs three");
+        assert!(s.usable());
+        assert_eq!(mpc.core.solver().iterations(), 1);
+        let (qp, tau, x) = (mpc.qp().clone(), *mpc.core.tau(), *mpc.core.x());
+        assert!(tau.iter().all(|&t| t >= qp.u_min() && t <= qp.u_max()), "{name}: budget result outside the bounds");
+        assert_eq!(x[0], qp.x0());
+        for k in 0..N {
+            let xs = if k == qp.k_imp() { qp.map().apply(x[k]) } else { x[k] };
+            let (a, b) = (qp.a()[k], qp.b()[k]);
+            for i in 0..2 {
+                let want = a[i][0] * xs[0] + a[i][1] * xs[1] + b[i] * tau[k];
+                assert!((x[k + 1][i] - want).abs() <= 1e-9 * (1.0 + want.abs()), "{name}: x[{}] is not the simulation", k + 1);
+            }
+        }
+        seen += 1;
+    }
+    assert!(seen >= 5, "only {seen} cases needed more than two sweeps");
+}
+
+/// The orbit is interpolated across the velocity grid by the commanded velocity: at a grid point
+/// it is that gait's, midway the average (tables, step time, impact states), the linearized map
+/// is recomputed from the interpolated orbit, and a command outside the grid is clamped.
+#[test]
+fn orbit_interpolates_across_the_velocity_grid() {
+    let mut checked = 0;
+    for t in mtc::terrain::TERRAINS.iter().filter(|t| !t.axes.is_empty()) {
+        let mut m = mtc::mpc::Mpc::new(t).unwrap();
+        let vs = t.axes[0].values;
+        let (g0, g1) = (&t.gaits[0], &t.gaits[1]);
+        m.set_velocity([vs[0], 0.0]).unwrap();
+        assert_eq!(&m.orbit().rows, g0.orbit.table);
+        m.set_velocity([vs[0] - 5.0, 0.0]).unwrap();
+        assert_eq!(&m.orbit().rows, g0.orbit.table, "{}: clamped at the grid's edge", t.name);
+        m.set_velocity([0.5 * (vs[0] + vs[1]), 0.0]).unwrap();
+        for (i, r) in m.orbit().rows.iter().enumerate() {
+            for c in 0..3 {
+                let want = 0.5 * (g0.orbit.table[i][c] + g1.orbit.table[i][c]);
+                assert!((r[c] - want).abs() <= 1e-12 * (1.0 + want.abs()), "{}: row {i}", t.name);
+            }
+        }
+        let c = *m.consts();
+        assert!((c.t_step - 0.5 * (g0.step_time + g1.step_time)).abs() < 1e-15);
+        assert!((c.nominal.minus[1] - 0.5 * (g0.orbit.minus[1] + g1.orbit.minus[1])).abs() < 1e-12);
+        assert_eq!(c.linearized, impact::linearized(&c.nominal));
+        let differs = g0.orbit.table.iter().zip(g1.orbit.table.iter()).any(|(a, b)| (a[2] - b[2]).abs() > 1e-6);
+        assert!(differs, "{}: the grid gaits' orbits are alike: nothing interpolated", t.name);
+        assert_eq!(m.set_velocity([f64::NAN, 0.0]), Err(Fault::MpcBadInput));
+        assert_eq!(m.velocity(), [0.5 * (vs[0] + vs[1]), 0.0], "a refused command changes nothing");
+        checked += 1;
+    }
+    if std::env::var_os("MTC_TERRAINS").is_none() {
+        assert!(checked > 0, "no terrain with a velocity grid (flat has one)");
     }
 }
 
@@ -285,6 +357,10 @@ fn bench_mpc_reports_agreement_and_speedup() {
     assert_eq!(v["not_optimal"]["reference"], 0, "{text}");
     assert_eq!(v["not_optimal"]["default"], 0, "{text}");
     assert!(v["max_abs_dtau"].as_f64().unwrap() <= 1e-6, "{text}");
+    let w = &v["warm_us"];
+    assert!(w["ticks"].as_u64().unwrap() > 0 && w["median"].as_f64().unwrap() > 0.0, "{text}");
+    assert!(w["mean_sweeps"].as_f64().unwrap() >= 1.0 && w["mean_sweeps"].as_f64().unwrap() <= w["budget_sweeps"].as_f64().unwrap(), "{text}");
+    assert!(w["max_abs_dtau0_vs_cold"].as_f64().unwrap() <= 1e-6, "{text}");
     // zero cases is bad input, one line, exit 2
     let bad = std::process::Command::new(common::mtc_bin()).args(["bench", "mpc", "--cases", "0"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
@@ -303,23 +379,32 @@ fn literal_linearized_map_in_the_horizon() {
     assert_eq!(p.map.m[1][1], 1.0);
     assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
     let tr = mpc.reference.tau.clone();
-    assert_eq!(mpc.solve(SolverKind::Default, &p), Status::Optimal);
-    assert_eq!(mpc.core.qp.map, p.map);
-    let d = tr.iter().zip(&mpc.core.default.tau).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert_eq!(mpc.solve(SolverKind::Riccati, &p), Status::Optimal);
+    assert_eq!(mpc.qp().map(), p.map);
+    let d = tr.iter().zip(mpc.core.tau()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(d <= 1e-6, "max |dtau| {d}");
 }
 
-/// A corrupt constant table is refused at set-up with a message, never a zero-sized MPC.
+/// Malformed registry data (only possible by editing generated/) is refused at set-up with the
+/// field named, never a panic later.
 #[test]
-fn corrupt_consts_table_is_refused() {
-    use mtc::mpc::problem::{Consts, NCONSTS};
-    let good = (registry::find(terrains()[0]).unwrap().consts)().to_vec();
-    assert!(Consts::from_table(&good).is_ok());
-    assert!(Consts::from_table(&good[..NCONSTS - 1]).unwrap_err().contains("entries"));
-    for (i, v) in [(0, f64::NAN), (0, 0.0), (0, 2.5), (1, 12.0), (7, f64::INFINITY)] {
-        let mut t = good.clone();
-        t[i] = v;
-        let e = Consts::from_table(&t).expect_err("must refuse");
-        assert!(e.contains("regenerate"), "{e}");
+fn malformed_terrain_data_is_refused() {
+    use mtc::terrain::{BadTerrain, Terrain};
+    let good = mtc::terrain::find(terrains()[0]).unwrap();
+    assert_eq!(good.check(), Ok(()));
+    let leak = |t: Terrain| -> &'static Terrain { Box::leak(Box::new(t)) };
+    let mut mpc_cfg = good.mpc;
+    mpc_cfg.h = 0.0;
+    let cases: [(&str, &'static Terrain); 3] = [
+        ("no gaits", leak(Terrain { name: "x", axes: good.axes, mpc: good.mpc, gaits: &[] })),
+        ("zero weight", leak(Terrain { name: "x", axes: good.axes, mpc: mpc_cfg, gaits: good.gaits })),
+        ("grid mismatch", leak(Terrain { name: "x", axes: &[], mpc: good.mpc, gaits: if good.gaits.len() > 1 { good.gaits } else { &[] } })),
+    ];
+    for (what, t) in cases {
+        let e: BadTerrain = t.check().expect_err(what);
+        assert!(!e.0.is_empty(), "{what}");
+        assert!(mtc::mpc::Mpc::new(t).is_err(), "{what}: Mpc::new must refuse");
+        assert!(mtc::foot_placement::Placer::new(t).is_err(), "{what}: Placer::new must refuse");
+        assert!(mtc::gait_table::GaitTable::new(t).is_err(), "{what}: GaitTable::new must refuse");
     }
 }

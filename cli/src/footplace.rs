@@ -1,8 +1,11 @@
 //! `mtc footplace`: lateral foot placement for one state (`lut` or `direct` method), or the
-//! table's axes and ranges.
+//! table's axes and ranges. Both methods interpolate the grid gaits by the commanded velocity
+//! (`--vx`, `--vy`), as the core's `Placer` does.
 use clap::{Args as ClapArgs, ValueEnum};
 use mtc_tools::error::{Error, Result};
-use mtc_tools::foot_placement::{self, lut, registry, LateralModel, Query};
+use mtc::foot_placement::Placer;
+use mtc::terrain::Terrain;
+use mtc_tools::foot_placement::{self, lut, LateralModel, Query};
 use mtc_tools::gait::{GaitLibrary, Stance};
 use mtc_tools::project;
 
@@ -39,6 +42,10 @@ pub struct Args {
     /// Commanded lateral velocity (m/s, + left).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     vy: f64,
+    /// Commanded forward velocity (m/s): the grid gaits are interpolated there (clamped at the
+    /// grid's edges). Default: the grid gait nearest zero velocity.
+    #[arg(long, allow_negative_numbers = true)]
+    vx: Option<f64>,
     /// Current stance leg.
     #[arg(long, value_enum, default_value = "right")]
     stance: Side,
@@ -56,24 +63,54 @@ pub struct Args {
     plot: Option<std::path::PathBuf>,
 }
 
-/// The compiled table of a terrain, or a bad-input error naming what is available.
-pub fn table_of(terrain: &str) -> Result<lut::Lut<'static>> {
-    registry::table(terrain).ok_or_else(|| {
-        let av: Vec<&str> = registry::available().collect();
-        Error::bad(format!(
-            "--terrain {terrain}: no foot-placement table compiled into this build (available: {})",
-            if av.is_empty() { "none".to_string() } else { av.join(", ") }
-        ))
-    })
+/// The compiled terrain, or a bad-input error naming what is available.
+pub fn terrain_of(terrain: &str) -> Result<&'static Terrain> {
+    mtc::terrain::find(terrain).map_err(|e| Error::bad(format!("--terrain {terrain}: no foot-placement table compiled into this build ({e})")))
 }
 
-/// The direct-method model of a terrain, from trajectories/<terrain>.json.
-pub fn model_of(terrain: &str) -> Result<LateralModel> {
+/// The commanded velocity `[vx, vy]`: `vx` given, else the representative gait's.
+fn command(t: &Terrain, vx: Option<f64>, vy: f64) -> Result<[f64; 2]> {
+    let v = [vx.unwrap_or(t.representative_velocity()[0]), vy];
+    for (x, flag) in v.iter().zip(["--vx", "--vy"]) {
+        if !x.is_finite() {
+            return Err(Error::bad(format!("{flag}: not a finite number")));
+        }
+    }
+    Ok(v)
+}
+
+/// The compiled placer of a terrain at the commanded velocity.
+pub fn placer_of(terrain: &str, v: Option<[f64; 2]>) -> Result<Placer> {
+    let t = terrain_of(terrain)?;
+    let mut p = Placer::new(t).map_err(|e| Error::failed(format!("--terrain {terrain}: {e}")))?;
+    if let Some(v) = v {
+        p.set_velocity(v).map_err(|e| Error::bad(format!("--vx/--vy: {e}")))?;
+    }
+    Ok(p)
+}
+
+/// The library of a terrain, from trajectories/<terrain>.json.
+fn library_of(terrain: &str) -> Result<(GaitLibrary, String)> {
     let rel = format!("trajectories/{terrain}.json");
     let path = project::root().join(&rel);
     let text = std::fs::read_to_string(&path).map_err(|e| Error::bad(format!("{rel}: cannot read: {e}")))?;
     let lib: GaitLibrary = serde_json::from_str(&text).map_err(|e| Error::bad(format!("{rel}: {e}")))?;
+    Ok((lib, rel))
+}
+
+/// The direct-method model of a terrain's representative gait, from trajectories/<terrain>.json.
+pub fn model_of(terrain: &str) -> Result<LateralModel> {
+    let (lib, rel) = library_of(terrain)?;
     LateralModel::from_library(&lib, &rel)
+}
+
+/// The direct method at the commanded velocity: every grid gait's model and the grid weights.
+fn direct_of(terrain: &str, v: [f64; 2]) -> Result<(Vec<LateralModel>, mtc::interp::Weights)> {
+    let (lib, rel) = library_of(terrain)?;
+    let models = LateralModel::all_of(&lib, &rel)?;
+    let w = mtc_tools::gait::eval::weights(&lib, &v[..lib.grid.axes.len()])
+        .map_err(|e| Error::bad(format!("{rel}: --vx/--vy: {e:?}")))?;
+    Ok((models, w))
 }
 
 fn num(x: f64) -> serde_json::Value {
@@ -86,8 +123,11 @@ fn plot(terrain: &str, out: &std::path::Path) -> Result<()> {
     if !dir.is_dir() {
         return Err(Error::bad(format!("--plot {}: folder {} does not exist", out.display(), dir.display())));
     }
-    let t = table_of(terrain)?;
-    let m = model_of(terrain)?;
+    let tr = terrain_of(terrain)?;
+    let v = tr.representative_velocity();
+    let placer = placer_of(terrain, Some(v))?;
+    let (models, weights) = direct_of(terrain, v)?;
+    let t = *placer.table(0).ok_or_else(|| Error::failed("no table"))?;
     let w = t.params.step_width;
     let l = t.params.l_bar;
     let tt = t.params.step_time;
@@ -105,8 +145,8 @@ fn plot(terrain: &str, out: &std::path::Path) -> Result<()> {
         let mut d = Vec::new();
         for &x in &tl {
             let q = Query { stance: Stance::Right, y, ydot: yd, time_left: x, vy };
-            a.push(lut::lut(&t, &q).map_err(|e| Error::failed(e.to_string()))?.y_des);
-            d.push(foot_placement::direct(&m, &q).map_err(|e| Error::failed(e.to_string()))?.y_des);
+            a.push(placer.place(&q).map_err(|e| Error::failed(e.to_string()))?.y_des);
+            d.push(foot_placement::direct_at(&models, &weights, &q).map_err(|e| Error::failed(e.to_string()))?.y_des);
         }
         curves.push(serde_json::json!({"label": label, "lut": a, "direct": d}));
     }
@@ -131,8 +171,11 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(out) = &a.plot {
         return plot(&a.terrain, out);
     }
+    let tr = terrain_of(&a.terrain)?;
+    let v = command(tr, a.vx, a.vy)?;
     if a.ranges {
-        let t = table_of(&a.terrain)?;
+        let placer = placer_of(&a.terrain, Some(v))?;
+        let t = *placer.table(0).ok_or_else(|| Error::failed("no table"))?;
         let units = ["m", "m/s", "s"];
         let axes: Vec<serde_json::Value> = (0..3)
             .map(|k| {
@@ -144,7 +187,7 @@ pub fn run(a: Args) -> Result<()> {
         let v = serde_json::json!({
             "terrain": a.terrain, "stance": "right (left mirrored)", "axes": axes, "channels": lut::CHANNELS,
             "vy_range": [p.vy_min, p.vy_max], "step_time": p.step_time, "step_width": p.step_width,
-            "placements": [p.y1, p.y2], "bytes": t.bytes(),
+            "placements": [p.y1, p.y2], "bytes": t.bytes(), "gaits": tr.gaits.len(), "velocity": v,
         });
         if a.json {
             println!("{v}");
@@ -167,12 +210,15 @@ pub fn run(a: Args) -> Result<()> {
         vy: a.vy,
     };
     let r = match a.method {
-        Method::Lut => lut::lut(&table_of(&a.terrain)?, &q),
-        Method::Direct => foot_placement::direct(&model_of(&a.terrain)?, &q),
+        Method::Lut => placer_of(&a.terrain, Some(v))?.place(&q),
+        Method::Direct => {
+            let (models, w) = direct_of(&a.terrain, v)?;
+            foot_placement::direct_at(&models, &w, &q)
+        }
     };
     let p = r.map_err(|e| match e {
         // an input: name its flag (`time_left` -> `--time-left`)
-        foot_placement::FpError::NonFinite(f @ ("y" | "ydot" | "time_left" | "vy")) => {
+        mtc::Fault::FootPlacementInput(f @ ("y" | "ydot" | "time_left" | "vy")) => {
             Error::bad(format!("--{}: not a finite number", f.replace('_', "-")))
         }
         _ => Error::bad(format!("--y/--ydot/--time-left/--vy: {e}")),
@@ -193,12 +239,13 @@ pub fn bench(terrain: Option<String>, per_batch: usize, batches: usize) -> Resul
     let terrain = match terrain {
         Some(t) => t,
         None => {
-            let av: Vec<&str> = mtc_tools::foot_placement::registry::available().collect();
+            let av: Vec<&str> = mtc::terrain::TERRAINS.iter().map(|t| t.name).collect();
             let t = if av.contains(&"flat") { "flat" } else { av.first().copied().unwrap_or("flat") };
             t.to_string()
         }
     };
-    let t = table_of(&terrain)?;
+    let tr = terrain_of(&terrain)?;
+    let t = lut::Lut::of(&tr.gaits[tr.representative()].footplace).ok_or_else(|| Error::failed("malformed table"))?;
     let model = model_of(&terrain)?;
     let r = mtc_tools::foot_placement::bench::run(&model, &t, per_batch.max(1), batches.max(1));
     println!("footplace bench: terrain {terrain}, {} random queries x {} batches, median ns per evaluation", r.per_batch, r.batches);

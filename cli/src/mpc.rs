@@ -1,10 +1,12 @@
 //! `mtc mpc solve`: one stance-ankle MPC solve for a terrain and state, printing the torques,
 //! the predicted states and the QP it solved (for independent re-solving), and the
-//! `mtc bench mpc` benchmark (reference vs default on the same inputs).
+//! `mtc bench mpc` benchmark (reference vs riccati on the same inputs, and the warm-started
+//! riccati solver on a closed-loop tick sequence).
 use clap::{Args as ClapArgs, Subcommand, ValueEnum};
 use mtc_tools::error::{Error, Result};
 use mtc::impact::ImpactMap;
-use mtc_tools::mpc::{standard::standard, Mpc, SolverKind, Status};
+use mtc::Fault;
+use mtc_tools::mpc::{standard::standard, tick_sequence, Mpc, SolverKind, Status};
 use mtc_tools::project::emit;
 use serde_json::json;
 use std::time::Instant;
@@ -18,14 +20,17 @@ pub struct Args {
 #[derive(Subcommand)]
 enum Cmd {
     /// Solve the MPC once and print tau, x, status, solve time and the QP.
-    #[command(after_help = "Example:\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --solver default --json")]
+    #[command(after_help = "Example:\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --solver riccati --json\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --velocity 0.4")]
     Solve(SolveArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
 enum SolverArg {
+    /// The core's Riccati active set (alias: default).
+    #[value(alias = "default")]
+    Riccati,
+    /// CasADi sqpmethod + qrqp (the paper's configuration).
     Reference,
-    Default,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -53,8 +58,12 @@ struct SolveArgs {
     #[arg(long, allow_hyphen_values = true)]
     time_to_impact: f64,
     /// Solver.
-    #[arg(long, value_enum, default_value = "default")]
+    #[arg(long, value_enum, default_value = "riccati")]
     solver: SolverArg,
+    /// Commanded velocity VX[,VY] (m/s): the grid gaits' orbits are interpolated there
+    /// (clamped at the grid's edges). Default: the grid gait nearest zero velocity.
+    #[arg(long, value_name = "VX[,VY]", allow_hyphen_values = true, value_delimiter = ',')]
+    velocity: Vec<f64>,
     /// Impact map inside the horizon.
     #[arg(long, value_enum, default_value = "linearized")]
     impact_map: MapArg,
@@ -79,8 +88,20 @@ fn m2(m: &[[f64; 2]; 2]) -> serde_json::Value {
     json!([[m[0][0], m[0][1]], [m[1][0], m[1][1]]])
 }
 
+fn velocity_of(v: &[f64]) -> Result<Option<[f64; 2]>> {
+    match v {
+        [] => Ok(None),
+        [x] if x.is_finite() => Ok(Some([*x, 0.0])),
+        [x, y] if x.is_finite() && y.is_finite() => Ok(Some([*x, *y])),
+        _ => Err(Error::bad(format!("--velocity {v:?}: expected VX or VX,VY (finite, m/s)"))),
+    }
+}
+
 fn solve(a: SolveArgs) -> Result<()> {
     let mut mpc = Mpc::new(&a.terrain).map_err(Error::bad)?;
+    if let Some(v) = velocity_of(&a.velocity)? {
+        mpc.set_velocity(v).map_err(|e| Error::bad(format!("--velocity: {e}")))?;
+    }
     let map = match a.impact_map {
         MapArg::Linearized => ImpactMap::Linearized,
         MapArg::ReducedOrder => ImpactMap::ReducedOrder,
@@ -95,12 +116,12 @@ fn solve(a: SolveArgs) -> Result<()> {
     }
     let kind = match a.solver {
         SolverArg::Reference => SolverKind::Reference,
-        SolverArg::Default => SolverKind::Default,
+        SolverArg::Riccati => SolverKind::Riccati,
     };
     let t0 = Instant::now();
     let status = mpc.solve(kind, &p);
     let us = t0.elapsed().as_secs_f64() * 1e6;
-    if status == Status::BadInput {
+    if status == Status::Failed(Fault::MpcBadInput) {
         return Err(Error::bad(format!(
             "--theta/--momentum/--time-to-impact/--u-min/--u-max: bad input (status {}): values must be finite and time to impact >= 0",
             status.name()
@@ -112,40 +133,43 @@ fn solve(a: SolveArgs) -> Result<()> {
         return emit(&format!(
             "terrain {} solver {} status {} solve_us {:.1}\nk_imp {} tau[0] {:.6} N m\n",
             mpc.name(),
-            kind_name(kind),
+            kind.name(),
             status.name(),
             us,
-            mpc.qp().k_imp,
-            tau[0]
+            mpc.qp().k_imp(),
+            tau.first().copied().unwrap_or(f64::NAN)
         ));
     }
     let qp = mpc.qp();
+    let (dt, rc, am, bv) = (qp.dt(), qp.r_c(), qp.a(), qp.b());
     let stages: Vec<serde_json::Value> =
-        (0..qp.n).map(|k| json!({"dt": qp.dt[k], "r_c": qp.r_c[k], "A": m2(&qp.a[k]), "b": qp.b[k]})).collect();
+        (0..qp.n()).map(|k| json!({"dt": dt[k], "r_c": rc[k], "A": m2(&am[k]), "b": bv[k]})).collect();
     let st = standard(qp);
     let x_imp = mpc.x_imp(kind);
+    let (q, qi, map) = (qp.q(), qp.q_imp(), qp.map());
     let out = json!({
         "terrain": mpc.name(),
-        "solver": kind_name(kind),
+        "solver": kind.name(),
         "status": status.name(),
         "solve_us": us,
+        "velocity": mpc.core.velocity(),
         "tau": tau,
         "x": x,
         "x_imp": x_imp,
         "qp": {
-            "N": qp.n,
-            "x0": qp.x0,
+            "N": qp.n(),
+            "x0": qp.x0(),
             "stages": stages,
-            "impact": {"node": qp.k_imp, "M": m2(&qp.map.m), "c": qp.map.c},
-            "x_des": qp.x_des,
-            "x_imp_des": qp.x_imp_des,
-            "Q": [[qp.q[0], 0.0], [0.0, qp.q[1]]],
-            "Q_imp": [[qp.q_imp[0], 0.0], [0.0, qp.q_imp[1]]],
-            "H": qp.h,
-            "u_min": qp.u_min,
-            "u_max": qp.u_max,
-            "m": qp.m,
-            "g": qp.g,
+            "impact": {"node": qp.k_imp(), "M": m2(&map.m), "c": map.c},
+            "x_des": qp.x_des().to_vec(),
+            "x_imp_des": qp.x_imp_des(),
+            "Q": [[q[0], 0.0], [0.0, q[1]]],
+            "Q_imp": [[qi[0], 0.0], [0.0, qi[1]]],
+            "H": qp.h(),
+            "u_min": qp.u_min(),
+            "u_max": qp.u_max(),
+            "m": qp.m(),
+            "g": qp.g(),
             "standard": {
                 "note": "min 1/2 z'Pz + q'z s.t. A_eq z = b_eq, lb <= z <= ub; z = [x_0..x_N, x_imp, u_0..u_{N-1}]; null bound = unbounded",
                 "P": st.p, "q": st.q, "A_eq": st.a_eq, "b_eq": st.b_eq,
@@ -160,14 +184,12 @@ fn solve(a: SolveArgs) -> Result<()> {
     emit(&text)
 }
 
-fn kind_name(k: SolverKind) -> &'static str {
-    match k {
-        SolverKind::Default => "default",
-        SolverKind::Reference => "reference",
-    }
-}
+/// Riccati sweeps allowed to a warm-started solve in `mtc bench mpc` (about 1-2 us each).
+const WARM_BUDGET: usize = 8;
 
-/// `mtc bench mpc`: median and p99 of both solvers on the same random feasible inputs.
+/// `mtc bench mpc`: median and p99 of both solvers on the same random feasible inputs, then the
+/// warm-started Riccati solver (budget [`WARM_BUDGET`] sweeps) against its cold start on
+/// closed-loop tick sequences from the same cases.
 pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     if cases == 0 {
         return Err(Error::bad("--cases: must be at least 1"));
@@ -181,7 +203,7 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let mut maxdiff: f64 = 0.0;
     // cases a solver did not solve to optimality (their torques are left out of max |delta tau|)
     let (mut bad_ref, mut bad_def) = (0usize, 0usize);
-    let mut tau_ref = vec![0.0; mpc.consts().n];
+    let mut tau_ref = vec![0.0; mtc_tools::mpc::N];
     eprintln!("bench mpc: {terrain}, {cases} cases");
     for p in &inputs {
         let t0 = Instant::now();
@@ -189,20 +211,46 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
         tr.push(t0.elapsed().as_secs_f64() * 1e6);
         tau_ref.copy_from_slice(mpc.tau(SolverKind::Reference));
         let t0 = Instant::now();
-        let sd = mpc.solve(SolverKind::Default, p);
+        let sd = mpc.solve(SolverKind::Riccati, p);
         td.push(t0.elapsed().as_secs_f64() * 1e6);
-        // the default's two halves, timed separately on a second run of the same case
+        // the riccati solve's two halves, timed separately on a second run of the same case
         let t0 = Instant::now();
         let _ = mpc.eval_data(p);
         let t1 = Instant::now();
-        let _ = mpc.solve_data(SolverKind::Default);
+        let _ = mpc.solve_data(SolverKind::Riccati);
         tdata.push((t1 - t0).as_secs_f64() * 1e6);
         tsolve.push(t1.elapsed().as_secs_f64() * 1e6);
         bad_ref += usize::from(sr != Status::Optimal);
         bad_def += usize::from(sd != Status::Optimal);
         if sr == Status::Optimal && sd == Status::Optimal {
-            for (a, b) in tau_ref.iter().zip(mpc.tau(SolverKind::Default)) {
+            for (a, b) in tau_ref.iter().zip(mpc.tau(SolverKind::Riccati)) {
                 maxdiff = maxdiff.max((a - b).abs());
+            }
+        }
+    }
+    // warm start: closed-loop sequences of 40 ticks from every 20th case (cold and warm on the
+    // same inputs; the warm solver carries its active set from tick to tick)
+    let (mut tw, mut tc) = (Vec::new(), Vec::new());
+    let (mut sweeps_w, mut sweeps_c, mut exhausted, mut warm_diff) = (0usize, 0usize, 0usize, 0.0f64);
+    for p in inputs.iter().step_by(20) {
+        let seq = tick_sequence(&mut mpc, p, 40);
+        let mut cold = vec![0.0; seq.len()];
+        for (i, q) in seq.iter().enumerate() {
+            let t0 = Instant::now();
+            let _ = mpc.core.solve(q);
+            tc.push(t0.elapsed().as_secs_f64() * 1e6);
+            sweeps_c += mpc.core.solver().iterations();
+            cold[i] = mpc.core.tau()[0];
+        }
+        let _ = mpc.core.solve(&seq[0]);
+        for (i, q) in seq.iter().enumerate().skip(1) {
+            let t0 = Instant::now();
+            let s = mpc.core.solve_warm(q, WARM_BUDGET);
+            tw.push(t0.elapsed().as_secs_f64() * 1e6);
+            sweeps_w += mpc.core.solver().iterations();
+            exhausted += usize::from(s == Status::BudgetExhausted);
+            if s == Status::Optimal {
+                warm_diff = warm_diff.max((mpc.core.tau()[0] - cold[i]).abs());
             }
         }
     }
@@ -210,19 +258,31 @@ pub fn bench(terrain: &str, cases: usize, json_out: bool) -> Result<()> {
     let (dm, d99) = med_p99(&mut td);
     let (datam, _) = med_p99(&mut tdata);
     let (solvem, _) = med_p99(&mut tsolve);
+    let (wm, w99) = med_p99(&mut tw);
+    let (cm, _) = med_p99(&mut tc);
+    let (nw, nc) = (tw.len().max(1) as f64, tc.len().max(1) as f64);
     let speedup = rm / dm;
     let mut o = if json_out {
         json!({"terrain": terrain, "cases": cases, "reference_us": {"median": rm, "p99": r99},
                "default_us": {"median": dm, "p99": d99, "data_median": datam, "solver_median": solvem}, "max_abs_dtau": maxdiff,
-               "not_optimal": {"reference": bad_ref, "default": bad_def}, "speedup": speedup})
+               "not_optimal": {"reference": bad_ref, "default": bad_def},
+               "warm_us": {"median": wm, "p99": w99, "cold_median": cm, "ticks": tw.len(), "budget_sweeps": WARM_BUDGET,
+                           "mean_sweeps": sweeps_w as f64 / nw, "cold_mean_sweeps": sweeps_c as f64 / nc,
+                           "budget_exhausted": exhausted, "max_abs_dtau0_vs_cold": warm_diff},
+               "speedup": speedup})
         .to_string()
             + "\n"
     } else {
         format!(
             "terrain {terrain}, {cases} random feasible cases (same inputs for both solvers; each solve includes the data evaluation)\n\
              reference (sqpmethod+qrqp): median {rm:.2} us, p99 {r99:.2} us\n\
-             default (riccati active set): median {dm:.3} us, p99 {d99:.3} us (data {datam:.3} us + solver {solvem:.3} us)\n\
-             max |delta tau| {maxdiff:.3e} N m; not optimal: reference {bad_ref}, default {bad_def} of {cases}\n"
+             riccati (active set, cold): median {dm:.3} us, p99 {d99:.3} us (data {datam:.3} us + solver {solvem:.3} us)\n\
+             max |delta tau| {maxdiff:.3e} N m; not optimal: reference {bad_ref}, riccati {bad_def} of {cases}\n\
+             riccati warm-started, closed-loop ticks ({} ticks, budget {WARM_BUDGET} sweeps): median {wm:.3} us, p99 {w99:.3} us, {:.2} sweeps/tick \
+             (cold on the same ticks: median {cm:.3} us, {:.2} sweeps); budget exhausted {exhausted}; max |delta tau_0| vs cold {warm_diff:.1e} N m\n",
+            tw.len(),
+            sweeps_w as f64 / nw,
+            sweeps_c as f64 / nc
         )
     };
     o += &format!("speedup: {speedup:.1}\n");

@@ -1,12 +1,12 @@
 //! `mtc sim ...`: the MuJoCo simulator speaking Cassie's UDP protocol (Python package `sim/mtc_sim`).
 //! Each subcommand execs `python -m mtc_sim ...`; `mtc bench sim` drives it over loopback UDP from Rust.
 use clap::{Args as ClapArgs, Subcommand};
-use mtc::cassie_udp::{self as udp, CassieOut, CassieUserIn, Header, SeqState};
+use mtc::cassie_udp::{self as udp, Header};
+use mtc::link::Link;
 use mtc_tools::error::{Error, Result};
 use mtc_tools::project;
 use mtc_tools::wire_json::{OutFrame, UserInFrame};
 use std::io::{BufRead, BufReader, Read};
-use std::net::UdpSocket;
 use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -231,7 +231,7 @@ fn pack_test(what: &str) -> Result<()> {
     let mut input = String::new();
     std::io::stdin().read_to_string(&mut input).map_err(|e| Error::failed(format!("stdin: {e}")))?;
     let bad = |e: serde_json::Error| Error::bad(format!("stdin: {e}"));
-    let size = |e: udp::SizeError| Error::bad(format!("stdin: {e}"));
+    let size = |e: mtc::Fault| Error::bad(format!("stdin: {e}"));
     match what {
         "out-pack" => {
             let f: OutFrame = serde_json::from_str(&input).map_err(bad)?;
@@ -278,27 +278,6 @@ pub struct BenchArgs {
     spin_us: u64,
 }
 
-/// Receives one datagram on a non-blocking socket: polls for `spin_us`, then blocks (5 s timeout).
-fn recv_spin(sock: &UdpSocket, buf: &mut [u8], spin_us: u64) -> std::io::Result<usize> {
-    let t0 = Instant::now();
-    loop {
-        match sock.recv(buf) {
-            Ok(n) => return Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
-                if t0.elapsed().as_micros() >= u128::from(spin_us) {
-                    break;
-                }
-                std::thread::yield_now() // let the simulator (or anyone waiting) run
-            }
-            Err(e) => return Err(e),
-        }
-    }
-    sock.set_nonblocking(false)?;
-    let r = sock.recv(buf);
-    sock.set_nonblocking(true)?;
-    r
-}
-
 pub fn bench(a: BenchArgs) -> Result<()> {
     if a.steps < 100 || a.repeat == 0 {
         return Err(Error::bad("--steps must be >= 100 and --repeat >= 1"));
@@ -340,35 +319,27 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
         }
         eprint!("{line}");
     };
-    let sock = UdpSocket::bind("127.0.0.1:0").map_err(|e| fail("bind", e))?;
-    sock.connect(("127.0.0.1", port)).map_err(|e| fail("connect", e))?;
-    sock.set_read_timeout(Some(Duration::from_secs(5))).map_err(|e| fail("socket", e))?;
-    sock.set_nonblocking(true).map_err(|e| fail("socket", e))?;
-    let mut seq = SeqState::default();
-    let mut cmd = CassieUserIn::default();
-    let mut tx = [0u8; udp::USER_IN_DATAGRAM_LEN];
-    let mut rx = [0u8; 1024];
-    let mut q0: Option<[f32; 10]> = None;
+    let mut link = Link::connect("127.0.0.1:0", ("127.0.0.1", port), Duration::from_secs(5)).map_err(|e| fail("bind", e))?;
+    link.set_spin(Duration::from_micros(a.spin_us));
+    let mut cmd = udp::Command::default();
+    // the pose to hold, in model coordinates (decoded from the robot's convention by the link)
+    let mut q0: Option<[[f64; 7]; 2]> = None;
     let mut rtt = Vec::with_capacity(a.steps);
-    let (kp, kd) = (100.0f32, 4.0f32);
+    let (kp, kd) = (100.0, 4.0);
     let mut t_start = Instant::now();
     for k in 0..total {
         if k == warm {
             t_start = Instant::now();
         }
-        let t0 = Instant::now();
-        udp::pack_user_in_datagram(seq.next_header(), &cmd, &mut tx);
-        sock.send(&tx).map_err(|e| fail("send", e))?;
-        let n = recv_spin(&sock, &mut rx, a.spin_us).map_err(|e| fail("no reply from the simulator", e))?;
-        let (h, out) = udp::unpack_out_datagram(&rx[..n]).map_err(|e| Error::failed(format!("reply: {e}")))?;
-        seq.on_receive(h);
+        link.send(&cmd).map_err(|e| Error::failed(format!("send: {e}")))?;
+        let s = *link.receive(Duration::from_secs(5)).map_err(|e| Error::failed(format!("no reply from the simulator: {e}")))?;
         if k >= warm {
-            rtt.push(t0.elapsed().as_secs_f64());
+            rtt.push(link.stats().delay_last);
         }
-        let (q, v) = motor_state(&out);
-        let q0 = *q0.get_or_insert(q);
-        for i in 0..10 {
-            cmd.torque[i] = kp * (q0[i] - q[i]) - kd * v[i];
+        let q0 = *q0.get_or_insert(s.q);
+        for (i, t) in cmd.torque.iter_mut().enumerate() {
+            let (leg, j) = (i / 5, udp::MOTOR_JOINT[i % 5]);
+            *t = kp * (q0[leg][j] - s.q[leg][j]) - kd * s.qd[leg][j];
         }
     }
     let wall = t_start.elapsed().as_secs_f64();
@@ -387,7 +358,13 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
     if let Some(p) = physics {
         println!("simulator step incl. sensors (server side): {p:.1} us, {:.0}% of the round trip", 100.0 * p * 1e-6 / rtt[rtt.len() / 2]);
     }
-    println!("lost replies: {}", seq.gaps);
+    let st = link.stats();
+    println!(
+        "lost replies: {}; link faults: {} (out of range: {}, as the robot's joint ranges; the simulator's convention until it sends the robot's)",
+        st.lost,
+        st.faults.total(),
+        st.faults.of(mtc::Fault::OutOfRange(""))
+    );
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "machine load average (1 min): {} on {} cores; from the median round trip: {:.2}x",
@@ -397,16 +374,4 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
     );
     println!("run realtime factor: {:.2}", sim_time / wall);
     Ok(sim_time / wall)
-}
-
-fn motor_state(o: &CassieOut) -> ([f32; 10], [f32; 10]) {
-    let mut q = [0f32; 10];
-    let mut v = [0f32; 10];
-    for (s, leg) in [&o.left_leg, &o.right_leg].into_iter().enumerate() {
-        for (i, d) in leg.drives.iter().enumerate() {
-            q[5 * s + i] = d.position;
-            v[5 * s + i] = d.velocity;
-        }
-    }
-    (q, v)
 }

@@ -1,11 +1,12 @@
 """Lateral foot-placement look-up table (paper, section "Lateral Stabilization of the Robot").
 
-Writes `generated/<terrain>/footplace.h` (human-readable header: model, axes, ranges, layout,
-accessor declarations) and `footplace.c` (the table as `static const double` arrays plus
-accessors `mtc_<ident>_footplace_*`), compiled by build.rs into `mtc::ffi::<ident>`.
+The model and the table of one gait; `mtc_codegen.terrain` writes one table per gait of the
+velocity grid into the terrain's registry `generated/<terrain>/terrain.rs` (read by
+`mtc::foot_placement::lut`).
 
-The model is the SAME as the Rust `direct` method in `runtime/foot_placement.rs` (read its module
-doc for the derivation); this file mirrors it operation by operation, vectorised over table nodes:
+The model is the SAME as the Rust `direct` method in `tools/src/foot_placement/mod.rs` (derivation
+in the module doc of `runtime/foot_placement.rs`); this file mirrors it operation by operation,
+vectorised over table nodes:
 
   roll-plane time-varying ALIP (eq. newALIP with tau = 0, roll plane), right stance,
       phi_dot = -L / (m H(t)^2),  L_dot = -m g H(t) phi,   y = H phi
@@ -20,16 +21,10 @@ doc for the derivation); this file mirrors it operation by operation, vectorised
   Runtime: L_des = -m Hbar v_y + 0.5 m Hbar W lbar tanh(lbar T / 2)  (next stance = left),
            y_des = y1 + (L_des - L1) (y2 - y1) / (L2 - L1).
 """
-import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 
-from .banner import banner, sha256_of
-
-GENERATOR = "mtc_codegen.footplace 0.1.0"
 
 #: Forward-Euler sub-steps per integrated segment (current step rest, next step). Same in Rust.
 N_EULER = 100
@@ -98,13 +93,17 @@ def hdot_nodes(t, h):
     return d
 
 
-def model_of(lib, where="gait"):
-    """The lateral model's constants from a parsed gait library (dict). Raises FootplaceError."""
-    gi = pick_gait(lib)
+def model_of(lib, where="gait", gi=None):
+    """The lateral model's constants of gait `gi` (default: `pick_gait`) of a parsed gait library
+    (dict). Raises FootplaceError."""
+    if gi is None:
+        gi = pick_gait(lib)
     if gi is None:
         raise FootplaceError("%s: gaits[*].orbit: no gait has a nominal orbit" % where)
     g = lib["gaits"][gi]
-    o = g["orbit"]
+    o = g.get("orbit")
+    if not o:
+        raise FootplaceError("%s: gaits[%d].orbit: missing (foot placement needs the nominal orbit)" % (where, gi))
     t = np.asarray(o["t"], dtype=float)
     rc = np.asarray(o["r_c"], dtype=float)
     th = np.asarray(o["theta_c"], dtype=float)
@@ -223,130 +222,3 @@ def params(md):
         float(N_EULER), DELTA, VY_RANGE[0], VY_RANGE[1], float(md["gait_index"]), md["p_z"],
         md["zdot_minus"],
     ]
-
-
-def _num(x):
-    r = repr(float(x))
-    return r if ("." in r or "e" in r or "n" in r) else r + ".0"
-
-
-def _arr(name, values, per_line=6, indent="    "):
-    vals = [_num(v) for v in values]
-    lines = [indent + ", ".join(vals[i:i + per_line]) + "," for i in range(0, len(vals), per_line)]
-    return "static const double %s[%d] = {\n%s\n};\n" % (name, len(vals), "\n".join(lines))
-
-
-def render(md, terrain, sha, where):
-    ident = terrain.replace("-", "_")
-    pre = "mtc_%s_footplace" % ident
-    PRE = pre.upper()
-    ban_c = banner(GENERATOR, sha)
-    ban_h = ban_c
-    n_t, mid_err = choose_n_t(md)
-    ax = axes(md, n_t)
-    tab = table(md, n_t)
-    nbytes = tab.size * 8
-    if not np.all(np.isfinite(tab)):
-        raise FootplaceError("%s: foot-placement table has non-finite entries" % where)
-    hdr = []
-    hdr.append(ban_h)
-    hdr.append("/* Lateral foot-placement look-up table, terrain `%s` (paper: Lateral Stabilization).\n" % terrain)
-    hdr.append(" *\n * Model: roll-plane time-varying ALIP (see runtime/foot_placement.rs), right stance,\n")
-    hdr.append(" * orbit of gaits[%d] (smallest |velocity|), forward Euler, %d sub-steps per segment.\n" % (md["gait_index"], N_EULER))
-    hdr.append(" * m = %s kg, g = %s m/s^2, T = %s s, W = %s m, Hbar = %s m, lbar = %s 1/s,\n" % (
-        _num(md["mass"]), _num(md["g"]), _num(md["T"]), _num(md["W"]), _num(md["H_bar"]), _num(md["l_bar"])))
-    hdr.append(" * p_z = %s m, zdot- = %s m/s, placements y1 = %s m, y2 = %s m.\n *\n" % (
-        _num(md["p_z"]), _num(md["zdot_minus"]), _num(md["y1"]), _num(md["y2"])))
-    hdr.append(" * Axes (uniform, row-major, last fastest; then %d channels %s):\n" % (len(CHANNELS), ", ".join(CHANNELS)))
-    for k, (n, a, u) in enumerate(ax):
-        hdr.append(" *   %d %-10s %3d nodes  [%s, %s] %s\n" % (k, n, len(a), _num(a[0]), _num(a[-1]), u))
-    hdr.append(" * y: lateral CoM position relative to the stance contact (+ left), ydot its rate,\n")
-    hdr.append(" * time_left: time to the coming impact. Channels (N m s, L_x about +x forward):\n")
-    hdr.append(" * L1, L2: predicted L_x at the end of the NEXT step for placements y1, y2;\n")
-    hdr.append(" * L_minus: predicted L_x about the current stance contact just before the coming impact.\n")
-    hdr.append(" * Not an axis: commanded v_y, validated over [%s, %s] m/s (enters through L_des).\n" % (_num(VY_RANGE[0]), _num(VY_RANGE[1])))
-    hdr.append(" * Left stance: mirror (y, ydot, v_y, outputs negated).\n")
-    hdr.append(" * Resolution: time_left nodes = first of %s with the largest y_des interpolation\n" % (N_T_CANDIDATES,))
-    hdr.append(" * error at the cell midpoints < %s mm: %.3f mm here (y_des is affine in y, ydot, v_y).\n" % (
-        _num(MIDPOINT_TOL * 1e3), mid_err * 1e3))
-    hdr.append(" * Table size: %d doubles = %d bytes.\n */\n" % (tab.size, nbytes))
-    guard = "%s_H" % PRE
-    hdr.append("#ifndef %s\n#define %s\n\n" % (guard, guard))
-    hdr.append("#define %s_N_Y %d\n#define %s_N_YDOT %d\n#define %s_N_T %d\n#define %s_N_CHANNELS %d\n" % (
-        PRE, N_Y, PRE, N_YDOT, PRE, n_t, PRE, len(CHANNELS)))
-    hdr.append("#define %s_N_PARAMS %d\n\n" % (PRE, len(PARAMS)))
-    hdr.append("/* 1 when this build has a table for the terrain. */\nint %s_available(void);\n" % pre)
-    hdr.append("/* Axis k (0 y, 1 ydot, 2 time_left); *n receives its length. NULL for other k. */\n")
-    hdr.append("const double *%s_axis(int k, int *n);\n" % pre)
-    hdr.append("/* Table values [iy][iydot][it][channel]; *n receives the count. */\n")
-    hdr.append("const double *%s_data(int *n);\n" % pre)
-    hdr.append("/* Model constants, in order: %s. */\n" % ", ".join(PARAMS))
-    hdr.append("const double *%s_params(int *n);\n\n#endif\n" % pre)
-
-    c = []
-    c.append(ban_c)
-    c.append("/* Lateral foot-placement table for terrain `%s`; see footplace.h. */\n" % terrain)
-    c.append('#include "footplace.h"\n\n')
-    for k, (n, a, u) in enumerate(ax):
-        c.append("/* axis %d: %s (%s) */\n" % (k, n, u))
-        c.append(_arr("%s_axis_%s" % (pre, n), a))
-    c.append("/* params: %s */\n" % ", ".join(PARAMS))
-    c.append(_arr("%s_params_v" % pre, params(md), per_line=4))
-    c.append("/* data[iy][iydot][it][L1, L2, L_minus]; one line per time_left node */\n")
-    c.append("static const double %s_data_v[%d] = {\n" % (pre, tab.size))
-    ay, ayd, at = (a[1] for a in ax)
-    for i in range(N_Y):
-        for j in range(N_YDOT):
-            c.append("    /* y = %s, ydot = %s */\n" % (_num(ay[i]), _num(ayd[j])))
-            for k in range(n_t):
-                c.append("    %s,\n" % ", ".join(_num(v) for v in tab[i, j, k]))
-    c.append("};\n\n")
-    c.append("int %s_available(void) { return 1; }\n\n" % pre)
-    c.append("const double *%s_axis(int k, int *n) {\n" % pre)
-    for k, (n, a, u) in enumerate(ax):
-        c.append("    if (k == %d) { *n = %d; return %s_axis_%s; }\n" % (k, len(a), pre, n))
-    c.append("    *n = 0;\n    return 0;\n}\n\n")
-    c.append("const double *%s_data(int *n) { *n = %d; return %s_data_v; }\n\n" % (pre, tab.size, pre))
-    c.append("const double *%s_params(int *n) { *n = %d; return %s_params_v; }\n" % (pre, len(PARAMS), pre))
-    return "".join(hdr), "".join(c), nbytes, n_t, mid_err
-
-
-def render_stub(terrain, sha, reason):
-    """Files for a terrain without a usable orbit: same API, `_available()` returns 0."""
-    ident = terrain.replace("-", "_")
-    pre = "mtc_%s_footplace" % ident
-    guard = "%s_H" % pre.upper()
-    h = banner(GENERATOR, sha) + (
-        "/* No lateral foot-placement table for terrain `%s`: %s. */\n"
-        "#ifndef %s\n#define %s\n\nint %s_available(void);\n"
-        "const double *%s_axis(int k, int *n);\nconst double *%s_data(int *n);\n"
-        "const double *%s_params(int *n);\n\n#endif\n" % (terrain, reason, guard, guard, pre, pre, pre, pre))
-    c = banner(GENERATOR, sha) + (
-        '#include "footplace.h"\n\n/* %s */\nint %s_available(void) { return 0; }\n'
-        "const double *%s_axis(int k, int *n) { (void)k; *n = 0; return 0; }\n"
-        "const double *%s_data(int *n) { *n = 0; return 0; }\n"
-        "const double *%s_params(int *n) { *n = 0; return 0; }\n" % (reason, pre, pre, pre, pre))
-    return h, c
-
-
-def generate_terrain(gait_path, out_dir, terrain):
-    gait_path = Path(gait_path)
-    where = "trajectories/%s" % gait_path.name
-    lib = json.loads(gait_path.read_text())
-    sha = sha256_of([gait_path])
-    if pick_gait(lib) is None:
-        print("gen: footplace %s: no gait has a nominal orbit; writing an unavailable table" % terrain,
-              file=sys.stderr)
-        h, c = render_stub(terrain, sha, "no gait in %s has a nominal orbit" % where)
-    else:
-        try:
-            md = model_of(lib, where)
-            h, c, nbytes, n_t, mid_err = render(md, terrain, sha, where)
-        except (FootplaceError, KeyError, TypeError) as e:
-            print("mtc gen: error: %s" % (e if isinstance(e, FootplaceError) else "%s: field %s: missing or wrong type" % (where, e)),
-                  file=sys.stderr)
-            sys.exit(2)
-        print("gen: footplace %s: %d time_left nodes, midpoint error %.3f mm, table %d bytes" % (
-            terrain, n_t, mid_err * 1e3, nbytes), file=sys.stderr)
-    Path(out_dir, "footplace.h").write_text(h)
-    Path(out_dir, "footplace.c").write_text(c)

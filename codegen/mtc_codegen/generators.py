@@ -16,6 +16,6 @@ Each must be deterministic (byte-identical output for the same inputs), open eve
 GENERATORS = [
     "robot",
     "model",
-    "footplace",
+    "terrain",
     "mpc",
 ]

@@ -1,17 +1,15 @@
 """Stance-ankle MPC codegen (paper section "Model Predictive Control using Quadratic Programming").
 
-Per terrain this writes into generated/<terrain>/ (all symbols prefixed `mtc_<ident>_mpc_`):
-
-- `mtc_<ident>_mpc_data.c/.h`: `mtc_<ident>_mpc_data(p) -> (A, b, x_des, x_imp_des, k_imp, dt, r_c, sel)`,
-  the problem data of one tick (used by both solvers through runtime/mpc/): plain C transcribed
-  from the CasADi Function `Problem.data_function` (the formulation's reference; tests compare
-  the compiled C against it), with the uniform-grid orbit lookup inline.
+- The formulation of the problem data of one tick as a CasADi Function (`Problem.data_function`,
+  per gait of a terrain). The runtime computes the same data in Rust (`mtc::mpc`, runtime/mpc/)
+  from the orbit table and settings that `mtc_codegen.terrain` writes into each terrain's
+  registry (`generated/<terrain>/terrain.rs`); tests compare the two. No per-terrain C.
 - generated/mpc/`mtc_mpc_ref.c/.h` (once, `generate_global`): CasADi `nlpsol` sqpmethod + qrqp
   (the paper's configuration) over the same problem, parametrized by the tick's problem data
   (so one solver serves all terrains), `mtc_mpc_ref(x0, p, lbx, ubx, lbg, ubg, lam_x0, lam_g0)
-  -> (x, f, g, lam_x, lam_g, lam_p)`: the `reference` solver.
-- `mpc_consts.c/.h`: sizes, weights, default bounds, step time, m, g, nominal impact states and the
-  linearized impact map constants (`mtc_<ident>_mpc_consts`, layout in the header).
+  -> (x, f, g, lam_x, lam_g, lam_p)`: the `reference` solver, compiled into mtc-tools.
+- generated/mpc/`mtc_mpc_ref_consts.c/.h`: `[N, length of the NLP parameter vector]`;
+  generated/mpc/`mpc_sizes.rs`: `N` for the core (its fixed-size MPC buffers).
 
 ## The QP (eqs. newALIP, x_error, QP)
 
@@ -74,33 +72,41 @@ def config(terrain):
     return c
 
 
-def orbit_of(lib):
-    """The nominal orbit of the library's first gait (the one at the grid's first point)."""
-    g = lib["gaits"][0]
+def orbit_of(lib, gi=0):
+    """The nominal orbit and step time of gait `gi` of the library."""
+    g = lib["gaits"][gi]
     if g.get("orbit") is None:
-        raise ValueError("gaits[0].orbit: missing (the MPC needs the nominal orbit)")
+        raise ValueError("gaits[%d].orbit: missing (the MPC needs the nominal orbit)" % gi)
     return g["orbit"], float(g["step_time"])
 
 
-class Problem:
-    """The CasADi expressions of the QP data for one terrain (shared by both solvers)."""
+def orbit_grid(o, T):
+    """The orbit resampled on NGRID uniform times over [0, T] (numpy linear interpolation of the
+    file's samples): (times, rows [r_c, theta_c, L]). The runtime's stage data (mtc::mpc) looks
+    it up by phase; `Problem` builds the same lookup as a CasADi interpolant."""
+    import numpy as np
+    t = [float(v) for v in o["t"]]
+    if abs(t[0]) > 1e-9 or abs(t[-1] - T) > 1e-6:
+        raise ValueError("orbit.t: must run from 0 to step_time %g" % T)
+    tg = np.linspace(0.0, T, NGRID)
+    cols = [np.interp(tg, t, [float(v) for v in o[key]]) for key in ("r_c", "theta_c", "L")]
+    return tg, np.vstack(cols).T
 
-    def __init__(self, lib, cfg, ident):
-        o, T = orbit_of(lib)
+
+class Problem:
+    """The CasADi expressions of the QP data of one gait of a terrain (gait `gi`, default the
+    first): the formulation the runtime's Rust stage data (`mtc::mpc`) is tested against."""
+
+    def __init__(self, lib, cfg, ident, gi=0):
+        o, T = orbit_of(lib, gi)
         self.o, self.T, self.cfg, self.ident = o, T, cfg, ident
         N = self.N = int(cfg["N"])
         m, g = float(o["mass"]), float(o["g"])
         self.m, self.g = m, g
-        t = [float(v) for v in o["t"]]
-        if abs(t[0]) > 1e-9 or abs(t[-1] - T) > 1e-6:
-            raise ValueError("gaits[0].orbit.t: must run from 0 to step_time %g" % T)
-        # The orbit resampled on a uniform grid (NGRID points, numpy linear interpolation of the
-        # file's samples) so the generated lookup is O(1) ('exact' mode); one interpolant with
-        # three outputs [r_c, theta_c, L] shares the lookup.
-        import numpy as np
-        tg = np.linspace(0.0, T, NGRID)
-        cols = [np.interp(tg, t, [float(v) for v in o[key]]) for key in ("r_c", "theta_c", "L")]
-        vals = np.vstack(cols).T.ravel()
+        # The orbit resampled on a uniform grid (NGRID points) so the lookup is O(1) ('exact'
+        # mode); one interpolant with three outputs [r_c, theta_c, L] shares the lookup.
+        tg, rows = orbit_grid(o, T)
+        vals = rows.ravel()
         self.tg, self.orbit_table = tg, vals
         orb = ca.interpolant(ident + "_orbit", "linear", [tg.tolist()], vals.tolist(), {"lookup_mode": ["exact"]})
         ir = lambda tt: orb(tt)[0]
@@ -238,157 +244,6 @@ def write_c(fn, out_dir, stem, header_banner):
     tmp.rmdir()
 
 
-def consts_files(prob, ident, sha):
-    cfg, o = prob.cfg, prob.o
-    M, c = impact_constants(o)
-    imp = o["impact"]
-    mi, pl = imp["minus"], imp["plus"]
-    vals = [
-        ("N", prob.N), ("NP", NP), ("T", prob.T), ("m", prob.m), ("g", prob.g),
-        ("Q0", cfg["Q"][0]), ("Q1", cfg["Q"][1]), ("Qimp0", cfg["Q_imp"][0]), ("Qimp1", cfg["Q_imp"][1]),
-        ("H", cfg["H"]), ("u_min", cfg["u_min"]), ("u_max", cfg["u_max"]), ("t_imp_min", cfg["t_imp_min"]),
-        ("M00", M[0][0]), ("M01", M[0][1]), ("M10", M[1][0]), ("M11", M[1][1]), ("c0", c[0]), ("c1", c[1]),
-        ("minus_theta_c", mi["theta_c"]), ("minus_L", mi["L"]), ("minus_r_c", mi["r_c"]),
-        ("minus_rdot_c", mi["rdot_c"]), ("minus_thetadot_c", mi["thetadot_c"]),
-        ("plus_theta_c", pl["theta_c"]), ("plus_L", pl["L"]), ("plus_r_c", pl["r_c"]),
-        ("plus_rdot_c", pl["rdot_c"]), ("plus_thetadot_c", pl["thetadot_c"]),
-        ("P_x", imp["p_st_sw"][0]), ("P_z", imp["p_st_sw"][1]),
-    ]
-    pre = "mtc_%s_mpc_" % ident
-    n = len(vals)
-    h = bn.banner(GENERATOR, sha) + "#ifndef %sCONSTS_H\n#define %sCONSTS_H\n" % (pre.upper(), pre.upper())
-    h += "/* Constants of the %s MPC; index: name. Units SI (s, kg, m/s^2, rad, N m s, N m). */\n" % ident
-    for i, (k, v) in enumerate(vals):
-        h += "#define %sC_%s %d\n" % (pre.upper(), k.upper(), i)
-    h += "#define %sNCONSTS %d\n" % (pre.upper(), n)
-    h += "extern const double %sconsts[%d];\n#endif\n" % (pre, n)
-    src = bn.banner(GENERATOR, sha) + '#include "mpc_consts.h"\n'
-    src += "const double %sconsts[%d] = {\n" % (pre, n)
-    for k, v in vals:
-        src += "  %s, /* %s */\n" % (_fmt(v), k)
-    src += "};\n"
-    return h, src
-
-
-def data_c(prob, sha):
-    """The data function as plain C, a line-by-line transcription of `Problem.data_function`
-    (same formulas, same operation order; tests compare the two). CasADi's generated version
-    of the same Function spends most of its time in the generic n-D interpolation routine; this
-    one does the uniform-grid lookup inline (about 4x faster)."""
-    ident, N, T, m, g = prob.ident, prob.N, prob.T, prob.m, prob.g
-    name = "mtc_%s_mpc_data" % ident
-    cfg = prob.cfg
-    r = lambda v: repr(float(v))
-    ng = len(prob.tg)
-    h = bn.banner(GENERATOR, sha)
-    h += "#ifndef %s_H\n#define %s_H\n" % (name.upper(), name.upper())
-    h += "/* %s(p[11]) -> (A[2x%d], b[2x%d], x_des[2x%d], x_imp_des[2], k_imp, dt[%d], r_c[%d], sel[%d]),\n" % (name, 2 * N, N, N + 1, N, N, N + 1)
-    h += " * dense, column-major; CasADi calling convention (arg, res, iw, w, mem), returns 0 on success,\n"
-    h += " * 1 on non-finite parameters. Formulation: codegen/mtc_codegen/mpc.py, docs/mpc.md. */\n"
-    h += "int %s(const double** arg, double** res, long long* iw, double* w, int mem);\n" % name
-    h += "int %s_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w);\n" % name
-    h += "#endif\n"
-    c = bn.banner(GENERATOR, sha)
-    c += "#include <math.h>\n#include \"%s.h\"\n\n" % name
-    c += "/* nominal orbit on a uniform grid: t, then rows [r_c, theta_c, L] */\n"
-    c += "static const double GRID[%d] = {\n" % ng
-    c += "".join("  %s,\n" % r(v) for v in prob.tg) + "};\n"
-    c += "static const double ORBIT[%d] = {\n" % (3 * ng)
-    vals = list(prob.orbit_table)
-    c += "".join("  %s, %s, %s,\n" % (r(vals[3 * i]), r(vals[3 * i + 1]), r(vals[3 * i + 2])) for i in range(ng)) + "};\n\n"
-    c += """static void orbit(double t, double* v) {
-  /* linear interpolation, index by exact lookup on the uniform grid (CasADi 'exact' mode) */
-  long i = (long)floor((t - GRID[0]) / (GRID[1] - GRID[0]));
-  if (i < 0) i = 0;
-  if (i > %(ng2)d) i = %(ng2)d;
-  double w1 = (t - GRID[i]) / (GRID[i + 1] - GRID[i]);
-  double w0 = 1.0 - w1;
-  for (int j = 0; j < 3; ++j) v[j] = w0 * ORBIT[3 * i + j] + w1 * ORBIT[3 * (i + 1) + j];
-}
-
-static double clampT(double x) { return fmin(fmax(x, 0.0), %(T)s); }
-
-int %(name)s_work(long long* sz_arg, long long* sz_res, long long* sz_iw, long long* sz_w) {
-  if (sz_arg) *sz_arg = 1;
-  if (sz_res) *sz_res = 8;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-int %(name)s(const double** arg, double** res, long long* iw, double* w, int mem) {
-  (void)iw; (void)w; (void)mem;
-  const double* p = arg[0];
-  for (int i = 0; i < 11; ++i) if (!isfinite(p[i])) return 1;
-  const double T = %(T)s, m = %(m)s, g = %(g)s;
-  double tim = fmin(fmax(p[2], %(tmin)s), T);
-  double kimp = fmin(fmax(floor(%(N)d * tim / T + 0.5), 1.0), %(N)d);
-  double dt1 = tim / kimp;
-  double dt2 = (T - tim) / fmax(%(N)d - kimp, 1.0);
-  double tnow = T - tim;
-  double v[3];
-  for (int k = 0; k < %(N)d; ++k) {
-    int pre = k < kimp;
-    double dt = pre ? dt1 : dt2;
-    double tm = pre ? tnow + (k + 0.5) * dt1 : (k - kimp + 0.5) * dt2;
-    orbit(clampT(tm), v);
-    double r = v[0];
-    /* exact ZOH of eq. newALIP with r_c frozen (alip.zoh) */
-    double wn = sqrt(g / r);
-    double e = exp(wn * dt);
-    double ch = 0.5 * (e + 1.0 / e);
-    double sh = 0.5 * (e - 1.0 / e);
-    double mr2 = m * r * r;
-    if (res[0]) {
-      res[0][4 * k + 0] = ch;
-      res[0][4 * k + 1] = sh / wn * m * g * r;
-      res[0][4 * k + 2] = sh / wn / mr2;
-      res[0][4 * k + 3] = ch;
-    }
-    if (res[1]) {
-      res[1][2 * k + 0] = (ch - 1.0) / (wn * wn * mr2);
-      res[1][2 * k + 1] = sh / wn;
-    }
-    if (res[5]) res[5][k] = dt;
-    if (res[6]) res[6][k] = r;
-  }
-  for (int k = 0; k <= %(N)d; ++k) {
-    double tk = k <= kimp ? clampT(tnow + k * dt1) : clampT((k - kimp) * dt2);
-    orbit(tk, v);
-    if (res[2]) {
-      res[2][2 * k + 0] = v[1];
-      res[2][2 * k + 1] = v[2];
-    }
-    if (res[7]) res[7][k] = k == kimp ? 1.0 : 0.0;
-  }
-  if (res[3]) {
-    res[3][0] = %(xi0)s;
-    res[3][1] = %(xi1)s;
-  }
-  if (res[4]) res[4][0] = kimp;
-  return 0;
-}
-""" % {"ng2": ng - 2, "T": r(T), "m": r(m), "g": r(g), "name": name, "N": N, "tmin": r(cfg["t_imp_min"]),
-       "xi0": r(prob.ximp_des[0]), "xi1": r(prob.ximp_des[1])}
-    return h, c
-
-
-def generate_terrain(gait_path, out_dir, terrain):
-    import json
-    gait_path, out_dir = Path(gait_path), Path(out_dir)
-    lib = json.loads(gait_path.read_text())
-    ident = terrain.replace("-", "_")
-    sha = bn.sha256_of([gait_path, CONFIG] + SOURCES)
-    cfg = config(terrain)
-    prob = Problem(lib, cfg, ident)
-    h, src = data_c(prob, sha)
-    (out_dir / ("mtc_%s_mpc_data.h" % ident)).write_text(h)
-    (out_dir / ("mtc_%s_mpc_data.c" % ident)).write_text(src)
-    h, src = consts_files(prob, ident, sha)
-    (out_dir / "mpc_consts.h").write_text(h)
-    (out_dir / "mpc_consts.c").write_text(src)
-
-
 def generate_global(root, out_dir):
     """generated/mpc/: the reference solver (sqpmethod + qrqp), shared by all terrains."""
     out = Path(out_dir) / "mpc"
@@ -403,3 +258,8 @@ def generate_global(root, out_dir):
     src = bn.banner(GENERATOR, sha) + '#include "mtc_mpc_ref_consts.h"\n'
     src += "const double mtc_mpc_ref_consts[2] = {%d, %d};\n" % (N, npd(N))
     (out / "mtc_mpc_ref_consts.c").write_text(src)
+    rs = bn.banner(GENERATOR, sha)
+    rs += "/// Intervals over the MPC horizon (codegen/mpc.yaml `N`): the size of the core's fixed MPC buffers;\n"
+    rs += "/// every terrain and the reference solver use it.\n"
+    rs += "pub const N: usize = %d;\n" % N
+    (out / "mpc_sizes.rs").write_text(rs)

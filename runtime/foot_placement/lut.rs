@@ -4,7 +4,9 @@
 //! Table (right stance): axes `y` (m), `ẏ` (m/s), `time_left` (s), uniform, row-major with the
 //! last axis fastest; per node three channels `L1`, `L2`, `L⁻` (N m s). Queries outside the
 //! axes are clamped to the nearest face and reported as `clamped`. Allocation-free, no panic.
-use super::{check, mirror, solve_line, FpError, Placement, Query};
+use super::{check, mirror, solve_line, Placement, Query};
+use crate::terrain::FootplaceTable;
+use crate::Fault;
 
 /// Names of the table's axes, in order.
 pub const AXES: [&str; 3] = ["y", "ydot", "time_left"];
@@ -120,6 +122,13 @@ fn bracket(a: &[f64], inv_dx: f64, x: f64) -> (usize, f64, bool) {
     (i, (x - a[i]) / (a[i + 1] - a[i]), false)
 }
 
+impl Lut<'static> {
+    /// The view of a registry table (`mtc::terrain`), checked like [`Lut::new`].
+    pub fn of(t: &'static FootplaceTable) -> Option<Lut<'static>> {
+        Lut::new(t.axes, t.data, &t.params)
+    }
+}
+
 impl<'a> Lut<'a> {
     /// A view, checking shapes (each axis >= 2 nodes, strictly increasing; data length).
     pub fn new(axes: [&'a [f64]; 3], data: &'a [f64], params: &[f64]) -> Option<Lut<'a>> {
@@ -179,7 +188,7 @@ impl<'a> Lut<'a> {
 
 /// The `lut` method. Allocation-free; NaN/inf inputs give an error; inputs outside the table
 /// are clamped and reported.
-pub fn lut(t: &Lut<'_>, q: &Query) -> Result<Placement, FpError> {
+pub fn lut(t: &Lut<'_>, q: &Query) -> Result<Placement, Fault> {
     check(q)?;
     let (y, yd, vy, s) = mirror(q);
     let ([l1, l2, lm], clamped) = t.interpolate(y, yd, q.time_left);

@@ -1,4 +1,4 @@
-//! The `default` solver: the QP of [`QpData`] (eq. QP) solved exactly by an active-set method on
+//! The `riccati` solver: the QP of [`QpData`] (eq. QP) solved exactly by an active-set method on
 //! the input bounds whose every subproblem is one Riccati sweep (O(N), ~2 kflop).
 //!
 //! The impact is folded into the stage model: stage `k_imp` becomes
@@ -15,15 +15,26 @@
 //!    one bound added or dropped per iteration, finite termination for strictly convex QPs)
 //!    finishes from the projected iterate.
 //!
-//! Workspace sized at construction, no allocation and no panic in [`Solver::solve`]; failures
-//! are a [`Status`] (the returned `tau` is then the projected best iterate, or zero).
+//! Warm start and budget ([`Solver::solve_with`]): phase 1 may start from the last solve's
+//! active set instead of the unconstrained solution (between 0.5 ms ticks the set rarely
+//! changes, so one or two sweeps confirm it), and the total number of Riccati sweeps is capped;
+//! when the cap is reached the current iterate is clamped into the bounds and re-simulated
+//! (a feasible point of the QP) and the status is [`Status::BudgetExhausted`].
+//!
+//! Fixed-size workspace ([`N`] intervals), no allocation and no panic; failures are
+//! [`Status::Failed`] with `tau` zeroed.
 // 2x2 block algebra reads better with explicit indices
 #![allow(clippy::needless_range_loop)]
 use super::problem::QpData;
-use super::Status;
+use super::{Status, N};
+use crate::Fault;
 
 /// Iterations of the primal-dual active-set phase.
 pub const PDAS_ITERS: usize = 30;
+/// Iterations of the primal active-set fallback.
+pub const PRIMAL_ITERS: usize = 6 * N + 20;
+/// Riccati sweeps of an unbounded solve ([`Solver::solve`]): both phases in full.
+pub const FULL_BUDGET: usize = PDAS_ITERS + PRIMAL_ITERS;
 /// Tolerance on the KKT conditions, relative to the gradient scale.
 const TOL: f64 = 1e-11;
 
@@ -58,89 +69,139 @@ fn dot(a: &V2, b: &V2) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
 
-/// Workspace and result of the default solver.
+/// Workspace and result of the `riccati` solver (fixed size, about 12 kB).
+#[derive(Debug, Clone)]
 pub struct Solver {
-    n: usize,
-    at: Vec<M2>,
-    d: Vec<V2>,
-    ww: Vec<M2>,
-    wv: Vec<V2>,
-    pm: Vec<M2>,
-    pv: Vec<V2>,
-    kf: Vec<V2>,
-    kff: Vec<f64>,
-    s: Vec<f64>,
+    at: [M2; N],
+    d: [V2; N],
+    ww: [M2; N + 1],
+    wv: [V2; N + 1],
+    pm: [M2; N + 1],
+    pv: [V2; N + 1],
+    kf: [V2; N],
+    kff: [f64; N],
+    s: [f64; N],
     /// −1 fixed at u_min, +1 fixed at u_max, 0 free.
-    set: Vec<i8>,
-    next: Vec<i8>,
-    grad: Vec<f64>,
-    ufeas: Vec<f64>,
-    /// Optimal torques `τ_0..τ_{N−1}` (N m).
-    pub tau: Vec<f64>,
-    /// Predicted states `x_0..x_N` (`x_{k_imp}` is the pre-impact state).
-    pub x: Vec<V2>,
-    /// Predicted state just after impact.
-    pub x_imp: V2,
-    /// Riccati sweeps used by the last solve.
-    pub iterations: usize,
+    set: [i8; N],
+    next: [i8; N],
+    grad: [f64; N],
+    ufeas: [f64; N],
+    tau: [f64; N],
+    x: [V2; N + 1],
+    x_imp: V2,
+    iterations: usize,
+    budget: usize,
+    /// `set` holds a usable active set of the last solve (for a warm start).
+    warm: bool,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver::new()
+    }
 }
 
 impl Solver {
-    /// Workspace for `n` intervals (allocates; call at set-up).
-    pub fn new(n: usize) -> Solver {
+    /// A zeroed workspace.
+    pub fn new() -> Solver {
         Solver {
-            n,
-            at: vec![[[0.0; 2]; 2]; n],
-            d: vec![[0.0; 2]; n],
-            ww: vec![[[0.0; 2]; 2]; n + 1],
-            wv: vec![[0.0; 2]; n + 1],
-            pm: vec![[[0.0; 2]; 2]; n + 1],
-            pv: vec![[0.0; 2]; n + 1],
-            kf: vec![[0.0; 2]; n],
-            kff: vec![0.0; n],
-            s: vec![0.0; n],
-            set: vec![0; n],
-            next: vec![0; n],
-            grad: vec![0.0; n],
-            ufeas: vec![0.0; n],
-            tau: vec![0.0; n],
-            x: vec![[0.0; 2]; n + 1],
+            at: [[[0.0; 2]; 2]; N],
+            d: [[0.0; 2]; N],
+            ww: [[[0.0; 2]; 2]; N + 1],
+            wv: [[0.0; 2]; N + 1],
+            pm: [[[0.0; 2]; 2]; N + 1],
+            pv: [[0.0; 2]; N + 1],
+            kf: [[0.0; 2]; N],
+            kff: [0.0; N],
+            s: [0.0; N],
+            set: [0; N],
+            next: [0; N],
+            grad: [0.0; N],
+            ufeas: [0.0; N],
+            tau: [0.0; N],
+            x: [[0.0; 2]; N + 1],
             x_imp: [0.0; 2],
             iterations: 0,
+            budget: FULL_BUDGET,
+            warm: false,
         }
     }
 
-    /// Solves the QP of `qp`. Never panics, never allocates; `BadInput` (tau zeroed) when `qp`
-    /// is not sized for this N ([`QpData::sizes_ok`]) or holds NaN/inf bounds or state.
+    /// Optimal (or budget-limited feasible) torques `τ_0..τ_{N−1}` of the last solve (N m).
+    pub fn tau(&self) -> &[f64; N] {
+        &self.tau
+    }
+    /// Predicted states `x_0..x_N` (`x_{k_imp}` is the pre-impact state).
+    pub fn x(&self) -> &[V2; N + 1] {
+        &self.x
+    }
+    /// Predicted state just after impact.
+    pub fn x_imp(&self) -> V2 {
+        self.x_imp
+    }
+    /// Riccati sweeps used by the last solve.
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+    /// Inputs at a bound in the last solution (its active set).
+    pub fn active(&self) -> usize {
+        self.set.iter().filter(|&&v| v != 0).count()
+    }
+
+    /// Solves the QP of `qp` from a cold start with the full budget ([`FULL_BUDGET`]).
     pub fn solve(&mut self, qp: &QpData) -> Status {
-        let n = self.n;
-        self.iterations = 0;
-        if !qp.sizes_ok(n) {
+        self.solve_with(qp, false, FULL_BUDGET)
+    }
+
+    /// Solves with at most `max_sweeps` Riccati sweeps (at least 1), starting phase 1 from the
+    /// last solve's active set when `warm` (and one is available), else from the unconstrained
+    /// solution. Never panics, never allocates; `Failed` (tau zeroed) for NaN/inf bounds or
+    /// state, empty bounds or a non-positive weight H.
+    pub fn solve_with(&mut self, qp: &QpData, warm: bool, max_sweeps: usize) -> Status {
+        let s = self.run(qp, warm, max_sweeps.max(1));
+        self.warm = s.usable();
+        if !self.warm {
             self.zero();
-            return Status::BadInput;
         }
+        s
+    }
+
+    fn exhausted(&self) -> bool {
+        self.iterations >= self.budget
+    }
+
+    /// The budget ran out: clamp the current iterate into the bounds, re-simulate.
+    fn give_up(&mut self, qp: &QpData) -> Status {
+        self.finish(qp);
+        for (k, v) in self.set.iter_mut().enumerate() {
+            let u = self.tau[k];
+            *v = if u <= qp.u_min { -1 } else if u >= qp.u_max { 1 } else { 0 };
+        }
+        Status::BudgetExhausted
+    }
+
+    fn run(&mut self, qp: &QpData, warm: bool, budget: usize) -> Status {
+        let n = N;
+        self.iterations = 0;
+        self.budget = budget;
         if !(qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
-            self.zero();
-            return Status::BadInput;
+            return Status::Failed(Fault::MpcBadInput);
         }
         if qp.u_min > qp.u_max {
-            self.zero();
-            return Status::Infeasible;
+            return Status::Failed(Fault::MpcInfeasible);
         }
         if qp.h.is_nan() || qp.h <= 0.0 {
-            self.zero();
-            return Status::BadInput;
+            return Status::Failed(Fault::MpcBadInput);
         }
         self.stage_model(qp);
-        // Phase 1: primal-dual active set from the unconstrained solution.
-        for v in self.set.iter_mut() {
-            *v = 0;
+        // Phase 1: primal-dual active set from the unconstrained solution (or the last set).
+        if !(warm && self.warm) {
+            self.set = [0; N];
         }
         let mut settled = false;
         for _ in 0..PDAS_ITERS {
             if !self.eqp(qp, false) {
-                self.zero();
-                return Status::NumericalError;
+                return Status::Failed(Fault::MpcNumerical);
             }
             let scale = self.grad_scale(qp);
             for k in 0..n {
@@ -160,6 +221,9 @@ impl Solver {
                 settled = true;
                 break;
             }
+            if self.exhausted() {
+                return self.give_up(qp);
+            }
             std::mem::swap(&mut self.set, &mut self.next);
         }
         if settled {
@@ -169,15 +233,15 @@ impl Solver {
         self.primal_active_set(qp)
     }
 
-    fn zero(&mut self) {
-        for t in self.tau.iter_mut() {
-            *t = 0.0;
-        }
+    /// Zeroes the torques (the safe result of a failed solve) and forgets the active set.
+    pub fn zero(&mut self) {
+        self.tau = [0.0; N];
+        self.warm = false;
     }
 
     /// Impact folded into the stages; node weights `W_k`, `w_k` (cost `xᵀWx + 2wᵀx`).
     fn stage_model(&mut self, qp: &QpData) {
-        let n = self.n;
+        let n = N;
         let q = [[qp.q[0], 0.0], [0.0, qp.q[1]]];
         let qi = [[qp.q_imp[0], 0.0], [0.0, qp.q_imp[1]]];
         for k in 0..n {
@@ -213,7 +277,7 @@ impl Solver {
     /// `at_ufeas`): fills tau, x, grad, s. False on non-finite numbers.
     fn eqp(&mut self, qp: &QpData, at_ufeas: bool) -> bool {
         self.iterations += 1;
-        let n = self.n;
+        let n = N;
         self.pm[n] = self.ww[n];
         self.pv[n] = self.wv[n];
         for k in (0..n).rev() {
@@ -285,7 +349,7 @@ impl Solver {
 
     fn grad_scale(&self, qp: &QpData) -> f64 {
         let mut s: f64 = 1.0;
-        for k in 0..self.n {
+        for k in 0..N {
             s = s.max(2.0 * self.s[k] * (qp.u_max - qp.u_min).abs().max(1.0));
         }
         s
@@ -295,7 +359,7 @@ impl Solver {
     fn kkt_ok(&self, qp: &QpData) -> bool {
         let scale = self.grad_scale(qp);
         let ut = TOL * (1.0 + qp.u_min.abs().max(qp.u_max.abs()));
-        (0..self.n).all(|k| match self.set[k] {
+        (0..N).all(|k| match self.set[k] {
             0 => self.tau[k] >= qp.u_min - ut && self.tau[k] <= qp.u_max + ut,
             -1 => self.grad[k] >= -TOL * scale,
             _ => self.grad[k] <= TOL * scale,
@@ -305,7 +369,7 @@ impl Solver {
     /// Clamps tau into the bounds (removes round-off) and re-simulates x and x_imp.
     fn finish(&mut self, qp: &QpData) {
         self.x[0] = qp.x0;
-        for k in 0..self.n {
+        for k in 0..N {
             let u = self.tau[k].clamp(qp.u_min, qp.u_max);
             self.tau[k] = u;
             let xs = if k == qp.k_imp { qp.map.apply(self.x[k]) } else { self.x[k] };
@@ -317,19 +381,20 @@ impl Solver {
 
     /// Phase 2: primal active set from the projection of the current iterate.
     fn primal_active_set(&mut self, qp: &QpData) -> Status {
-        let n = self.n;
+        let n = N;
         for k in 0..n {
             let u = self.tau[k].clamp(qp.u_min, qp.u_max);
             self.ufeas[k] = u;
             self.set[k] = if u <= qp.u_min { -1 } else if u >= qp.u_max { 1 } else { 0 };
         }
-        let max_iter = 6 * n + 20;
-        for _ in 0..max_iter {
+        for _ in 0..PRIMAL_ITERS {
+            if self.exhausted() {
+                self.tau = self.ufeas;
+                return self.give_up(qp);
+            }
             // EQP with the working set fixed at its current (bound) values.
             if !self.eqp(qp, true) {
-                self.tau.copy_from_slice(&self.ufeas);
-                self.finish(qp);
-                return Status::NumericalError;
+                return Status::Failed(Fault::MpcNumerical);
             }
             // Step p = tau - ufeas on the free inputs.
             let mut alpha: f64 = 1.0;
@@ -378,7 +443,7 @@ impl Solver {
                             self.ufeas[k] = self.tau[k];
                         }
                     }
-                    self.tau.copy_from_slice(&self.ufeas);
+                    self.tau = self.ufeas;
                     self.finish(qp);
                     return Status::Optimal;
                 }
@@ -396,8 +461,7 @@ impl Solver {
                 self.ufeas[block] = if sgn < 0 { qp.u_min } else { qp.u_max };
             }
         }
-        self.tau.copy_from_slice(&self.ufeas);
-        self.finish(qp);
-        Status::IterationLimit
+        self.tau = self.ufeas;
+        self.give_up(qp)
     }
 }

@@ -1,20 +1,29 @@
-//! Problem data of one MPC tick: terrain constants, runtime parameters, and the stage data
-//! (A_k, b_k, x_des, k_imp, ...) evaluated by the generated `mtc_<ident>_mpc_data` C function.
-//! The formulation is documented in codegen/mtc_codegen/mpc.py and docs/mpc.md.
-use super::registry::{CasadiFn, Entry};
-use super::Status;
+//! Problem data of one MPC tick (eq. QP): the terrain's constants at the commanded velocity
+//! ([`Consts`], [`OrbitTable`]), the runtime parameters ([`Params`]) and the stage data
+//! (A_k, b_k, x_des, k_imp, ...) in fixed-size buffers ([`QpData`], sizes from [`N`]).
+//!
+//! The stage data is computed here from the terrain's orbit table: the formulation of
+//! codegen/mtc_codegen/mpc.py (`Problem.data_function`, its CasADi reference; tests compare the
+//! two) and docs/mpc.md:
+//!
+//! ```text
+//! t_imp' = clamp(t_imp, t_imp_min, T),  k_imp = clamp(round(N t_imp' / T), 1, N)
+//! dt1 = t_imp' / k_imp (intervals k < k_imp),  dt2 = (T - t_imp') / max(N - k_imp, 1)
+//! node k <= k_imp at step time T - t_imp' + k dt1, node k > k_imp at next-step time (k - k_imp) dt2
+//! x_des(node) = [θ_c, L](time), r_c of interval k at its midpoint, (A_k, b_k) = ZOH (eq. newALIP)
+//! ```
+use super::{Status, N};
+use crate::alip;
 use crate::impact::{Affine, Nominal};
+use crate::terrain::ORBIT_GRID;
+use crate::Fault;
 
-/// Number of entries of `mtc_<ident>_mpc_consts`.
-pub const NCONSTS: usize = 31;
-/// Number of parameters of the generated data function.
+/// Number of runtime parameters (`Params::vector`).
 pub const NP: usize = 11;
 
-/// Terrain constants (from the generated `mtc_<ident>_mpc_consts`).
+/// The terrain's constants at one commanded velocity (the grid gaits interpolated).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Consts {
-    /// Intervals over the horizon.
-    pub n: usize,
     /// Step time T (s) = horizon length.
     pub t_step: f64,
     /// Total mass m (kg).
@@ -27,49 +36,52 @@ pub struct Consts {
     pub q_imp: [f64; 2],
     /// Weight H on τ².
     pub h: f64,
-    /// Default torque bounds (N m).
+    /// Default lower torque bound (N m).
     pub u_min: f64,
     /// Default upper torque bound (N m).
     pub u_max: f64,
     /// Time to impact is clamped to `[t_imp_min, T]` (s).
     pub t_imp_min: f64,
-    /// The linearized impact map (eqs. thetacPlusImpact, LAplusImpact) of this terrain's orbit.
+    /// The linearized impact map (eqs. thetacPlusImpact, LAplusImpact) of the (interpolated) orbit.
     pub linearized: Affine,
-    /// The nominal orbit at impact.
+    /// The (interpolated) nominal orbit at impact.
     pub nominal: Nominal,
 }
 
-impl Consts {
-    /// Parses the generated constant table (layout: codegen/mtc_codegen/mpc.py `consts_files`).
-    pub fn from_table(c: &[f64]) -> Result<Consts, String> {
-        if c.len() != NCONSTS {
-            return Err(format!("consts table has {} entries, expected {NCONSTS} (regenerate with `mtc gen`)", c.len()));
+/// The nominal orbit `[r_c, θ_c, L]` on a uniform grid over one step of duration `t_step`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrbitTable {
+    /// Step time T (s).
+    pub t_step: f64,
+    /// `[r_c (m), θ_c (rad), L (N m s)]` at `t_i = i T / (ORBIT_GRID - 1)`.
+    pub rows: [[f64; 3]; ORBIT_GRID],
+}
+
+impl OrbitTable {
+    /// Time `t_i` of grid node `i` (numpy `linspace`: `i * step`, the last node exactly T).
+    #[inline]
+    fn node(&self, i: usize) -> f64 {
+        if i + 1 >= ORBIT_GRID {
+            self.t_step
+        } else {
+            i as f64 * (self.t_step / (ORBIT_GRID - 1) as f64)
         }
-        if !c.iter().all(|v| v.is_finite()) {
-            return Err("consts table: NaN or infinite entry (regenerate with `mtc gen`)".into());
+    }
+
+    /// Linear interpolation at `t` (s), the cell found by exact lookup on the uniform grid and
+    /// clamped to the first/last cell (CasADi's 'exact' lookup mode; `mpc.py`).
+    #[inline]
+    pub fn at(&self, t: f64) -> [f64; 3] {
+        let step = self.node(1) - self.node(0);
+        let fi = ((t - self.node(0)) / step).floor();
+        let i = if fi.is_nan() || fi < 0.0 { 0 } else { (fi as usize).min(ORBIT_GRID - 2) };
+        let (t0, t1) = (self.node(i), self.node(i + 1));
+        let w1 = (t - t0) / (t1 - t0);
+        let w0 = 1.0 - w1;
+        match (self.rows.get(i), self.rows.get(i + 1)) {
+            (Some(a), Some(b)) => [w0 * a[0] + w1 * b[0], w0 * a[1] + w1 * b[1], w0 * a[2] + w1 * b[2]],
+            _ => [f64::NAN; 3],
         }
-        if c[1] != NP as f64 || c[0] < 1.0 || c[0].fract() != 0.0 {
-            return Err("consts table: unexpected N or NP (regenerate with `mtc gen`)".into());
-        }
-        Ok(Consts {
-            n: c[0] as usize,
-            t_step: c[2],
-            m: c[3],
-            g: c[4],
-            q: [c[5], c[6]],
-            q_imp: [c[7], c[8]],
-            h: c[9],
-            u_min: c[10],
-            u_max: c[11],
-            t_imp_min: c[12],
-            linearized: Affine { m: [[c[13], c[14]], [c[15], c[16]]], c: [c[17], c[18]] },
-            nominal: Nominal {
-                minus: [c[19], c[20], c[21], c[22], c[23]],
-                plus: [c[24], c[25], c[26], c[27], c[28]],
-                p_st_sw: [c[29], c[30]],
-                m: c[3],
-            },
-        })
     }
 }
 
@@ -91,78 +103,59 @@ pub struct Params {
 }
 
 impl Params {
-    /// The generated function's parameter vector (layout in codegen/mtc_codegen/mpc.py).
+    /// The parameter vector of the formulation (layout of codegen/mtc_codegen/mpc.py).
     pub fn vector(&self) -> [f64; NP] {
         let m = &self.map;
         [self.theta_c, self.l, self.t_imp, self.u_min, self.u_max, m.m[0][0], m.m[0][1], m.m[1][0], m.m[1][1], m.c[0], m.c[1]]
     }
 
-    /// `BadInput` for NaN/inf anywhere or a negative time to impact, `Infeasible` for
-    /// `u_min > u_max`, else `Optimal` (= fine).
-    pub fn check(&self) -> Status {
+    /// `MpcBadInput` for NaN/inf anywhere or a negative time to impact, `MpcInfeasible` for
+    /// `u_min > u_max`.
+    pub fn check(&self) -> Result<(), Fault> {
         if !self.vector().iter().all(|v| v.is_finite()) || self.t_imp < 0.0 {
-            return Status::BadInput;
+            return Err(Fault::MpcBadInput);
         }
         if self.u_min > self.u_max {
-            return Status::Infeasible;
+            return Err(Fault::MpcInfeasible);
         }
-        Status::Optimal
+        Ok(())
     }
 }
 
-/// The QP of one tick (eq. QP), stage by stage. Sizes fixed at construction (N from Consts).
+/// The QP of one tick (eq. QP), stage by stage, in fixed-size buffers. Filled only by
+/// [`QpData::fill`] (so its sizes and `1 <= k_imp <= N` always hold); read through the accessors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct QpData {
-    /// Intervals.
-    pub n: usize,
-    /// Initial state `[θ_c, L]` (rad, N m s).
-    pub x0: [f64; 2],
-    /// `A_k` (row-major), k = 0..N-1.
-    pub a: Vec<[[f64; 2]; 2]>,
-    /// `b_k`, k = 0..N-1.
-    pub b: Vec<[f64; 2]>,
-    /// Interval lengths (s).
-    pub dt: Vec<f64>,
-    /// r_c per interval (m).
-    pub r_c: Vec<f64>,
-    /// Desired state per node, k = 0..N (from the nominal orbit).
-    pub x_des: Vec<[f64; 2]>,
-    /// Desired state just after impact.
-    pub x_imp_des: [f64; 2],
-    /// Node of the (pre-)impact state, 1..=N.
-    pub k_imp: usize,
-    /// Impact map `x_imp = M x_{k_imp} + c`.
-    pub map: Affine,
-    /// Torque bounds (N m).
-    pub u_min: f64,
-    /// Upper torque bound (N m).
-    pub u_max: f64,
-    /// diag Q on `[θ_c, L]` errors (1/rad², 1/(N m s)²).
-    pub q: [f64; 2],
-    /// diag Q_imp.
-    pub q_imp: [f64; 2],
-    /// Weight H on τ² (1/(N m)²).
-    pub h: f64,
-    /// Mass (kg) (for the record; A_k, b_k already contain it).
-    pub m: f64,
-    /// Gravity (m/s²).
-    pub g: f64,
+    pub(super) x0: [f64; 2],
+    pub(super) a: [[[f64; 2]; 2]; N],
+    pub(super) b: [[f64; 2]; N],
+    pub(super) dt: [f64; N],
+    pub(super) r_c: [f64; N],
+    pub(super) x_des: [[f64; 2]; N + 1],
+    pub(super) x_imp_des: [f64; 2],
+    pub(super) k_imp: usize,
+    pub(super) map: Affine,
+    pub(super) u_min: f64,
+    pub(super) u_max: f64,
+    pub(super) q: [f64; 2],
+    pub(super) q_imp: [f64; 2],
+    pub(super) h: f64,
+    pub(super) m: f64,
+    pub(super) g: f64,
 }
 
 impl QpData {
-    /// Zeroed data sized for `c.n` intervals.
+    /// Zeroed data (identity dynamics, impact at the last node) with the weights of `c`.
     pub fn new(c: &Consts) -> QpData {
-        let n = c.n;
         QpData {
-            n,
             x0: [0.0; 2],
-            a: vec![[[0.0; 2]; 2]; n],
-            b: vec![[0.0; 2]; n],
-            dt: vec![0.0; n],
-            r_c: vec![0.0; n],
-            x_des: vec![[0.0; 2]; n + 1],
+            a: [[[1.0, 0.0], [0.0, 1.0]]; N],
+            b: [[0.0; 2]; N],
+            dt: [0.0; N],
+            r_c: [0.0; N],
+            x_des: [[0.0; 2]; N + 1],
             x_imp_des: [0.0; 2],
-            k_imp: n,
+            k_imp: N,
             map: c.linearized,
             u_min: c.u_min,
             u_max: c.u_max,
@@ -174,147 +167,128 @@ impl QpData {
         }
     }
 
-    /// True when every per-stage vector has the sizes of `n` intervals (`a`, `b`, `dt`, `r_c`:
-    /// N; `x_des`: N + 1), `self.n == n` and `1 <= k_imp <= N`. The fields are public, so the
-    /// solvers check this before indexing (a mismatch is `BadInput`, never a panic).
-    pub fn sizes_ok(&self, n: usize) -> bool {
-        self.buffers_ok(n) && (1..=n).contains(&self.k_imp)
+    /// Intervals (= [`N`]).
+    pub fn n(&self) -> usize {
+        N
+    }
+    /// Initial state `[θ_c, L]` (rad, N m s).
+    pub fn x0(&self) -> [f64; 2] {
+        self.x0
+    }
+    /// `A_k` (row-major), k = 0..N-1.
+    pub fn a(&self) -> &[[[f64; 2]; 2]; N] {
+        &self.a
+    }
+    /// `b_k`, k = 0..N-1.
+    pub fn b(&self) -> &[[f64; 2]; N] {
+        &self.b
+    }
+    /// Interval lengths (s).
+    pub fn dt(&self) -> &[f64; N] {
+        &self.dt
+    }
+    /// r_c per interval (m).
+    pub fn r_c(&self) -> &[f64; N] {
+        &self.r_c
+    }
+    /// Desired state per node, k = 0..N (from the nominal orbit).
+    pub fn x_des(&self) -> &[[f64; 2]; N + 1] {
+        &self.x_des
+    }
+    /// Desired state just after impact.
+    pub fn x_imp_des(&self) -> [f64; 2] {
+        self.x_imp_des
+    }
+    /// Node of the (pre-)impact state, `1..=N`.
+    pub fn k_imp(&self) -> usize {
+        self.k_imp
+    }
+    /// Impact map `x_imp = M x_{k_imp} + c`.
+    pub fn map(&self) -> Affine {
+        self.map
+    }
+    /// Lower torque bound (N m).
+    pub fn u_min(&self) -> f64 {
+        self.u_min
+    }
+    /// Upper torque bound (N m).
+    pub fn u_max(&self) -> f64 {
+        self.u_max
+    }
+    /// diag Q on `[θ_c, L]` errors (1/rad², 1/(N m s)²).
+    pub fn q(&self) -> [f64; 2] {
+        self.q
+    }
+    /// diag Q_imp.
+    pub fn q_imp(&self) -> [f64; 2] {
+        self.q_imp
+    }
+    /// Weight H on τ² (1/(N m)²).
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+    /// Mass (kg) (for the record; A_k, b_k already contain it).
+    pub fn m(&self) -> f64 {
+        self.m
+    }
+    /// Gravity (m/s²).
+    pub fn g(&self) -> f64 {
+        self.g
     }
 
-    /// The size part of [`QpData::sizes_ok`] (without `k_imp`).
-    pub fn buffers_ok(&self, n: usize) -> bool {
-        self.n == n
-            && self.a.len() == n
-            && self.b.len() == n
-            && self.dt.len() == n
-            && self.r_c.len() == n
-            && self.x_des.len() == n + 1
+    /// Fills the stage data for `p` from the orbit and constants (module doc). Allocation-free;
+    /// on error (bad `p`, non-finite data) the previous contents may be partly overwritten and
+    /// must not be solved.
+    pub fn fill(&mut self, c: &Consts, orbit: &OrbitTable, p: &Params) -> Result<(), Fault> {
+        p.check()?;
+        let t = c.t_step;
+        let tim = p.t_imp.max(c.t_imp_min).min(t);
+        let kimp = (N as f64 * tim / t + 0.5).floor().max(1.0).min(N as f64);
+        let dt1 = tim / kimp;
+        let dt2 = (t - tim) / (N as f64 - kimp).max(1.0);
+        let tnow = t - tim;
+        let clamp_t = |x: f64| x.max(0.0).min(t);
+        for (k, (((a, b), dt), rc)) in self.a.iter_mut().zip(self.b.iter_mut()).zip(self.dt.iter_mut()).zip(self.r_c.iter_mut()).enumerate() {
+            let kf = k as f64;
+            let pre = kf < kimp;
+            let d = if pre { dt1 } else { dt2 };
+            let tm = if pre { tnow + (kf + 0.5) * dt1 } else { (kf - kimp + 0.5) * dt2 };
+            let r = orbit.at(clamp_t(tm))[0];
+            let (ak, bk) = alip::zoh(r, d, c.m, c.g); // eq. newALIP, exact ZOH
+            *a = ak;
+            *b = bk;
+            *dt = d;
+            *rc = r;
+        }
+        for (k, xd) in self.x_des.iter_mut().enumerate() {
+            let kf = k as f64;
+            let tk = if kf <= kimp { clamp_t(tnow + kf * dt1) } else { clamp_t((kf - kimp) * dt2) };
+            let v = orbit.at(tk);
+            *xd = [v[1], v[2]];
+        }
+        self.x_imp_des = [c.nominal.plus[0], c.nominal.plus[1]];
+        self.k_imp = kimp as usize;
+        self.x0 = [p.theta_c, p.l];
+        self.map = p.map;
+        self.u_min = p.u_min;
+        self.u_max = p.u_max;
+        self.q = c.q;
+        self.q_imp = c.q_imp;
+        self.h = c.h;
+        self.m = c.m;
+        self.g = c.g;
+        let finite = self.a.iter().all(|a| a.iter().flatten().all(|v| v.is_finite()))
+            && self.b.iter().flatten().chain(self.x_des.iter().flatten()).chain(&self.dt).chain(&self.r_c).all(|v| v.is_finite())
+            && self.x_imp_des.iter().all(|v| v.is_finite());
+        if !finite || !(1..=N).contains(&self.k_imp) {
+            return Err(Fault::MpcNumerical);
+        }
+        Ok(())
     }
 }
 
-/// Buffers for calling a CasADi-generated function without allocating.
-pub struct CasadiCall {
-    f: CasadiFn,
-    arg: Vec<*const f64>,
-    res: Vec<*mut f64>,
-    iw: Vec<i64>,
-    w: Vec<f64>,
-}
-
-impl CasadiCall {
-    /// Sizes the buffers from the function's work query (allocates; call at set-up).
-    pub fn new(f: CasadiFn, work: super::registry::CasadiWork) -> CasadiCall {
-        let (mut a, mut r, mut iw, mut w) = (0i64, 0i64, 0i64, 0i64);
-        // SAFETY: the work query only writes the four integers.
-        unsafe { work(&mut a, &mut r, &mut iw, &mut w) };
-        CasadiCall {
-            f,
-            arg: vec![std::ptr::null(); a.max(1) as usize],
-            res: vec![std::ptr::null_mut(); r.max(1) as usize],
-            iw: vec![0; iw.max(1) as usize],
-            w: vec![0.0; w.max(1) as usize],
-        }
-    }
-
-    /// Calls the function; `inputs`/`outputs` are dense buffers of the generated sizes.
-    /// Returns the function's return code (0 = success).
-    pub fn call(&mut self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> i32 {
-        if inputs.len() > self.arg.len() || outputs.len() > self.res.len() {
-            return -1;
-        }
-        for (slot, x) in self.arg.iter_mut().zip(inputs.iter()) {
-            *slot = x.as_ptr();
-        }
-        for (slot, y) in self.res.iter_mut().zip(outputs.iter_mut()) {
-            *slot = y.as_mut_ptr();
-        }
-        // SAFETY: buffers sized by the function's own work query; inputs/outputs have the
-        // function's dense sizes (checked by the callers' constructors).
-        unsafe { (self.f)(self.arg.as_mut_ptr(), self.res.as_mut_ptr(), self.iw.as_mut_ptr(), self.w.as_mut_ptr(), 0) }
-    }
-}
-
-/// Evaluates `mtc_<ident>_mpc_data` into a [`QpData`] without allocating.
-pub struct DataEval {
-    call: CasadiCall,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    xd: Vec<f64>,
-    xid: [f64; 2],
-    kimp: [f64; 1],
-    dt: Vec<f64>,
-    rc: Vec<f64>,
-    sel: Vec<f64>,
-}
-
-impl DataEval {
-    /// Buffers for terrain `e` with `n` intervals.
-    pub fn new(e: &Entry, n: usize) -> DataEval {
-        DataEval {
-            call: CasadiCall::new(e.data, e.data_work),
-            a: vec![0.0; 4 * n],
-            b: vec![0.0; 2 * n],
-            xd: vec![0.0; 2 * (n + 1)],
-            xid: [0.0; 2],
-            kimp: [0.0],
-            dt: vec![0.0; n],
-            rc: vec![0.0; n],
-            sel: vec![0.0; n + 1],
-        }
-    }
-
-    /// Fills `qp` for `p`. `BadInput` if `p` is bad or `qp` is not sized for this terrain's N,
-    /// `NumericalError` if the data is not finite.
-    pub fn eval(&mut self, p: &Params, qp: &mut QpData) -> Status {
-        let s = p.check();
-        if s != Status::Optimal {
-            return s;
-        }
-        if !qp.buffers_ok(self.dt.len()) {
-            return Status::BadInput;
-        }
-        let pv = p.vector();
-        let rc = {
-            let mut outs: [&mut [f64]; 8] = [
-                &mut self.a,
-                &mut self.b,
-                &mut self.xd,
-                &mut self.xid,
-                &mut self.kimp,
-                &mut self.dt,
-                &mut self.rc,
-                &mut self.sel,
-            ];
-            self.call.call(&[&pv], &mut outs)
-        };
-        if rc != 0 {
-            return Status::NumericalError;
-        }
-        let n = qp.n;
-        for k in 0..n {
-            let a = &self.a[4 * k..4 * k + 4]; // column-major 2x2 block
-            qp.a[k] = [[a[0], a[2]], [a[1], a[3]]];
-            qp.b[k] = [self.b[2 * k], self.b[2 * k + 1]];
-            qp.dt[k] = self.dt[k];
-            qp.r_c[k] = self.rc[k];
-        }
-        for k in 0..=n {
-            qp.x_des[k] = [self.xd[2 * k], self.xd[2 * k + 1]];
-        }
-        qp.x_imp_des = self.xid;
-        let k = self.kimp[0];
-        if !(k >= 1.0 && k <= n as f64) {
-            return Status::NumericalError;
-        }
-        qp.k_imp = k as usize;
-        qp.x0 = [p.theta_c, p.l];
-        qp.map = p.map;
-        qp.u_min = p.u_min;
-        qp.u_max = p.u_max;
-        let finite = self.a.iter().chain(&self.b).chain(&self.xd).chain(&self.xid).chain(&self.dt).chain(&self.rc).all(|v| v.is_finite());
-        if !finite {
-            return Status::NumericalError;
-        }
-        Status::Optimal
+impl From<Fault> for Status {
+    fn from(f: Fault) -> Status {
+        Status::Failed(f)
     }
 }

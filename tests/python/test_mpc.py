@@ -1,6 +1,7 @@
 """Stance-ankle MPC: the compiled solvers (through `mtc mpc solve --json`) against an independent
 solve of the printed QP (qpOASES through CasADi), the JSON's standard form against its own stage
-data, the generated C data against the Python CasADi formulation, impact maps, determinism."""
+data, the runtime's stage data against the Python CasADi formulation (at each grid gait and
+interpolated between them), impact maps, determinism."""
 import json
 import math
 import subprocess
@@ -23,7 +24,7 @@ def solve(theta, L, t_imp, solver="default", extra=()):
     cmd = [str(MTC), "mpc", "solve", "--terrain", TERRAIN, "--theta", repr(theta), "--momentum", repr(L),
            "--time-to-impact", repr(t_imp), "--solver", solver, "--json", *extra]
     out = subprocess.run(cmd, capture_output=True, text=True)
-    if out.returncode == 2 and "no MPC compiled in" in out.stderr:
+    if out.returncode == 2 and "not compiled in" in out.stderr:
         pytest.skip("terrain %s not compiled into this build (MTC_TERRAINS)" % TERRAIN)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
@@ -127,7 +128,7 @@ def test_standard_form_matches_stage_data():
 
 
 def test_generated_data_matches_python_formulation():
-    """The compiled C data (through the CLI) equals the CasADi Function it was generated from."""
+    """The runtime's stage data (Rust, mtc::mpc, through the CLI) equals the CasADi formulation."""
     d = solve(0.03, 11.0, 0.123)
     lib = json.loads((ROOT / "trajectories" / (TERRAIN + ".json")).read_text())
     prob = mpc.Problem(lib, mpc.config(TERRAIN), TERRAIN.replace("-", "_"))
@@ -143,6 +144,30 @@ def test_generated_data_matches_python_formulation():
     assert int(out[4]) == qp["impact"]["node"]
     Ml, cl = mpc.impact_constants(lib["gaits"][0]["orbit"])
     assert np.allclose(Ml, M) and np.allclose(cl, c)
+
+
+def test_stage_data_at_each_grid_gait_and_between():
+    """At a grid speed the runtime's data is that gait's formulation; midway between two grid
+    speeds, its x_des is the average of the two gaits' (the orbit interpolated by the command)."""
+    lib = json.loads((ROOT / "trajectories" / (TERRAIN + ".json")).read_text())
+    speeds = [g["velocity"][0] for g in lib["gaits"]]
+    if len(speeds) < 2:
+        pytest.skip("%s has one gait" % TERRAIN)
+    xd = []
+    for gi, v in enumerate(speeds):
+        d = solve(0.03, 11.0, 0.2, extra=("--velocity", repr(v)))
+        prob = mpc.Problem(lib, mpc.config(TERRAIN), TERRAIN.replace("-", "_"), gi)
+        qp = d["qp"]
+        M, c = qp["impact"]["M"], qp["impact"]["c"]
+        out = prob.data_function()([0.03, 11.0, 0.2, qp["u_min"], qp["u_max"], M[0][0], M[0][1], M[1][0], M[1][1], c[0], c[1]])
+        assert np.allclose(np.array(out[2]).T, qp["x_des"], rtol=1e-13, atol=1e-13), gi
+        Ml, cl = mpc.impact_constants(lib["gaits"][gi]["orbit"])
+        assert np.allclose(Ml, M) and np.allclose(cl, c)
+        xd.append(np.array(qp["x_des"]))
+    mid = solve(0.03, 11.0, 0.2, extra=("--velocity", repr(0.5 * (speeds[0] + speeds[1]))))
+    assert mid["velocity"][0] == 0.5 * (speeds[0] + speeds[1])
+    assert np.allclose(mid["qp"]["x_des"], 0.5 * (xd[0] + xd[1]), rtol=1e-12, atol=1e-12)
+    assert np.max(np.abs(xd[0] - xd[1])) > 1e-4, "the grid gaits' orbits are alike"
 
 
 def test_bad_input_is_exit_2_one_line():
@@ -180,26 +205,12 @@ def test_python_linearized_map_is_first_order_of_laplus():
         assert 3.5 < errs[0] / errs[1] < 4.6 and 3.5 < errs[1] / errs[2] < 4.6, errs
 
 
-def test_generation_is_deterministic(tmp_path):
-    gait = ROOT / "trajectories" / (TERRAIN + ".json")
-    a, b = tmp_path / "a", tmp_path / "b"
-    a.mkdir(); b.mkdir()
-    mpc.generate_terrain(gait, a, TERRAIN)
-    mpc.generate_terrain(gait, b, TERRAIN)
-    names = sorted(p.name for p in a.iterdir())
-    assert names == sorted(p.name for p in b.iterdir()) and len(names) == 4
-    for n in names:
-        assert (a / n).read_bytes() == (b / n).read_bytes(), n
-        text = (a / n).read_text()
-        assert "DO NOT EDIT" in text.splitlines()[0] and "inputs sha256:" in text.splitlines()[1]
-
-
 def test_global_reference_generation_is_deterministic(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     mpc.generate_global(ROOT, a)
     mpc.generate_global(ROOT, b)
     names = sorted(p.name for p in (a / "mpc").iterdir())
-    assert names == ["mtc_mpc_ref.c", "mtc_mpc_ref.h", "mtc_mpc_ref_consts.c", "mtc_mpc_ref_consts.h"]
+    assert names == ["mpc_sizes.rs", "mtc_mpc_ref.c", "mtc_mpc_ref.h", "mtc_mpc_ref_consts.c", "mtc_mpc_ref_consts.h"]
     for n in names:
         assert (a / "mpc" / n).read_bytes() == (b / "mpc" / n).read_bytes(), n
 
@@ -216,6 +227,6 @@ def test_closed_pipe_is_quiet():
     p.stdout.close()
     err = p.stderr.read().decode()
     rc = p.wait(timeout=30)
-    if rc == 2 and "no MPC compiled in" in err:
+    if rc == 2 and "not compiled in" in err:
         pytest.skip("terrain %s not compiled into this build (MTC_TERRAINS)" % TERRAIN)
     assert rc == 0 and err == "", (rc, err)

@@ -47,7 +47,8 @@ pub struct LateralModel {
 }
 
 impl LateralModel {
-    /// The model of a gait library (`where_` names the file in errors).
+    /// The model of the gait nearest zero velocity that has an orbit (ties: the lowest index)
+    /// of a gait library (`where_` names the file in errors).
     pub fn from_library(lib: &GaitLibrary, where_: &str) -> Result<Self> {
         let mut best: Option<(usize, f64)> = None;
         for (i, g) in lib.gaits.iter().enumerate() {
@@ -60,8 +61,18 @@ impl LateralModel {
             }
         }
         let (gi, _) = best.ok_or_else(|| Error::bad(format!("{where_}: gaits[*].orbit: no gait has a nominal orbit")))?;
-        let gait = &lib.gaits[gi];
-        let o = gait.orbit.as_ref().expect("checked");
+        Self::from_gait(lib, gi, where_)
+    }
+
+    /// The models of every grid gait, row-major (what the registry's tables were made from).
+    pub fn all_of(lib: &GaitLibrary, where_: &str) -> Result<Vec<Self>> {
+        (0..lib.gaits.len()).map(|k| Self::from_gait(lib, k, where_)).collect()
+    }
+
+    /// The model of gait `gi` of a library.
+    pub fn from_gait(lib: &GaitLibrary, gi: usize, where_: &str) -> Result<Self> {
+        let gait = lib.gaits.get(gi).ok_or_else(|| Error::bad(format!("{where_}: gaits[{gi}]: no such gait")))?;
+        let o = gait.orbit.as_ref().ok_or_else(|| Error::bad(format!("{where_}: gaits[{gi}].orbit: missing")))?;
         let n = o.t.len();
         if n < 2 || o.r_c.len() != n || o.theta_c.len() != n {
             return Err(Error::bad(format!("{where_}: gaits[{gi}].orbit: t, r_c, theta_c need equal lengths >= 2")));
@@ -224,7 +235,7 @@ impl LateralModel {
 
 /// The `direct` method: integrates the model now. Allocation-free; `time_left` outside
 /// `[0, T]` is clamped (and reported); NaN/inf inputs give an error.
-pub fn direct(model: &LateralModel, q: &Query) -> std::result::Result<Placement, FpError> {
+pub fn direct(model: &LateralModel, q: &Query) -> std::result::Result<Placement, mtc::Fault> {
     check(q)?;
     let (y, yd, vy, s) = mirror(q);
     let tl = q.time_left.clamp(0.0, model.step_time);
@@ -233,7 +244,25 @@ pub fn direct(model: &LateralModel, q: &Query) -> std::result::Result<Placement,
     let ld = model.l_des(vy);
     let y_des = solve_line(model.y1, model.y2, l1, l2, ld)?;
     if !lm.is_finite() {
-        return Err(FpError::NonFinite("L_pred"));
+        return Err(mtc::Fault::FootPlacementInput("L_pred"));
     }
     Ok(Placement { y_des: s * y_des, l_pred: s * lm, l_des: s * ld, clamped })
+}
+
+/// The `direct` placements of the grid gaits interpolated with grid weights `w` (those of the
+/// commanded velocity: the core [`mtc::foot_placement::Placer`]'s rule), `models` one per grid
+/// gait ([`LateralModel::all_of`]). `clamped` also reports a velocity outside the grid.
+pub fn direct_at(models: &[LateralModel], w: &mtc::interp::Weights, q: &Query) -> std::result::Result<Placement, mtc::Fault> {
+    let mut out = Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: w.clamped };
+    for (&i, &wk) in w.index.iter().zip(&w.weight).take(w.len) {
+        if wk == 0.0 {
+            continue;
+        }
+        let p = direct(models.get(i).ok_or(mtc::Fault::FootPlacementDegenerate)?, q)?;
+        out.y_des += wk * p.y_des;
+        out.l_pred += wk * p.l_pred;
+        out.l_des += wk * p.l_des;
+        out.clamped |= p.clamped;
+    }
+    Ok(out)
 }

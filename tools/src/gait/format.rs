@@ -5,19 +5,10 @@ use serde::{Deserialize, Serialize};
 /// The format tag every file carries in `"format"`.
 pub const FORMAT: &str = "mtc-gait/1";
 
-/// The paper's nine virtual-constraint outputs (eq. h), in order, for gaits designed by mtc.
-/// Imported gaits keep their source's own output names.
-pub const PAPER_OUTPUTS: [&str; 9] = [
-    "torso_pitch",
-    "torso_roll",
-    "stance_hip_yaw",
-    "swing_hip_yaw",
-    "r_c",
-    "p_st_sw_x",
-    "p_st_sw_y",
-    "p_st_sw_z",
-    "swing_toe_pitch",
-];
+/// The paper's nine virtual-constraint outputs (eq. h), in order, for gaits designed by mtc: the
+/// core's [`mtc::robot::OUTPUTS`] (from `codegen/cassie.yaml`; the order of `mtc::model::outputs`
+/// and the compiled gait tables). Imported gaits keep their source's own output names.
+pub const PAPER_OUTPUTS: [&str; 9] = mtc::robot::OUTPUTS;
 
 /// A gait library file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

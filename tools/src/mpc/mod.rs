@@ -8,20 +8,31 @@ pub mod standard;
 
 use mtc::impact::ImpactMap;
 use mtc::mpc::problem::{Consts, Params, QpData};
-pub use mtc::mpc::Status;
+pub use mtc::mpc::{Status, N};
 
 /// Which solver to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolverKind {
-    /// The core's Riccati-based active set ([`mtc::mpc::active_set`]).
+    /// The core's Riccati-based active set ([`mtc::mpc::active_set`]); `default` on the command
+    /// line is an alias.
     #[default]
-    Default,
+    Riccati,
     /// CasADi sqpmethod + qrqp generated C ([`reference`]).
     Reference,
 }
 
-/// The MPC of one terrain with both solvers: the core's [`mtc::mpc::Mpc`] (data evaluation and
-/// the Riccati solver) and the reference solver's workspace.
+impl SolverKind {
+    /// The name printed and accepted on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Riccati => "riccati",
+            SolverKind::Reference => "reference",
+        }
+    }
+}
+
+/// The MPC of one terrain with both solvers: the core's [`mtc::mpc::Mpc`] (stage data and the
+/// Riccati solver) and the reference solver's workspace, on the same QP.
 pub struct Mpc {
     /// The core MPC (constants, the last QP, the Riccati solver).
     pub core: mtc::mpc::Mpc,
@@ -30,26 +41,32 @@ pub struct Mpc {
 }
 
 impl Mpc {
-    /// Set-up (allocates): the MPC of a compiled-in terrain.
+    /// Set-up (allocates): the MPC of a compiled-in terrain, at its representative command.
     pub fn new(terrain: &str) -> Result<Mpc, String> {
-        let core = mtc::mpc::Mpc::new(terrain)?;
-        let reference = reference::Reference::new(core.consts.n).map_err(|m| format!("terrain {terrain:?}: {m}"))?;
+        let t = mtc::terrain::find(terrain).map_err(|e| e.to_string())?;
+        let core = mtc::mpc::Mpc::new(t).map_err(|e| format!("terrain {terrain:?}: {e}"))?;
+        let reference = reference::Reference::new(N).map_err(|m| format!("terrain {terrain:?}: {m}"))?;
         Ok(Mpc { core, reference })
     }
 
     /// Terrain name.
     pub fn name(&self) -> &'static str {
-        self.core.name
+        self.core.name()
     }
 
-    /// Terrain constants.
+    /// Constants at the commanded velocity.
     pub fn consts(&self) -> &Consts {
-        &self.core.consts
+        self.core.consts()
     }
 
     /// The last evaluated QP.
     pub fn qp(&self) -> &QpData {
-        &self.core.qp
+        self.core.qp()
+    }
+
+    /// See [`mtc::mpc::Mpc::set_velocity`].
+    pub fn set_velocity(&mut self, v: [f64; 2]) -> Result<(), mtc::Fault> {
+        self.core.set_velocity(v)
     }
 
     /// See [`mtc::mpc::Mpc::params`].
@@ -57,36 +74,35 @@ impl Mpc {
         self.core.params(theta_c, l, t_imp, map, x_pre)
     }
 
-    /// One tick: evaluates the data and solves with `kind`.
+    /// One tick: evaluates the data and solves with `kind` (cold start, full budget).
     pub fn solve(&mut self, kind: SolverKind, p: &Params) -> Status {
-        let s = self.eval_data(p);
-        if s != Status::Optimal {
-            return s;
+        if let Err(f) = self.eval_data(p) {
+            return Status::Failed(f);
         }
         self.solve_data(kind)
     }
 
-    /// Evaluates the generated problem data (both solvers' torques zeroed when it fails).
-    pub fn eval_data(&mut self, p: &Params) -> Status {
-        let s = self.core.eval_data(p);
-        if s != Status::Optimal {
-            self.reference.tau.iter_mut().for_each(|t| *t = 0.0);
+    /// Evaluates the stage data (both solvers' torques zeroed when it fails).
+    pub fn eval_data(&mut self, p: &Params) -> Result<(), mtc::Fault> {
+        let r = self.core.eval_data(p);
+        if r.is_err() {
+            self.reference.zero();
         }
-        s
+        r
     }
 
     /// Solves the last evaluated QP with `kind`.
     pub fn solve_data(&mut self, kind: SolverKind) -> Status {
         match kind {
-            SolverKind::Default => self.core.solve_data(),
-            SolverKind::Reference => self.reference.solve(&self.core.qp),
+            SolverKind::Riccati => self.core.solve_data(),
+            SolverKind::Reference => self.reference.solve(self.core.qp()),
         }
     }
 
     /// The torque sequence of the last solve by `kind` (N m).
     pub fn tau(&self, kind: SolverKind) -> &[f64] {
         match kind {
-            SolverKind::Default => self.core.tau(),
+            SolverKind::Riccati => self.core.tau(),
             SolverKind::Reference => &self.reference.tau,
         }
     }
@@ -94,7 +110,7 @@ impl Mpc {
     /// Predicted states `x_0..x_N` of the last solve by `kind`.
     pub fn x(&self, kind: SolverKind) -> &[[f64; 2]] {
         match kind {
-            SolverKind::Default => self.core.x(),
+            SolverKind::Riccati => self.core.x(),
             SolverKind::Reference => &self.reference.x,
         }
     }
@@ -102,10 +118,36 @@ impl Mpc {
     /// Predicted state just after impact of the last solve by `kind`.
     pub fn x_imp(&self, kind: SolverKind) -> [f64; 2] {
         match kind {
-            SolverKind::Default => self.core.default.x_imp,
+            SolverKind::Riccati => self.core.x_imp(),
             SolverKind::Reference => self.reference.x_imp,
         }
     }
+}
+
+/// A closed-loop-like sequence of `ticks` MPC inputs, 0.5 ms apart, from `start`: the time to
+/// impact shrinks by one control period per tick (wrapping to the next step at impact through
+/// the map) and the state follows the last prediction (`x_0 ← x_0 + (dt / dt_0) (x_1 − x_0)`),
+/// the inputs a warm-started solver sees in operation. For the warm-start benchmark.
+pub fn tick_sequence(mpc: &mut Mpc, start: &Params, ticks: usize) -> Vec<Params> {
+    let period = mtc::robot::CONTROL_PERIOD_S;
+    let mut p = *start;
+    let mut out = Vec::with_capacity(ticks);
+    for _ in 0..ticks {
+        out.push(p);
+        if !mpc.solve(SolverKind::Riccati, &p).usable() {
+            break;
+        }
+        let (x, dt0) = (mpc.core.x(), mpc.qp().dt()[0]);
+        let f = (period / dt0).min(1.0);
+        p.theta_c += f * (x[1][0] - x[0][0]);
+        p.l += f * (x[1][1] - x[0][1]);
+        p.t_imp -= period;
+        if p.t_imp <= 0.0 {
+            let xp = p.map.apply([p.theta_c, p.l]);
+            (p.theta_c, p.l, p.t_imp) = (xp[0], xp[1], mpc.consts().t_step);
+        }
+    }
+    out
 }
 
 /// Deterministic random feasible cases around the nominal orbit (for tests and benchmarks):

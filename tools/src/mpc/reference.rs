@@ -4,8 +4,60 @@
 //! the tick's problem data (layout in codegen/mtc_codegen/mpc.py `Problem.nlp`), so both solvers
 //! solve the identical problem. The NLP's variables are `[x_0..x_N, u_0..u_{N−1}]` (x_imp
 //! eliminated, `x_imp = M x_{k_imp} + c`). Buffers are allocated once; a solve allocates nothing.
-use mtc::mpc::problem::{CasadiCall, QpData};
+use mtc::mpc::problem::QpData;
 use mtc::mpc::Status;
+use mtc::Fault;
+
+/// A CasADi-generated C function: `f(arg, res, iw, w, mem) -> 0 on success`.
+type CasadiFn = unsafe extern "C" fn(*mut *const f64, *mut *mut f64, *mut i64, *mut f64, i32) -> i32;
+/// Its work-size query: `(sz_arg, sz_res, sz_iw, sz_w)`.
+type CasadiWork = unsafe extern "C" fn(*mut i64, *mut i64, *mut i64, *mut i64) -> i32;
+
+/// Buffers for calling a CasADi-generated function without allocating.
+struct CasadiCall {
+    f: CasadiFn,
+    arg: Vec<*const f64>,
+    res: Vec<*mut f64>,
+    iw: Vec<i64>,
+    w: Vec<f64>,
+}
+
+impl CasadiCall {
+    /// Sizes the buffers from the function's work query (allocates; call at set-up).
+    fn new(f: CasadiFn, work: CasadiWork) -> CasadiCall {
+        let (mut a, mut r, mut iw, mut w) = (0i64, 0i64, 0i64, 0i64);
+        // SAFETY: the work query only writes the four integers.
+        unsafe { work(&mut a, &mut r, &mut iw, &mut w) };
+        CasadiCall {
+            f,
+            arg: vec![std::ptr::null(); a.max(1) as usize],
+            res: vec![std::ptr::null_mut(); r.max(1) as usize],
+            iw: vec![0; iw.max(1) as usize],
+            w: vec![0.0; w.max(1) as usize],
+        }
+    }
+
+    /// Calls the function; returns its return code (0 = success), -1 for too many buffers.
+    ///
+    /// # Safety
+    /// Every `inputs[i]` / `outputs[i]` must be at least as long as the dense size of the
+    /// function's i-th input / output (the generated function reads and writes that many
+    /// values through the pointers without knowing the slices' lengths).
+    unsafe fn call(&mut self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> i32 {
+        if inputs.len() > self.arg.len() || outputs.len() > self.res.len() {
+            return -1;
+        }
+        for (slot, x) in self.arg.iter_mut().zip(inputs.iter()) {
+            *slot = x.as_ptr();
+        }
+        for (slot, y) in self.res.iter_mut().zip(outputs.iter_mut()) {
+            *slot = y.as_mut_ptr();
+        }
+        // SAFETY: work buffers sized by the function's own work query; inputs/outputs have the
+        // function's dense sizes (the caller's contract above).
+        unsafe { (self.f)(self.arg.as_mut_ptr(), self.res.as_mut_ptr(), self.iw.as_mut_ptr(), self.w.as_mut_ptr(), 0) }
+    }
+}
 
 /// Raw bindings to `generated/mpc/` (compiled by `tools/build.rs`).
 #[allow(non_camel_case_types, non_snake_case, non_upper_case_globals, dead_code, clippy::all)]
@@ -86,24 +138,26 @@ impl Reference {
         })
     }
 
-    fn zero(&mut self) {
+    /// Zeroes the torques (the result of a failed solve).
+    pub fn zero(&mut self) {
         for t in self.tau.iter_mut() {
             *t = 0.0;
         }
     }
 
-    /// Solves; `BadInput` (tau zeroed) when `qp` is not sized for this N or holds NaN/inf
-    /// bounds or state, `Infeasible` (tau zeroed) for `u_min > u_max`; `NumericalError` when
-    /// the solver fails or its result violates the constraints.
+    /// Solves; `Failed(MpcBadInput)` (tau zeroed) when the QP holds NaN/inf bounds or state,
+    /// `Failed(MpcInfeasible)` (tau zeroed) for `u_min > u_max`; `Failed(MpcNumerical)` when the
+    /// solver fails or its result violates the constraints.
     pub fn solve(&mut self, qp: &QpData) -> Status {
         let n = self.n;
-        if !(qp.sizes_ok(n) && qp.u_min.is_finite() && qp.u_max.is_finite() && qp.x0.iter().all(|v| v.is_finite())) {
+        let (u_min, u_max, x0, k_imp, map) = (qp.u_min(), qp.u_max(), qp.x0(), qp.k_imp(), qp.map());
+        if qp.n() != n || !(u_min.is_finite() && u_max.is_finite() && x0.iter().all(|v| v.is_finite())) {
             self.zero();
-            return Status::BadInput;
+            return Status::Failed(Fault::MpcBadInput);
         }
-        if qp.u_min > qp.u_max {
+        if u_min > u_max {
             self.zero();
-            return Status::Infeasible;
+            return Status::Failed(Fault::MpcInfeasible);
         }
         let mut o = 0;
         let mut put = |pd: &mut [f64], v: f64| {
@@ -111,43 +165,45 @@ impl Reference {
             o += 1;
         };
         let pd = &mut self.pd;
-        put(pd, qp.x0[0]);
-        put(pd, qp.x0[1]);
-        for a in &qp.a {
+        put(pd, x0[0]);
+        put(pd, x0[1]);
+        for a in qp.a() {
             // column-major 2x2 blocks
             put(pd, a[0][0]);
             put(pd, a[1][0]);
             put(pd, a[0][1]);
             put(pd, a[1][1]);
         }
-        for b in &qp.b {
+        for b in qp.b() {
             put(pd, b[0]);
             put(pd, b[1]);
         }
-        for x in &qp.x_des {
+        for x in qp.x_des() {
             put(pd, x[0]);
             put(pd, x[1]);
         }
-        put(pd, qp.x_imp_des[0]);
-        put(pd, qp.x_imp_des[1]);
+        let xi = qp.x_imp_des();
+        put(pd, xi[0]);
+        put(pd, xi[1]);
         for k in 0..=n {
-            put(pd, if k == qp.k_imp { 1.0 } else { 0.0 });
+            put(pd, if k == k_imp { 1.0 } else { 0.0 });
         }
-        put(pd, qp.map.m[0][0]);
-        put(pd, qp.map.m[0][1]);
-        put(pd, qp.map.m[1][0]);
-        put(pd, qp.map.m[1][1]);
-        put(pd, qp.map.c[0]);
-        put(pd, qp.map.c[1]);
-        put(pd, qp.q[0]);
-        put(pd, qp.q[1]);
-        put(pd, qp.q_imp[0]);
-        put(pd, qp.q_imp[1]);
-        put(pd, qp.h);
+        put(pd, map.m[0][0]);
+        put(pd, map.m[0][1]);
+        put(pd, map.m[1][0]);
+        put(pd, map.m[1][1]);
+        put(pd, map.c[0]);
+        put(pd, map.c[1]);
+        let (q, qi) = (qp.q(), qp.q_imp());
+        put(pd, q[0]);
+        put(pd, q[1]);
+        put(pd, qi[0]);
+        put(pd, qi[1]);
+        put(pd, qp.h());
         let iu = 2 * (n + 1);
         for k in 0..n {
-            self.lbx[iu + k] = qp.u_min;
-            self.ubx[iu + k] = qp.u_max;
+            self.lbx[iu + k] = u_min;
+            self.ubx[iu + k] = u_max;
         }
         for v in self.z0.iter_mut() {
             *v = 0.0;
@@ -158,21 +214,24 @@ impl Reference {
             // The generated sqpmethod keeps its solver struct in static memory (one slot,
             // CASADI_MAX_NUM_THREADS = 1): calls from several threads must not overlap.
             let _guard = REF_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-            self.call.call(&ins, &mut outs)
+            // SAFETY: the buffers were sized in `new` for this N from the NLP's layout (z: nz,
+            // pd: npd(n), bounds nz / ng, multipliers), which `new` checked against the
+            // generated solver's own [N, npd] constants.
+            unsafe { self.call.call(&ins, &mut outs) }
         };
         for k in 0..=n {
             self.x[k] = [self.z[2 * k], self.z[2 * k + 1]];
         }
-        self.x_imp = qp.map.apply(self.x[qp.k_imp]);
+        self.x_imp = map.apply(self.x[k_imp]);
         for k in 0..n {
             self.tau[k] = self.z[iu + k];
         }
         let gmax = self.g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let finite = self.z.iter().all(|v| v.is_finite());
-        let scale = 1.0 + qp.x0[1].abs() + qp.u_max.abs().max(qp.u_min.abs());
-        let in_bounds = self.tau.iter().all(|&t| t >= qp.u_min - 1e-9 * scale && t <= qp.u_max + 1e-9 * scale);
+        let scale = 1.0 + x0[1].abs() + u_max.abs().max(u_min.abs());
+        let in_bounds = self.tau.iter().all(|&t| t >= u_min - 1e-9 * scale && t <= u_max + 1e-9 * scale);
         if rc != 0 || !finite || gmax.is_nan() || gmax > 1e-6 * scale || !in_bounds {
-            return Status::NumericalError;
+            return Status::Failed(Fault::MpcNumerical);
         }
         Status::Optimal
     }

@@ -24,7 +24,8 @@ pub struct Standard {
 
 /// Builds the standard form of eq. QP for `qp`.
 pub fn standard(qp: &QpData) -> Standard {
-    let n = qp.n;
+    let n = qp.n();
+    let (q_w, q_imp, x_des, x_imp_des, k_imp, map, a_k, b_k) = (qp.q(), qp.q_imp(), qp.x_des(), qp.x_imp_des(), qp.k_imp(), qp.map(), qp.a(), qp.b());
     let nz = 2 * (n + 1) + 2 + n;
     let iimp = 2 * (n + 1);
     let iu = iimp + 2;
@@ -32,48 +33,48 @@ pub fn standard(qp: &QpData) -> Standard {
     let mut q = vec![0.0; nz];
     for k in 1..=n {
         for i in 0..2 {
-            p[2 * k + i][2 * k + i] = 2.0 * qp.q[i];
-            q[2 * k + i] = -2.0 * qp.q[i] * qp.x_des[k][i];
+            p[2 * k + i][2 * k + i] = 2.0 * q_w[i];
+            q[2 * k + i] = -2.0 * q_w[i] * x_des[k][i];
         }
     }
     for i in 0..2 {
-        p[iimp + i][iimp + i] = 2.0 * qp.q_imp[i];
-        q[iimp + i] = -2.0 * qp.q_imp[i] * qp.x_imp_des[i];
+        p[iimp + i][iimp + i] = 2.0 * q_imp[i];
+        q[iimp + i] = -2.0 * q_imp[i] * x_imp_des[i];
     }
     for k in 0..n {
-        p[iu + k][iu + k] = 2.0 * qp.h;
+        p[iu + k][iu + k] = 2.0 * qp.h();
     }
     let ng = 2 * n + 4;
     let mut a = vec![vec![0.0; nz]; ng];
     let mut b = vec![0.0; ng];
     for i in 0..2 {
         a[i][i] = 1.0;
-        b[i] = qp.x0[i];
+        b[i] = qp.x0()[i];
     }
     for k in 0..n {
-        let xs = if k == qp.k_imp { iimp } else { 2 * k };
+        let xs = if k == k_imp { iimp } else { 2 * k };
         for i in 0..2 {
             let r = 2 + 2 * k + i;
             a[r][2 * (k + 1) + i] = 1.0;
             for j in 0..2 {
-                a[r][xs + j] -= qp.a[k][i][j];
+                a[r][xs + j] -= a_k[k][i][j];
             }
-            a[r][iu + k] = -qp.b[k][i];
+            a[r][iu + k] = -b_k[k][i];
         }
     }
     for i in 0..2 {
         let r = 2 + 2 * n + i;
         a[r][iimp + i] = 1.0;
         for j in 0..2 {
-            a[r][2 * qp.k_imp + j] = -qp.map.m[i][j];
+            a[r][2 * k_imp + j] = -map.m[i][j];
         }
-        b[r] = qp.map.c[i];
+        b[r] = map.c[i];
     }
     let mut lb = vec![f64::NEG_INFINITY; nz];
     let mut ub = vec![f64::INFINITY; nz];
     for k in 0..n {
-        lb[iu + k] = qp.u_min;
-        ub[iu + k] = qp.u_max;
+        lb[iu + k] = qp.u_min();
+        ub[iu + k] = qp.u_max();
     }
     Standard { p, q, a_eq: a, b_eq: b, lb, ub, tau_index: iu }
 }
