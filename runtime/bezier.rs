@@ -27,6 +27,7 @@ impl Eval {
 /// Bernstein basis of degree `m` at `s` into `out[..=m]`: `out[j] = C(m,j) s^j (1-s)^(m-j)`.
 /// De Casteljau's triangle, so no binomials and no powers. `m` above [`MAX_DEGREE`] is taken as
 /// `MAX_DEGREE` (the buffer's size; [`eval`] refuses such curves before calling this).
+#[expect(clippy::indexing_slicing, reason = "de Casteljau on a [_; MAX_DEGREE + 1] buffer, indices 0..=m with m clamped to MAX_DEGREE")]
 pub fn bernstein(m: usize, s: f64, out: &mut [f64; MAX_DEGREE + 1]) {
     let m = m.min(MAX_DEGREE);
     out[0] = 1.0;
@@ -43,6 +44,7 @@ pub fn bernstein(m: usize, s: f64, out: &mut [f64; MAX_DEGREE + 1]) {
 /// Evaluates one curve with coefficients `a` (degree `a.len() - 1`) at phase `s`:
 /// value and first and second derivatives with respect to `s`. `s` is not clamped.
 /// Returns NaN fields when `a` is empty or longer than `MAX_DEGREE + 1`.
+#[expect(clippy::indexing_slicing, reason = "j + 2 <= m = a.len() - 1 <= MAX_DEGREE, checked at the top")]
 pub fn eval(a: &[f64], s: f64) -> Eval {
     if a.is_empty() || a.len() > MAX_DEGREE + 1 {
         return Eval { y: f64::NAN, d1: f64::NAN, d2: f64::NAN };
@@ -74,8 +76,8 @@ pub fn derivative_coeffs(a: &[f64], out: &mut [f64]) -> usize {
     if out.len() < m {
         return 0;
     }
-    for (j, o) in out[..m].iter_mut().enumerate() {
-        *o = m as f64 * (a[j + 1] - a[j]);
+    for (o, (x1, x0)) in out.iter_mut().zip(a.iter().skip(1).zip(a)) {
+        *o = m as f64 * (x1 - x0);
     }
     m
 }

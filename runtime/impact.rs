@@ -133,6 +133,7 @@ pub fn linearized_literal(n: &Nominal) -> Affine {
 /// eq. LAplus linearized at the pre-impact state `x0` (Jacobian by central differences of the
 /// closed form, steps 1e-6 rad and 1e-4 N m s): the affine map the MPC uses with
 /// [`ImpactMap::ReducedOrder`]. Exact at `x0`.
+#[expect(clippy::indexing_slicing, reason = "2x2 central differences: i, j in 0..2 on [_; 2] arrays")]
 pub fn reduced_order_affine(x0: [f64; 2], n: &Nominal) -> Affine {
     let f0 = reduced_order(x0, n);
     let h = [1e-6, 1e-4];

@@ -19,20 +19,24 @@ pub struct Weights {
 /// clamped to the ends; `clamped` is set when `x` was outside. A single-point axis gives `(0, 0)`.
 pub fn bracket(axis: &[f64], x: f64) -> (usize, f64, bool) {
     let n = axis.len();
-    if n <= 1 {
-        return (0, 0.0, n == 1 && x != axis[0]);
+    let (Some(&first), Some(&last)) = (axis.first(), axis.last()) else {
+        return (0, 0.0, false);
+    };
+    if n == 1 {
+        return (0, 0.0, x != first);
     }
-    if x.is_nan() || x <= axis[0] {
-        return (0, 0.0, x.is_nan() || x < axis[0]);
+    if x.is_nan() || x <= first {
+        return (0, 0.0, x.is_nan() || x < first);
     }
-    if x >= axis[n - 1] {
-        return (n - 2, 1.0, x > axis[n - 1]);
+    if x >= last {
+        return (n - 2, 1.0, x > last);
     }
+    let at = |k: usize| axis.get(k).copied().unwrap_or(f64::NAN);
     let mut i = 0;
-    while i + 2 < n && x >= axis[i + 1] {
+    while i + 2 < n && x >= at(i + 1) {
         i += 1;
     }
-    (i, (x - axis[i]) / (axis[i + 1] - axis[i]), false)
+    (i, (x - at(i)) / (at(i + 1) - at(i)), false)
 }
 
 /// Weights on a 1-D grid.
@@ -60,13 +64,12 @@ pub fn weights_2d(ax: &[f64], ay: &[f64], x: f64, y: f64) -> Weights {
 /// Blends equally long slices: `out = Σ_k w_k src(index_k)`. `src` maps a gait index to its data.
 pub fn blend<'a>(w: &Weights, mut src: impl FnMut(usize) -> &'a [f64], out: &mut [f64]) {
     out.iter_mut().for_each(|o| *o = 0.0);
-    for k in 0..w.len {
-        if w.weight[k] == 0.0 {
+    for (&i, &wk) in w.index.iter().zip(&w.weight).take(w.len) {
+        if wk == 0.0 {
             continue;
         }
-        let s = src(w.index[k]);
-        for (o, v) in out.iter_mut().zip(s) {
-            *o += w.weight[k] * v;
+        for (o, v) in out.iter_mut().zip(src(i)) {
+            *o += wk * v;
         }
     }
 }

@@ -28,6 +28,12 @@
 //!
 //! Conventions: SI units (rad, m, s, N m). Phase `s` in [0, 1] over one step.
 //! Frames follow Drake's monogram notation where frames matter (`p_WF`: position of F in W).
+// The real-time rules, enforced: no unwrap/expect/panic, no unchecked indexing (or a justified
+// local `#[expect]` on a small fixed-size kernel), every unsafe block documented.
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing, clippy::undocumented_unsafe_blocks)
+)]
 pub mod alip;
 pub mod bezier;
 pub mod cassie_udp;

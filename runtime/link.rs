@@ -165,10 +165,12 @@ impl Link {
         if let Err(f) = r {
             self.stats.faults.count(f);
         }
+        // the delay runs from the command's send (the reply may arrive before send_to returns)
+        let t = Instant::now();
         match self.sock.send_to(&self.tx, self.robot) {
             Ok(_) => {
                 self.last_sent_seq = h.seq;
-                self.sent_at = Some(Instant::now());
+                self.sent_at = Some(t);
                 self.stats.sent = self.stats.sent.saturating_add(1);
                 r
             }
@@ -194,9 +196,8 @@ impl Link {
     pub fn receive(&mut self, wait: Duration) -> Result<&RobotState, Fault> {
         let t0 = Instant::now();
         loop {
-            match self.poll() {
-                Ok(Some(_)) => return Ok(&self.state),
-                Ok(None) | Err(_) => {}
+            if let Ok(Some(_)) = self.poll() {
+                return Ok(&self.state);
             }
             let spent = t0.elapsed();
             if spent >= wait {

@@ -85,13 +85,16 @@ fn call(ws: &mut Workspace, f: CFn, args: &[&[f64]], res: &mut [&mut [f64]]) -> 
     if !args.iter().all(|a| finite(a)) {
         return Err(Fault::ModelInput);
     }
+    if args.len() > SZ_ARG || res.len() > SZ_RES {
+        return Err(Fault::ModelInput); // never: the wrappers pass the generated counts
+    }
     let mut a: [*const f64; SZ_ARG] = [std::ptr::null(); SZ_ARG];
     let mut r: [*mut f64; SZ_RES] = [std::ptr::null_mut(); SZ_RES];
-    for (i, x) in args.iter().enumerate() {
-        a[i] = x.as_ptr();
+    for (slot, x) in a.iter_mut().zip(args) {
+        *slot = x.as_ptr();
     }
-    for (i, x) in res.iter_mut().enumerate() {
-        r[i] = x.as_mut_ptr();
+    for (slot, x) in r.iter_mut().zip(res.iter_mut()) {
+        *slot = x.as_mut_ptr();
     }
     // SAFETY: pointers to live buffers of the sizes the function expects; work arrays sized by
     // the generator's maxima (MTC_MODEL_SZ_*); the generated code is pure (mem 0 unused).
@@ -121,7 +124,9 @@ pub fn gravity(ws: &mut Workspace, q: &VecQ, out: &mut VecQ) -> Result<(), Model
 pub fn actuation() -> SMatrix<f64, NQ, NU> {
     let mut b = SMatrix::<f64, NQ, NU>::zeros();
     for (k, &i) in MOTOR_COORDS.iter().enumerate() {
-        b[(i, k)] = 1.0;
+        if let Some(x) = b.get_mut((i, k)) {
+            *x = 1.0;
+        }
     }
     b
 }
@@ -154,12 +159,17 @@ pub struct Feet {
     pub heel_right: Vector3<f64>,
 }
 
+/// The four points from the generated 12-vector `[toe_l, heel_l, toe_r, heel_r]`.
+fn feet_of(x: &SVector<f64, 12>) -> Feet {
+    let v = |i: usize| Vector3::new(x.get(i).copied().unwrap_or(f64::NAN), x.get(i + 1).copied().unwrap_or(f64::NAN), x.get(i + 2).copied().unwrap_or(f64::NAN));
+    Feet { toe_left: v(0), heel_left: v(3), toe_right: v(6), heel_right: v(9) }
+}
+
 /// Toe and heel positions of both feet.
 pub fn feet(ws: &mut Workspace, q: &VecQ) -> Result<Feet, ModelError> {
     let mut x = SVector::<f64, 12>::zeros();
     call(ws, c::mtc_model_feet, &[q.as_slice()], &mut [x.as_mut_slice()])?;
-    let v = |i: usize| Vector3::new(x[i], x[i + 1], x[i + 2]);
-    Ok(Feet { toe_left: v(0), heel_left: v(3), toe_right: v(6), heel_right: v(9) })
+    Ok(feet_of(&x))
 }
 
 /// A constraint or output with its Jacobian and Jdot qd (qdd = 0): `hdd = J qdd + jdqd`.
@@ -268,11 +278,19 @@ impl Default for Dynamics {
 impl Dynamics {
     /// Contact of the stance foot.
     pub fn contact_of(&self, st: Stance) -> &Kinematics<5> {
-        &self.contact[st as usize]
+        let [l, r] = &self.contact;
+        match st {
+            Stance::Left => l,
+            Stance::Right => r,
+        }
     }
     /// Outputs for a stance leg.
     pub fn outputs_of(&self, st: Stance) -> &Kinematics<9> {
-        &self.outputs[st as usize]
+        let [l, r] = &self.outputs;
+        match st {
+            Stance::Left => l,
+            Stance::Right => r,
+        }
     }
 }
 
@@ -312,8 +330,7 @@ pub fn evaluate(ws: &mut Workspace, q: &VecQ, qd: &VecQ, out: &mut Dynamics) -> 
             mr.as_mut_slice(),
         ],
     )?;
-    let v = |i: usize| Vector3::new(feet[i], feet[i + 1], feet[i + 2]);
-    out.feet = Feet { toe_left: v(0), heel_left: v(3), toe_right: v(6), heel_right: v(9) };
+    out.feet = feet_of(&feet);
     Ok(())
 }
 
@@ -395,11 +412,11 @@ pub fn info() -> Info {
     // SAFETY: reads of immutable C constants defined in the generated mtc_model_info.c.
     unsafe {
         Info {
-            coord_names: std::array::from_fn(|i| cstr(c::mtc_model_coord_names[i])),
+            coord_names: c::mtc_model_coord_names.map(cstr),
             q_lower: c::mtc_model_q_lower,
             q_upper: c::mtc_model_q_upper,
-            motor_names: std::array::from_fn(|i| cstr(c::mtc_model_motor_names[i])),
-            motor_coord: std::array::from_fn(|i| c::mtc_model_motor_coord[i] as usize),
+            motor_names: c::mtc_model_motor_names.map(cstr),
+            motor_coord: c::mtc_model_motor_coord.map(|v| v as usize),
             gear_ratio: c::mtc_model_gear_ratio,
             torque_limit: c::mtc_model_torque_limit,
             rotor_inertia: c::mtc_model_rotor_inertia,

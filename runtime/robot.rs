@@ -5,7 +5,7 @@
 //! protocol layout ([`protocol`]). Arrays over motors are in protocol order (per leg hip roll,
 //! hip yaw, hip pitch, knee, toe; left leg first); per-leg joint arrays follow [`LEG_JOINTS`].
 //! Units: rad, rad/s, N m, m, s.
-#![allow(clippy::excessive_precision, clippy::unreadable_literal)]
+#![allow(clippy::excessive_precision, clippy::unreadable_literal, clippy::approx_constant)]
 include!(concat!(env!("CARGO_MANIFEST_DIR"), "/generated/robot/cassie_robot.rs"));
 
 /// Speed-dependent torque limit of motor `k` (protocol order) at joint-side speed `w` (rad/s):

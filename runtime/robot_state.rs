@@ -77,18 +77,12 @@ impl RobotState {
     /// [`MAX_JOINT_SPEED`], gyro and accelerometer within their saturation, a unit quaternion
     /// (norm within 0.1), radio channels in [-1, 1]. The first failing field is named.
     pub fn check(&self) -> Result<(), Fault> {
-        for (leg, name) in [(0usize, LEFT_NAMES), (1, RIGHT_NAMES)] {
-            for j in 0..LEG_JOINTS {
-                let (Some(&x), Some(&v), Some(&[lo, hi]), Some(&n)) =
-                    (self.q[leg].get(j), self.qd[leg].get(j), JOINT_RANGE_WIRE[leg].get(j), name.get(j))
-                else {
-                    continue;
-                };
+        let legs = self.q.iter().zip(&self.qd).zip(JOINT_RANGE_WIRE.iter().zip([LEFT_NAMES, RIGHT_NAMES]));
+        for (leg, ((ql, qdl), (ranges, names))) in legs.enumerate() {
+            for (j, (((&x, &v), &[lo, hi]), n)) in ql.iter().zip(qdl).zip(ranges).zip(names).enumerate() {
                 let w = to_wire(leg, j, x);
-                if !(w >= lo - RANGE_MARGIN && w <= hi + RANGE_MARGIN) {
-                    return Err(Fault::OutOfRange(n));
-                }
-                if !(v.abs() <= MAX_JOINT_SPEED) {
+                let ok = (lo - RANGE_MARGIN..=hi + RANGE_MARGIN).contains(&w) && (0.0..=MAX_JOINT_SPEED).contains(&v.abs());
+                if !ok {
                     return Err(Fault::OutOfRange(n));
                 }
             }
@@ -100,7 +94,7 @@ impl RobotState {
             return Err(Fault::OutOfRange("vector_nav.linear_acceleration"));
         }
         let n2: f64 = self.quat.iter().map(|x| x * x).sum();
-        if !(n2.sqrt() - 1.0).abs().le(&0.1) {
+        if !(0.0..=0.1).contains(&(n2.sqrt() - 1.0).abs()) {
             return Err(Fault::OutOfRange("vector_nav.orientation"));
         }
         if !self.radio.iter().all(|c| c.abs() <= 1.0 + 1e-6) {
@@ -146,29 +140,29 @@ fn finite(name: &'static str, x: f32) -> Result<f64, Fault> {
 }
 
 fn leg_into(leg: usize, l: &Leg, names: &[&'static str; LEG_JOINTS], s: &mut RobotState) -> Result<(), Fault> {
-    for (m, d) in l.drives.iter().enumerate() {
-        let (Some(&j), Some(&n)) = (MOTOR_JOINT.get(m), names.get(MOTOR_JOINT.get(m).copied().unwrap_or(0))) else {
-            continue;
-        };
-        let (p, v, t) = (finite(n, d.position)?, finite(n, d.velocity)?, finite(n, d.torque)?);
-        if let (Some(q), Some(qd), Some(tau)) = (s.q[leg].get_mut(j), s.qd[leg].get_mut(j), s.torque.get_mut(5 * leg + m)) {
-            *q = to_model(leg, j, p);
-            *qd = sign(leg, j) * v;
-            *tau = sign(leg, j) * t;
+    let name = |j: usize| names.get(j).copied().unwrap_or("leg");
+    let (Some(q), Some(qd), Some(tau), Some(toe)) =
+        (s.q.get_mut(leg), s.qd.get_mut(leg), s.torque.get_mut(5 * leg..5 * leg + 5), s.toe_joint_encoder.get_mut(leg))
+    else {
+        return Ok(()); // never: leg is 0 or 1
+    };
+    for ((d, &j), t) in l.drives.iter().zip(&MOTOR_JOINT).zip(tau.iter_mut()) {
+        let n = name(j);
+        let (p, v, f) = (finite(n, d.position)?, finite(n, d.velocity)?, finite(n, d.torque)?);
+        if let (Some(qj), Some(qdj)) = (q.get_mut(j), qd.get_mut(j)) {
+            *qj = to_model(leg, j, p);
+            *qdj = sign(leg, j) * v;
+            *t = sign(leg, j) * f;
         }
     }
     for (j, pos, vel) in [(SHIN, l.shin_position, l.shin_velocity), (TARSUS, l.tarsus_position, l.tarsus_velocity)] {
-        let n = names.get(j).copied().unwrap_or("leg");
-        let (p, v) = (finite(n, pos)?, finite(n, vel)?);
-        if let (Some(q), Some(qd)) = (s.q[leg].get_mut(j), s.qd[leg].get_mut(j)) {
-            *q = to_model(leg, j, p);
-            *qd = sign(leg, j) * v;
+        let (p, v) = (finite(name(j), pos)?, finite(name(j), vel)?);
+        if let (Some(qj), Some(qdj)) = (q.get_mut(j), qd.get_mut(j)) {
+            *qj = to_model(leg, j, p);
+            *qdj = sign(leg, j) * v;
         }
     }
-    let toe = finite(names.get(6).copied().unwrap_or("leg"), l.foot_position)?;
-    if let Some(t) = s.toe_joint_encoder.get_mut(leg) {
-        *t = to_model(leg, 6, toe);
-    }
+    *toe = to_model(leg, 6, finite(name(6), l.foot_position)?);
     Ok(())
 }
 
@@ -220,9 +214,8 @@ pub fn encode(cmd: &Command, h: Header, d: &mut [u8; USER_IN_DATAGRAM_LEN]) -> R
     let bad = cmd.torque.iter().any(|t| !t.is_finite());
     let mut clamped = false;
     if !bad {
-        for (k, (w, &t)) in u.torque.iter_mut().zip(&cmd.torque).enumerate() {
+        for (k, ((w, &t), &lim)) in u.torque.iter_mut().zip(&cmd.torque).zip(&TORQUE_LIMIT).enumerate() {
             let (leg, m) = (k / 5, k % 5);
-            let lim = TORQUE_LIMIT.get(k).copied().unwrap_or(0.0);
             let tc = t.clamp(-lim, lim);
             clamped |= tc != t;
             *w = (sign(leg, MOTOR_JOINT.get(m).copied().unwrap_or(0)) * tc) as f32;

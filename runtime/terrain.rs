@@ -180,7 +180,7 @@ impl Terrain {
         if self.axes.len() > 2 || self.gaits.is_empty() || count != self.gaits.len() {
             return Err(BadTerrain("gaits: do not fill the velocity grid"));
         }
-        if self.axes.iter().any(|a| a.values.is_empty() || !finite(a.values) || a.values.windows(2).any(|w| w[1] <= w[0])) {
+        if self.axes.iter().any(|a| a.values.is_empty() || !finite(a.values) || a.values.iter().zip(a.values.iter().skip(1)).any(|(x, y)| y <= x)) {
             return Err(BadTerrain("axes: not strictly increasing"));
         }
         let c = &self.mpc;

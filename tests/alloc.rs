@@ -52,7 +52,7 @@ fn allocs_of(f: impl FnOnce()) -> usize {
 #[test]
 fn the_counter_counts() {
     assert!(allocs_of(|| drop(black_box(vec![1u8; 64]))) >= 1);
-    assert_eq!(allocs_of(|| drop(black_box([1u8; 64]))), 0);
+    assert_eq!(allocs_of(|| { black_box([1u8; 64]); }), 0);
 }
 
 fn terrain() -> &'static mtc::terrain::Terrain {

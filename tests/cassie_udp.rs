@@ -80,3 +80,144 @@ fn nan_radio_means_safe_torque_off() {
     o.radio.channel[RADIO_STO_CHANNEL] = 1.0;
     assert!(!o.safe_torque_off());
 }
+
+// ---- the conversion to model coordinates (DESIGN.md's facts as literals, independent of the
+// generated constants) and the link over real loopback ----
+
+fn standing_out() -> CassieOut {
+    // DESIGN.md's nominal standing pose, robot convention: roll, yaw, pitch, knee, shin, tarsus, foot
+    let stand = [0.0045f32, 0.0, 0.4973, -1.1997, 0.0, 1.4267, -1.5968];
+    let mut o = CassieOut::default();
+    o.vector_nav.orientation = [1.0, 0.0, 0.0, 0.0];
+    o.radio.channel[RADIO_STO_CHANNEL] = 1.0;
+    for (leg, l) in [&mut o.left_leg, &mut o.right_leg].into_iter().enumerate() {
+        let roll = if leg == 0 { stand[0] } else { -stand[0] };
+        for (m, j) in [0usize, 1, 2, 3, 6].into_iter().enumerate() {
+            l.drives[m].position = if j == 0 { roll } else { stand[j] };
+            l.drives[m].velocity = 0.5;
+        }
+        (l.shin_position, l.tarsus_position, l.foot_position) = (stand[4], stand[5], stand[6]);
+        l.tarsus_velocity = -0.25;
+    }
+    o
+}
+
+fn datagram(h: Header, o: &CassieOut) -> [u8; OUT_DATAGRAM_LEN] {
+    let mut d = [0u8; OUT_DATAGRAM_LEN];
+    pack_out_datagram(h, o, &mut d);
+    d
+}
+
+#[test]
+fn decode_converts_the_robots_angles_to_the_models() {
+    let s = decode(&datagram(Header { seq: 4, ack: 2 }, &standing_out())).unwrap();
+    let (pi4, tarsus_offset) = (std::f64::consts::FRAC_PI_4, 1.0123);
+    for leg in 0..2 {
+        assert!((s.q[leg][3] - (-1.1997f32 as f64 + pi4)).abs() < 1e-12, "knee_model = knee_robot + pi/4");
+        assert!((s.q[leg][5] - (1.4267f32 as f64 - tarsus_offset)).abs() < 1e-12, "tarsus_model = tarsus_robot - 1.0123");
+        assert_eq!(s.q[leg][2], 0.4973f32 as f64, "hip pitch equal");
+        assert_eq!(s.q[leg][6], -1.5968f32 as f64, "toe equal");
+        assert_eq!(s.qd[leg][3], 0.5, "knee velocity equal");
+        assert_eq!(s.qd[leg][5], -0.25);
+    }
+    assert_eq!(s.q[0][0], 0.0045f32 as f64);
+    assert_eq!(s.q[1][0], -0.0045f32 as f64);
+    assert_eq!(s.qd[0][1], -0.5, "left hip yaw negated");
+    assert_eq!(s.qd[1][1], 0.5, "right hip yaw equal");
+    assert_eq!(s.header, Header { seq: 4, ack: 2 });
+    assert_eq!(s.check(), Ok(()), "the standing pose is within the robot's ranges");
+    // the model's coordinate vector: legs at 6..13 and 13..20
+    let (mut q, mut qd) = ([0.0; 20], [0.0; 20]);
+    s.joints_into(&mut q, &mut qd);
+    assert_eq!(q[9], s.q[0][3]);
+    assert_eq!(q[13 + 5], s.q[1][5]);
+    assert_eq!(qd[7], -0.5);
+}
+
+#[test]
+fn decode_names_nan_and_range_faults() {
+    let mut o = standing_out();
+    o.right_leg.tarsus_position = f32::NAN;
+    assert_eq!(decode(&datagram(Header::default(), &o)), Err(mtc::Fault::NanField("right.tarsus")));
+    let mut o = standing_out();
+    o.vector_nav.angular_velocity[2] = f32::INFINITY;
+    assert_eq!(decode(&datagram(Header::default(), &o)), Err(mtc::Fault::NanField("vector_nav.angular_velocity")));
+    let mut o = standing_out();
+    o.left_leg.drives[KNEE].position = -0.2; // past the knee's range [-2.8623, -0.6458]
+    assert_eq!(decode(&datagram(Header::default(), &o)).unwrap().check(), Err(mtc::Fault::OutOfRange("left.knee")));
+    let mut o = standing_out();
+    o.vector_nav.orientation = [0.5, 0.0, 0.0, 0.0];
+    assert_eq!(decode(&datagram(Header::default(), &o)).unwrap().check(), Err(mtc::Fault::OutOfRange("vector_nav.orientation")));
+    assert_eq!(decode(&[0u8; 10]), Err(mtc::Fault::BadPacketSize { expected: OUT_DATAGRAM_LEN, got: 10 }));
+}
+
+#[test]
+fn encode_writes_the_robots_sign_and_clamps() {
+    let mut d = [0u8; USER_IN_DATAGRAM_LEN];
+    let cmd = Command { torque: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0], telemetry: [3; 9] };
+    assert_eq!(encode(&cmd, Header { seq: 1, ack: 2 }, &mut d), Ok(false));
+    let (h, u) = unpack_user_in_datagram(&d).unwrap();
+    assert_eq!(h, Header { seq: 1, ack: 2 });
+    assert_eq!(u.torque, [10.0, -10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0], "left hip yaw flips");
+    assert_eq!(u.telemetry, [3; 9]);
+    let big = Command { torque: [-1000.0; 10], telemetry: [0; 9] };
+    assert_eq!(encode(&big, Header::default(), &mut d), Ok(true));
+    let (_, u) = unpack_user_in_datagram(&d).unwrap();
+    assert_eq!(u.torque[2], -195.2, "hip pitch at its limit");
+    assert_eq!(u.torque[1], 112.5, "left hip yaw: limit, flipped");
+    assert_eq!(u.torque[4], -45.0, "toe at its limit");
+    let mut nan = cmd;
+    nan.torque[7] = f64::NAN;
+    assert_eq!(encode(&nan, Header::default(), &mut d), Err(mtc::Fault::NanField("torque")));
+    assert_eq!(unpack_user_in_datagram(&d).unwrap().1.torque, [0.0; 10], "a NaN command sends zero torque");
+}
+
+#[test]
+fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
+    use mtc::link::Link;
+    use mtc::Fault;
+    let robot = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let intruder = UdpSocket::bind("127.0.0.1:0").unwrap();
+    robot.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+    let mut link = Link::connect("127.0.0.1:0", robot.local_addr().unwrap(), Duration::from_millis(30)).unwrap();
+    let ctrl = link.local_addr().unwrap();
+    let o = standing_out();
+    let mut rx = [0u8; 128];
+    // the controller sends first; the robot answers the sender of the command
+    let cmd = Command { torque: [1.0; 10], telemetry: [0; 9] };
+    link.send(&cmd).unwrap();
+    let (n, from) = robot.recv_from(&mut rx).unwrap();
+    assert_eq!((n, from), (USER_IN_DATAGRAM_LEN, ctrl));
+    let (h, u) = unpack_user_in_datagram(&rx[..n]).unwrap();
+    assert_eq!((h.seq, u.torque[1]), (0, -1.0));
+    // a foreign sender and a wrong-sized datagram are dropped and counted; the robot's answer is taken
+    intruder.send_to(&datagram(Header { seq: 99, ack: 0 }, &o), ctrl).unwrap();
+    robot.send_to(&[0u8; 100], ctrl).unwrap();
+    robot.send_to(&datagram(Header { seq: 10, ack: 0 }, &o), ctrl).unwrap();
+    let s = *link.receive(Duration::from_secs(2)).unwrap();
+    assert_eq!(s.header.seq, 10);
+    assert!((s.q[0][3] - (-1.1997f32 as f64 + std::f64::consts::FRAC_PI_4)).abs() < 1e-12);
+    let st = *link.stats();
+    assert_eq!(st.faults.of(Fault::ForeignSender), 1);
+    assert_eq!(st.faults.of(Fault::BadPacketSize { expected: 0, got: 0 }), 1);
+    assert!(st.delay_last > 0.0 && st.delay_max >= st.delay_last);
+    // two robot datagrams lost (11, 12), then 13; its ack is stale (the command was seq 1)
+    link.send(&cmd).unwrap();
+    robot.recv_from(&mut rx).unwrap();
+    robot.send_to(&datagram(Header { seq: 13, ack: 0 }, &o), ctrl).unwrap();
+    link.receive(Duration::from_secs(2)).unwrap();
+    assert_eq!(link.stats().lost, 2);
+    assert_eq!(link.stats().stale, 1, "the second answer carried ack 0 after command 1 was sent");
+    assert_eq!(link.stats().received, 2);
+    // an out-of-range reading is kept (the supervisor decides) but counted
+    let mut far = o;
+    far.left_leg.drives[KNEE].position = 1.0;
+    robot.send_to(&datagram(Header { seq: 14, ack: 1 }, &far), ctrl).unwrap();
+    link.receive(Duration::from_secs(2)).unwrap();
+    assert_eq!(link.range(), Err(Fault::OutOfRange("left.knee")));
+    assert_eq!(link.stats().faults.of(Fault::OutOfRange("")), 1);
+    // silence: a receive timeout, and the link timeout after 30 ms
+    assert_eq!(link.receive(Duration::from_millis(3)).unwrap_err(), Fault::Timeout);
+    std::thread::sleep(Duration::from_millis(40));
+    assert!(link.timed_out(std::time::Instant::now()));
+}

@@ -11,13 +11,16 @@ use std::cell::Cell;
 // ---- allocation counter (per thread, so parallel tests do not disturb each other) ----
 struct Counting;
 thread_local! { static ALLOCS: Cell<usize> = const { Cell::new(0) }; }
+// SAFETY: forwards every call to the system allocator unchanged; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
         ALLOCS.with(|c| c.set(c.get() + 1));
-        System.alloc(l)
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
     }
 }
 #[global_allocator]

@@ -296,3 +296,42 @@ fn mtc_model_check_json_and_show() {
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().count(), 1);
 }
+
+/// One source of truth: the MuJoCo model the simulator loads (generated/model/cassie.xml) and
+/// the compiled model's tables carry the gears, torque limits, rotor inertias and spring
+/// stiffnesses of `mtc::robot` (codegen/cassie.yaml).
+#[test]
+fn mujoco_xml_and_model_tables_match_the_robot_facts() {
+    use mtc::robot;
+    let xml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/generated/model/cassie.xml")).unwrap();
+    let attr = |tag: &str, key: &str| -> Option<String> {
+        let i = tag.find(&format!(" {key}=\""))? + key.len() + 3;
+        Some(tag[i..].split('"').next()?.to_string())
+    };
+    let nums = |s: &str| -> Vec<f64> { s.split_whitespace().map(|x| x.parse().unwrap()).collect() };
+    let motors: Vec<&str> = xml.split("<motor ").skip(1).map(|t| t.split("/>").next().unwrap()).collect();
+    assert_eq!(motors.len(), robot::NUM_MOTORS, "one MuJoCo motor per Cassie motor");
+    for (k, m) in motors.iter().enumerate() {
+        let (leg, joint) = (if k < 5 { "left" } else { "right" }, robot::MOTOR_NAMES[k % 5]);
+        assert_eq!(attr(m, "joint").unwrap(), format!("{leg}_{joint}"), "motor {k}: protocol order");
+        assert_eq!(nums(&attr(m, "gear").unwrap()), vec![1.0], "motor {k}: joint-side torques (gear 1)");
+        assert_eq!(nums(&attr(m, "ctrlrange").unwrap()), vec![-robot::TORQUE_LIMIT[k], robot::TORQUE_LIMIT[k]], "motor {k}: ctrlrange");
+    }
+    let gear = xml.split("name=\"mtc_gear_ratio\"").nth(1).and_then(|t| attr(t, "data")).expect("mtc_gear_ratio numeric");
+    assert_eq!(nums(&gear), robot::GEAR.to_vec());
+    let i = model::info();
+    assert_eq!(i.gear_ratio, robot::GEAR);
+    assert_eq!(i.torque_limit, robot::TORQUE_LIMIT);
+    assert_eq!(i.rotor_inertia, robot::ROTOR_INERTIA);
+    assert_eq!((i.knee_spring_stiffness, i.heel_spring_stiffness), (robot::SPRING_KNEE, robot::SPRING_HEEL));
+    // the envelope: full torque to half the no-load speed, zero from it
+    for k in 0..robot::NUM_MOTORS {
+        let w0 = robot::NO_LOAD_SPEED[k];
+        assert_eq!(robot::torque_limit_at(k, 0.4 * w0), robot::TORQUE_LIMIT[k]);
+        assert!((robot::torque_limit_at(k, -0.75 * w0) - 0.5 * robot::TORQUE_LIMIT[k]).abs() < 1e-9);
+        assert_eq!(robot::torque_limit_at(k, 1.1 * w0), 0.0);
+        assert_eq!(robot::clamp_torque(k, 1e4, 0.0), robot::TORQUE_LIMIT[k]);
+        assert_eq!(robot::clamp_torque(k, f64::NAN, 0.0), 0.0);
+    }
+    assert_eq!(robot::torque_limit_at(10, 0.0), 0.0, "no such motor: no torque");
+}

@@ -159,7 +159,8 @@ enum Cmd {
     /// Protocol round trip helper for the tests: JSON <-> datagram hex on stdin/stdout.
     #[command(hide = true)]
     PackTest {
-        /// out-pack, out-unpack, in-pack or in-unpack.
+        /// out-pack, out-unpack, in-pack, in-unpack, out-decode (to model coordinates) or
+        /// in-encode (model-convention torques to the wire).
         what: String,
     },
 }
@@ -253,7 +254,23 @@ fn pack_test(what: &str) -> Result<()> {
             let (h, u) = udp::unpack_user_in_datagram(&unhex(&input)?).map_err(size)?;
             println!("{}", serde_json::to_string(&UserInFrame { seq: h.seq, ack: h.ack, data: u }).map_err(bad)?);
         }
-        _ => return Err(Error::bad(format!("pack-test {what:?}: expected out-pack, out-unpack, in-pack or in-unpack"))),
+        "out-decode" => {
+            // the controller's view: the robot's convention decoded into model coordinates
+            let s = udp::decode(&unhex(&input)?).map_err(size)?;
+            println!("{}", mtc_tools::wire_json::robot_state_json(&s));
+        }
+        "in-encode" => {
+            let f: mtc_tools::wire_json::CommandFrame = serde_json::from_str(&input).map_err(bad)?;
+            let mut d = [0u8; udp::USER_IN_DATAGRAM_LEN];
+            let cmd = udp::Command { torque: f.torque, telemetry: f.telemetry };
+            let clamped = udp::encode(&cmd, Header { seq: f.seq, ack: f.ack }, &mut d).map_err(size)?;
+            println!("{} {}", hex(&d), if clamped { "clamped" } else { "ok" });
+        }
+        _ => {
+            return Err(Error::bad(format!(
+                "pack-test {what:?}: expected out-pack, out-unpack, in-pack, in-unpack, out-decode or in-encode"
+            )))
+        }
     }
     Ok(())
 }
@@ -360,8 +377,9 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
     }
     let st = link.stats();
     println!(
-        "lost replies: {}; link faults: {} (out of range: {}, as the robot's joint ranges; the simulator's convention until it sends the robot's)",
+        "lost replies: {}; stale replies (ack not the last command): {}; link faults: {} (out of range: {}, as the robot's joint ranges)",
         st.lost,
+        st.stale,
         st.faults.total(),
         st.faults.of(mtc::Fault::OutOfRange(""))
     );

@@ -56,27 +56,14 @@ pub struct Params {
 impl Params {
     /// From the generated params array (order [`PARAMS`]).
     pub fn from_slice(p: &[f64]) -> Option<Params> {
-        if p.len() != PARAMS.len() || p.iter().any(|x| !x.is_finite()) {
+        let p: [f64; 15] = p.try_into().ok()?;
+        if p.iter().any(|x| !x.is_finite()) {
             return None;
         }
-        Some(Params {
-            mass: p[0],
-            g: p[1],
-            step_time: p[2],
-            step_width: p[3],
-            h_bar: p[4],
-            l_bar: p[5],
-            y1: p[6],
-            y2: p[7],
-            n_euler: p[8],
-            delta: p[9],
-            vy_min: p[10],
-            vy_max: p[11],
-            gait_index: p[12],
-            p_z: p[13],
-            zdot_minus: p[14],
-        })
+        let [mass, g, step_time, step_width, h_bar, l_bar, y1, y2, n_euler, delta, vy_min, vy_max, gait_index, p_z, zdot_minus] = p;
+        Some(Params { mass, g, step_time, step_width, h_bar, l_bar, y1, y2, n_euler, delta, vy_min, vy_max, gait_index, p_z, zdot_minus })
     }
+
 }
 
 /// A borrowed view of one terrain's table.
@@ -100,26 +87,27 @@ pub struct Lut<'a> {
 #[inline]
 fn bracket(a: &[f64], inv_dx: f64, x: f64) -> (usize, f64, bool) {
     let n = a.len();
+    let (Some(&first), Some(&last)) = (a.first(), a.last()) else {
+        return (usize::MAX, 0.0, true);
+    };
     if n < 2 {
         return (usize::MAX, 0.0, true);
     }
-    if x <= a[0] {
-        return (0, 0.0, x < a[0]);
+    if x <= first {
+        return (0, 0.0, x < first);
     }
-    if x >= a[n - 1] {
-        return (n - 2, 1.0, x > a[n - 1]);
+    if x >= last {
+        return (n - 2, 1.0, x > last);
     }
-    let mut i = ((x - a[0]) * inv_dx) as usize;
-    if i > n - 2 {
-        i = n - 2;
-    }
+    let at = |k: usize| a.get(k).copied().unwrap_or(f64::NAN);
+    let mut i = (((x - first) * inv_dx) as usize).min(n - 2);
     // guard against rounding of the uniform estimate
-    if x < a[i] && i > 0 {
+    if x < at(i) && i > 0 {
         i -= 1;
-    } else if x >= a[i + 1] && i + 2 < n {
+    } else if x >= at(i + 1) && i + 2 < n {
         i += 1;
     }
-    (i, (x - a[i]) / (a[i + 1] - a[i]), false)
+    (i, (x - at(i)) / (at(i + 1) - at(i)), false)
 }
 
 impl Lut<'static> {
@@ -136,10 +124,13 @@ impl<'a> Lut<'a> {
         let mut inv_dx = [0.0; 3];
         let mut len = CHANNELS.len();
         for (k, a) in axes.iter().enumerate() {
-            if a.len() < 2 || a.windows(2).any(|w| w[1].is_nan() || w[1] <= w[0]) || a.iter().any(|x| !x.is_finite()) {
+            if a.len() < 2 || a.iter().zip(a.iter().skip(1)).any(|(x, y)| y.is_nan() || y <= x) || a.iter().any(|x| !x.is_finite()) {
                 return None;
             }
-            inv_dx[k] = (a.len() - 1) as f64 / (a[a.len() - 1] - a[0]);
+            let (Some(first), Some(last), Some(inv)) = (a.first(), a.last(), inv_dx.get_mut(k)) else {
+                return None;
+            };
+            *inv = (a.len() - 1) as f64 / (last - first);
             len *= a.len();
         }
         if data.len() != len || data.iter().any(|x| !x.is_finite()) {
@@ -175,8 +166,8 @@ impl<'a> Lut<'a> {
                         .and_then(|x| x.checked_mul(n2)?.checked_add(k.checked_add(dk)?))
                         .and_then(|x| x.checked_mul(nc));
                     if let Some(s) = base.and_then(|b| self.data.get(b..b.checked_add(nc)?)) {
-                        for c in 0..nc {
-                            out[c] += wgt * s[c];
+                        for (o, v) in out.iter_mut().zip(s) {
+                            *o += wgt * v;
                         }
                     }
                 }

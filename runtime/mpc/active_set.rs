@@ -171,6 +171,7 @@ impl Solver {
     }
 
     /// The budget ran out: clamp the current iterate into the bounds, re-simulate.
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn give_up(&mut self, qp: &QpData) -> Status {
         self.finish(qp);
         for (k, v) in self.set.iter_mut().enumerate() {
@@ -180,6 +181,7 @@ impl Solver {
         Status::BudgetExhausted
     }
 
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn run(&mut self, qp: &QpData, warm: bool, budget: usize) -> Status {
         let n = N;
         self.iterations = 0;
@@ -240,6 +242,7 @@ impl Solver {
     }
 
     /// Impact folded into the stages; node weights `W_k`, `w_k` (cost `xᵀWx + 2wᵀx`).
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn stage_model(&mut self, qp: &QpData) {
         let n = N;
         let q = [[qp.q[0], 0.0], [0.0, qp.q[1]]];
@@ -275,6 +278,7 @@ impl Solver {
 
     /// One equality-constrained solve with `set` fixed (at the bound, or at `ufeas` when
     /// `at_ufeas`): fills tau, x, grad, s. False on non-finite numbers.
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn eqp(&mut self, qp: &QpData, at_ufeas: bool) -> bool {
         self.iterations += 1;
         let n = N;
@@ -347,6 +351,7 @@ impl Solver {
         ok
     }
 
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn grad_scale(&self, qp: &QpData) -> f64 {
         let mut s: f64 = 1.0;
         for k in 0..N {
@@ -356,6 +361,7 @@ impl Solver {
     }
 
     /// Full KKT check of the current iterate: free inputs within bounds, multipliers' signs.
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn kkt_ok(&self, qp: &QpData) -> bool {
         let scale = self.grad_scale(qp);
         let ut = TOL * (1.0 + qp.u_min.abs().max(qp.u_max.abs()));
@@ -367,6 +373,7 @@ impl Solver {
     }
 
     /// Clamps tau into the bounds (removes round-off) and re-simulates x and x_imp.
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn finish(&mut self, qp: &QpData) {
         self.x[0] = qp.x0;
         for k in 0..N {
@@ -380,6 +387,7 @@ impl Solver {
     }
 
     /// Phase 2: primal active set from the projection of the current iterate.
+    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
     fn primal_active_set(&mut self, qp: &QpData) -> Status {
         let n = N;
         for k in 0..n {

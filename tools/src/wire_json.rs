@@ -144,3 +144,33 @@ pub struct UserInFrame {
     #[serde(with = "CassieUserInDef")]
     pub data: CassieUserIn,
 }
+
+/// A decoded robot state (model coordinates, `mtc::cassie_udp::decode`) as JSON, with the
+/// range check's verdict (`null`, or the first field out of range).
+pub fn robot_state_json(s: &mtc::cassie_udp::RobotState) -> serde_json::Value {
+    let range = match s.check() {
+        Ok(()) => serde_json::Value::Null,
+        Err(mtc::Fault::OutOfRange(f)) => serde_json::Value::from(f),
+        Err(f) => serde_json::Value::from(f.to_string()),
+    };
+    serde_json::json!({
+        "seq": s.header.seq, "ack": s.header.ack,
+        "q": s.q, "qd": s.qd, "toe_joint_encoder": s.toe_joint_encoder, "torque": s.torque,
+        "gyro": s.gyro, "accel": s.accel, "quat": s.quat, "radio": s.radio,
+        "safe_torque_off": s.safe_torque_off, "calibrated": s.calibrated, "out_of_range": range,
+    })
+}
+
+/// A command for `mtc sim pack-test in-encode`: header and model-convention torques.
+#[derive(Deserialize)]
+pub struct CommandFrame {
+    /// Sequence number.
+    pub seq: u8,
+    /// Last sequence number received.
+    pub ack: u8,
+    /// Joint-side torques in model convention, protocol order (N m).
+    pub torque: [f64; 10],
+    /// Telemetry words.
+    #[serde(default)]
+    pub telemetry: [i16; 9],
+}

@@ -179,7 +179,7 @@ pub fn fit_bezier(s: &[f64], y: &[f64], m: usize) -> Vec<f64> {
 /// linear inverted pendulum on the line `z_c = H + k x_c` (symmetric step, closed form).
 pub fn solve(spec: &OrbitSpec) -> Result<Orbit> {
     let m = spec.degree;
-    if m < 2 || m > bezier::MAX_DEGREE {
+    if !(2..=bezier::MAX_DEGREE).contains(&m) {
         return Err(Error::bad(format!("--degree {m}: must be in 2..={}", bezier::MAX_DEGREE)));
     }
     let (t_step, h, mass) = (spec.step_time, spec.com_height, spec.mass);
