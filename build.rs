@@ -21,11 +21,7 @@ const ELSEWHERE: &[&str] = &["mpc"];
 
 fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(dir)
-        .map(|rd| {
-            rd.filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == ext))
-                .collect()
-        })
+        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file() && p.extension().is_some_and(|x| x == ext)).collect())
         .unwrap_or_default();
     v.sort();
     v
@@ -38,13 +34,11 @@ fn main() {
     println!("cargo:rerun-if-changed=generated");
     println!("cargo:rerun-if-env-changed=MTC_TERRAINS");
 
-    let selected: Option<Vec<String>> = env::var("MTC_TERRAINS").ok().map(|s| {
-        s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect()
-    });
+    let selected: Option<Vec<String>> =
+        env::var("MTC_TERRAINS").ok().map(|s| s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect());
 
-    let mut dirs: Vec<PathBuf> = fs::read_dir(&gen)
-        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_dir()).collect())
-        .unwrap_or_default();
+    let mut dirs: Vec<PathBuf> =
+        fs::read_dir(&gen).map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_dir()).collect()).unwrap_or_default();
     dirs.sort();
 
     let mut mods = String::new();
@@ -106,7 +100,10 @@ fn main() {
         compiled.push(name);
     }
     let list: Vec<String> = compiled.iter().map(|n| format!("{n:?}")).collect();
-    mods.push_str(&format!("/// Folders of `generated/` compiled into this build.\npub const COMPILED: &[&str] = &[{}];\n", list.join(", ")));
+    mods.push_str(&format!(
+        "/// Folders of `generated/` compiled into this build.\npub const COMPILED: &[&str] = &[{}];\n",
+        list.join(", ")
+    ));
     fs::write(out.join("generated_mods.rs"), mods).expect("write generated_mods.rs");
     terrains.push_str(&format!(
         "/// Every terrain included in this build, sorted by name.\npub static ALL: &[&crate::terrain::Terrain] = &[{}];\n",

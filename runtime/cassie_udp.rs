@@ -20,7 +20,9 @@
 use crate::robot::protocol as p;
 use crate::Fault;
 
-pub use crate::robot_state::{decode, encode, to_model, to_wire, Command, RobotState, LEG_JOINTS, MAX_JOINT_SPEED, MOTOR_JOINT, RANGE_MARGIN};
+pub use crate::robot_state::{
+    decode, encode, to_model, to_wire, Command, RobotState, LEG_JOINTS, MAX_JOINT_SPEED, MOTOR_JOINT, RANGE_MARGIN,
+};
 
 /// Header bytes in front of every payload: `[own seq, last received seq]`.
 pub const HEADER_LEN: usize = p::HEADER_LEN;
@@ -622,10 +624,7 @@ mod tests {
     fn wrong_sizes_rejected() {
         assert!(unpack_out(&[0u8; OUT_LEN - 1]).is_err());
         assert!(unpack_out_datagram(&[0u8; OUT_LEN]).is_err());
-        assert_eq!(
-            unpack_user_in_datagram(&[0u8; 61]),
-            Err(size_fault(USER_IN_DATAGRAM_LEN, 61))
-        );
+        assert_eq!(unpack_user_in_datagram(&[0u8; 61]), Err(size_fault(USER_IN_DATAGRAM_LEN, 61)));
         assert!(unpack_user_in(&[0u8; USER_IN_LEN]).is_ok());
     }
 

@@ -133,7 +133,6 @@ pub fn mirror(q: &Query) -> (f64, f64, f64, f64) {
     }
 }
 
-
 /// DESIGN.md's desired lateral momentum at the end of the next step (next stance = left for a
 /// right-stance query): `-m H v_y + ½ m H W l tanh(l T/2)`.
 pub fn l_des(m: f64, h: f64, l: f64, w: f64, t: f64, vy: f64) -> f64 {
@@ -154,7 +153,6 @@ pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> Result<f64,
         Err(Fault::FootPlacementInput("y_des"))
     }
 }
-
 
 /// What one [`Placer::step`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

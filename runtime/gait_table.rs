@@ -50,14 +50,8 @@ impl GaitTable {
             *s = mirror_sign(name);
         }
         let degree = terrain.gaits.first().map_or(0, |g| g.outputs.degree);
-        let mut t = GaitTable {
-            terrain,
-            signs,
-            degree,
-            coeffs: [[[0.0; MAX_DEGREE + 1]; NUM_OUTPUTS]; 2],
-            step_time: [0.0; 2],
-            clamped: false,
-        };
+        let mut t =
+            GaitTable { terrain, signs, degree, coeffs: [[[0.0; MAX_DEGREE + 1]; NUM_OUTPUTS]; 2], step_time: [0.0; 2], clamped: false };
         t.set_velocity(terrain.representative_velocity()).map_err(|_| BadTerrain("gaits: no representative gait"))?;
         Ok(t)
     }

@@ -63,10 +63,7 @@ pub struct Affine {
 impl Affine {
     /// `M x + c`.
     pub fn apply(&self, x: [f64; 2]) -> [f64; 2] {
-        [
-            self.m[0][0] * x[0] + self.m[0][1] * x[1] + self.c[0],
-            self.m[1][0] * x[0] + self.m[1][1] * x[1] + self.c[1],
-        ]
+        [self.m[0][0] * x[0] + self.m[0][1] * x[1] + self.c[0], self.m[1][0] * x[0] + self.m[1][1] * x[1] + self.c[1]]
     }
 }
 

@@ -32,16 +32,41 @@ pub type MatQ = SMatrix<f64, NQ, NQ>;
 
 /// The coordinate names, in order.
 pub const COORDS: [&str; NQ] = [
-    "base_x", "base_y", "base_z", "base_roll", "base_pitch", "base_yaw",
-    "left_hip_roll", "left_hip_yaw", "left_hip_pitch", "left_knee", "left_shin", "left_tarsus", "left_toe",
-    "right_hip_roll", "right_hip_yaw", "right_hip_pitch", "right_knee", "right_shin", "right_tarsus", "right_toe",
+    "base_x",
+    "base_y",
+    "base_z",
+    "base_roll",
+    "base_pitch",
+    "base_yaw",
+    "left_hip_roll",
+    "left_hip_yaw",
+    "left_hip_pitch",
+    "left_knee",
+    "left_shin",
+    "left_tarsus",
+    "left_toe",
+    "right_hip_roll",
+    "right_hip_yaw",
+    "right_hip_pitch",
+    "right_knee",
+    "right_shin",
+    "right_tarsus",
+    "right_toe",
 ];
 /// Coordinate index of each motor, protocol order.
 pub const MOTOR_COORDS: [usize; NU] = [6, 7, 8, 9, 12, 13, 14, 15, 16, 19];
 /// Motor names, protocol order.
 pub const MOTORS: [&str; NU] = [
-    "left_hip_roll", "left_hip_yaw", "left_hip_pitch", "left_knee", "left_toe",
-    "right_hip_roll", "right_hip_yaw", "right_hip_pitch", "right_knee", "right_toe",
+    "left_hip_roll",
+    "left_hip_yaw",
+    "left_hip_pitch",
+    "left_knee",
+    "left_toe",
+    "right_hip_roll",
+    "right_hip_yaw",
+    "right_hip_pitch",
+    "right_knee",
+    "right_toe",
 ];
 /// Gear ratios, protocol order (from `codegen/cassie.yaml`).
 pub const GEAR: [f64; NU] = crate::robot::GEAR;
@@ -161,7 +186,13 @@ pub struct Feet {
 
 /// The four points from the generated 12-vector `[toe_l, heel_l, toe_r, heel_r]`.
 fn feet_of(x: &SVector<f64, 12>) -> Feet {
-    let v = |i: usize| Vector3::new(x.get(i).copied().unwrap_or(f64::NAN), x.get(i + 1).copied().unwrap_or(f64::NAN), x.get(i + 2).copied().unwrap_or(f64::NAN));
+    let v = |i: usize| {
+        Vector3::new(
+            x.get(i).copied().unwrap_or(f64::NAN),
+            x.get(i + 1).copied().unwrap_or(f64::NAN),
+            x.get(i + 2).copied().unwrap_or(f64::NAN),
+        )
+    };
     Feet { toe_left: v(0), heel_left: v(3), toe_right: v(6), heel_right: v(9) }
 }
 
@@ -349,7 +380,11 @@ pub fn generated_shapes() -> Vec<FnShapes> {
                 // has colind[0] = 0; a 1 there marks the compact form of a dense pattern.
                 let sp = |p: *const c_longlong| {
                     let (r, k) = (*p as usize, *p.add(1) as usize);
-                    if *p.add(2) == 1 { (r, k, r * k) } else { (r, k, *p.add(2 + k) as usize) }
+                    if *p.add(2) == 1 {
+                        (r, k, r * k)
+                    } else {
+                        (r, k, *p.add(2 + k) as usize)
+                    }
                 };
                 let ins = (0..c::$nin()).map(|i| sp(c::$spin(i))).collect();
                 let outs = (0..c::$nout()).map(|i| sp(c::$spout(i))).collect();
@@ -365,12 +400,48 @@ pub fn generated_shapes() -> Vec<FnShapes> {
         shapes!("com_vel", mtc_model_com_vel_n_in, mtc_model_com_vel_n_out, mtc_model_com_vel_sparsity_in, mtc_model_com_vel_sparsity_out),
         shapes!("feet", mtc_model_feet_n_in, mtc_model_feet_n_out, mtc_model_feet_sparsity_in, mtc_model_feet_sparsity_out),
         shapes!("springs", mtc_model_springs_n_in, mtc_model_springs_n_out, mtc_model_springs_sparsity_in, mtc_model_springs_sparsity_out),
-        shapes!("contact_left", mtc_model_contact_left_n_in, mtc_model_contact_left_n_out, mtc_model_contact_left_sparsity_in, mtc_model_contact_left_sparsity_out),
-        shapes!("contact_right", mtc_model_contact_right_n_in, mtc_model_contact_right_n_out, mtc_model_contact_right_sparsity_in, mtc_model_contact_right_sparsity_out),
-        shapes!("outputs_left", mtc_model_outputs_left_n_in, mtc_model_outputs_left_n_out, mtc_model_outputs_left_sparsity_in, mtc_model_outputs_left_sparsity_out),
-        shapes!("outputs_right", mtc_model_outputs_right_n_in, mtc_model_outputs_right_n_out, mtc_model_outputs_right_sparsity_in, mtc_model_outputs_right_sparsity_out),
-        shapes!("momentum_left", mtc_model_momentum_left_n_in, mtc_model_momentum_left_n_out, mtc_model_momentum_left_sparsity_in, mtc_model_momentum_left_sparsity_out),
-        shapes!("momentum_right", mtc_model_momentum_right_n_in, mtc_model_momentum_right_n_out, mtc_model_momentum_right_sparsity_in, mtc_model_momentum_right_sparsity_out),
+        shapes!(
+            "contact_left",
+            mtc_model_contact_left_n_in,
+            mtc_model_contact_left_n_out,
+            mtc_model_contact_left_sparsity_in,
+            mtc_model_contact_left_sparsity_out
+        ),
+        shapes!(
+            "contact_right",
+            mtc_model_contact_right_n_in,
+            mtc_model_contact_right_n_out,
+            mtc_model_contact_right_sparsity_in,
+            mtc_model_contact_right_sparsity_out
+        ),
+        shapes!(
+            "outputs_left",
+            mtc_model_outputs_left_n_in,
+            mtc_model_outputs_left_n_out,
+            mtc_model_outputs_left_sparsity_in,
+            mtc_model_outputs_left_sparsity_out
+        ),
+        shapes!(
+            "outputs_right",
+            mtc_model_outputs_right_n_in,
+            mtc_model_outputs_right_n_out,
+            mtc_model_outputs_right_sparsity_in,
+            mtc_model_outputs_right_sparsity_out
+        ),
+        shapes!(
+            "momentum_left",
+            mtc_model_momentum_left_n_in,
+            mtc_model_momentum_left_n_out,
+            mtc_model_momentum_left_sparsity_in,
+            mtc_model_momentum_left_sparsity_out
+        ),
+        shapes!(
+            "momentum_right",
+            mtc_model_momentum_right_n_in,
+            mtc_model_momentum_right_n_out,
+            mtc_model_momentum_right_sparsity_in,
+            mtc_model_momentum_right_sparsity_out
+        ),
         shapes!("all", mtc_model_all_n_in, mtc_model_all_n_out, mtc_model_all_sparsity_in, mtc_model_all_sparsity_out),
     ]
 }

@@ -180,7 +180,11 @@ impl Terrain {
         if self.axes.len() > 2 || self.gaits.is_empty() || count != self.gaits.len() {
             return Err(BadTerrain("gaits: do not fill the velocity grid"));
         }
-        if self.axes.iter().any(|a| a.values.is_empty() || !finite(a.values) || a.values.iter().zip(a.values.iter().skip(1)).any(|(x, y)| y <= x)) {
+        if self
+            .axes
+            .iter()
+            .any(|a| a.values.is_empty() || !finite(a.values) || a.values.iter().zip(a.values.iter().skip(1)).any(|(x, y)| y <= x))
+        {
             return Err(BadTerrain("axes: not strictly increasing"));
         }
         let c = &self.mpc;
@@ -199,7 +203,11 @@ impl Terrain {
             if !(finite(&o.minus) && finite(&o.plus) && finite(&o.p_st_sw) && o.table.iter().all(|r| finite(r) && r[0] > 0.1)) {
                 return Err(BadTerrain("gaits[*].orbit: non-finite, or r_c <= 0.1 m"));
             }
-            if g.outputs.degree != degree || degree > crate::bezier::MAX_DEGREE || g.outputs.right.len() != 9 * (degree + 1) || !finite(g.outputs.right) {
+            if g.outputs.degree != degree
+                || degree > crate::bezier::MAX_DEGREE
+                || g.outputs.right.len() != 9 * (degree + 1)
+                || !finite(g.outputs.right)
+            {
                 return Err(BadTerrain("gaits[*].outputs: one degree <= MAX_DEGREE, 9 rows"));
             }
             if crate::foot_placement::lut::Lut::of(&g.footplace).is_none() {

@@ -52,7 +52,12 @@ fn allocs_of(f: impl FnOnce()) -> usize {
 #[test]
 fn the_counter_counts() {
     assert!(allocs_of(|| drop(black_box(vec![1u8; 64]))) >= 1);
-    assert_eq!(allocs_of(|| { black_box([1u8; 64]); }), 0);
+    assert_eq!(
+        allocs_of(|| {
+            black_box([1u8; 64]);
+        }),
+        0
+    );
 }
 
 fn terrain() -> &'static mtc::terrain::Terrain {
@@ -143,7 +148,13 @@ fn foot_placement_allocates_nothing() {
     let mut p = Placer::new(t).unwrap();
     let table = lut::Lut::of(&t.gaits[0].footplace).unwrap();
     let qs: Vec<Query> = (0..100)
-        .map(|i| Query { stance: if i % 2 == 0 { Stance::Right } else { Stance::Left }, y: 0.1, ydot: -0.2, time_left: 0.003 * i as f64, vy: 0.1 })
+        .map(|i| Query {
+            stance: if i % 2 == 0 { Stance::Right } else { Stance::Left },
+            y: 0.1,
+            ydot: -0.2,
+            time_left: 0.003 * i as f64,
+            vy: 0.1,
+        })
         .collect();
     let bad = Query { y: f64::NAN, ..qs[0] };
     let n = allocs_of(|| {

@@ -1,8 +1,8 @@
 //! Lateral foot placement: the generated tables against the direct method, the direct method
 //! against Gong and Grizzle's closed form, clamping, NaN handling, symmetry, no allocation.
+use mtc::Fault;
 use mtc_tools::foot_placement::bench::{random_query, Rng};
 use mtc_tools::foot_placement::lut::{lut, Lut};
-use mtc::Fault;
 use mtc_tools::foot_placement::{direct, direct_at, LateralModel, Query, N_EULER};
 use mtc_tools::gait::{GaitLibrary, Stance};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -135,7 +135,10 @@ fn lut_matches_direct_within_2mm_over_random_points() {
             assert!((a.l_des - d.l_des).abs() < 1e-9, "{t}: L_des differs");
             worst_l = worst_l.max((a.l_pred - d.l_pred).abs());
         }
-        eprintln!("{t}: {n} random points, max |y_des lut - direct| = {:.4} mm at {at:?}; max |L_pred diff| = {worst_l:.4} N m s", worst * 1e3);
+        eprintln!(
+            "{t}: {n} random points, max |y_des lut - direct| = {:.4} mm at {at:?}; max |L_pred diff| = {worst_l:.4} N m s",
+            worst * 1e3
+        );
         // L_pred (about 10 N m s nominal) is interpolated from the same table: 0.1 N m s is ~1 %.
         assert!(worst_l < 0.1, "{t}: L_pred LUT error {worst_l} N m s");
         assert!(worst < 2e-3, "{t}: LUT error {worst} m > 2 mm at {at:?}");
@@ -388,7 +391,7 @@ fn malformed_views_and_models_give_errors_not_panics() {
         let mut bad = l;
         bad.data = &bad.data[..bad.data.len() / 2];
         let _ = lut(&bad, &q); // half the data: whatever it answers, it must not panic
-        // a model whose sampled H(t) was emptied, or with zero Euler sub-steps
+                               // a model whose sampled H(t) was emptied, or with zero Euler sub-steps
         let mut mm = m.clone();
         mm.t.clear();
         mm.h.clear();

@@ -18,9 +18,12 @@ fn compiled_tables_equal_the_offline_evaluation_of_the_file() {
     for t in mtc::terrain::TERRAINS {
         let lib = library(t.name);
         let mut table = GaitTable::new(t).unwrap();
-        let rows: Vec<usize> = mtc::robot::OUTPUTS.iter().map(|n| lib.gaits[0].right.outputs.iter().position(|o| o == n).unwrap()).collect();
+        let rows: Vec<usize> =
+            mtc::robot::OUTPUTS.iter().map(|n| lib.gaits[0].right.outputs.iter().position(|o| o == n).unwrap()).collect();
         let speeds: Vec<f64> = match t.axes.first() {
-            Some(a) => vec![a.values[0] - 0.2, a.values[0], 0.5 * (a.values[0] + a.values[a.values.len() - 1]), a.values[a.values.len() - 1] + 0.3],
+            Some(a) => {
+                vec![a.values[0] - 0.2, a.values[0], 0.5 * (a.values[0] + a.values[a.values.len() - 1]), a.values[a.values.len() - 1] + 0.3]
+            }
             None => vec![0.0],
         };
         let n = lib.gaits[0].right.outputs.len();
@@ -37,7 +40,12 @@ fn compiled_tables_equal_the_offline_evaluation_of_the_file() {
                     for (k, &r) in rows.iter().enumerate() {
                         let (a, b) = (got[k], want[r]);
                         for (x, y, what) in [(a.y, b.y, "value"), (a.d1, b.d1, "d/dt"), (a.d2, b.d2, "d2/dt2")] {
-                            assert!((x - y).abs() <= 1e-9 * (1.0 + y.abs()), "{} vx {vx} {st:?} s {s} {}: {what} {x} vs {y}", t.name, mtc::robot::OUTPUTS[k]);
+                            assert!(
+                                (x - y).abs() <= 1e-9 * (1.0 + y.abs()),
+                                "{} vx {vx} {st:?} s {s} {}: {what} {x} vs {y}",
+                                t.name,
+                                mtc::robot::OUTPUTS[k]
+                            );
                         }
                     }
                     checked += 1;

@@ -38,7 +38,9 @@ fn template_regeneration_is_byte_identical_and_matches_the_template_command() {
     assert_eq!(n, 8);
     // regenerate-all --template is `mtc gait template` with the shipped arguments.
     let d3 = tmp("regen3");
-    for (stem, args) in [("flat", &["--terrain", "flat", "--speed", "0.3,0.5"][..]), ("stairs-hw", &["--terrain", "stairs:0.0635x0.305"][..])] {
+    for (stem, args) in
+        [("flat", &["--terrain", "flat", "--speed", "0.3,0.5"][..]), ("stairs-hw", &["--terrain", "stairs:0.0635x0.305"][..])]
+    {
         let f = d3.join(format!("{stem}.json"));
         let out = mtc().args(["gait", "template"]).args(args).arg("-o").arg(&f).output().unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

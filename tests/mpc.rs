@@ -234,7 +234,11 @@ fn reduced_order_map_in_the_horizon() {
     let half = [(x_pre[0] + xk[0]) / 2.0, (x_pre[1] + xk[1]) / 2.0];
     let e_half = (p.map.apply(half)[0] - impact::reduced_order(half, &c.nominal)[0]).abs();
     let ratio = e.0 / e_half;
-    assert!(e.0 < 1e-12 || (3.0..5.5).contains(&ratio), "theta error {} at {xk:?}, {e_half} at half the step: ratio {ratio}, not second order", e.0);
+    assert!(
+        e.0 < 1e-12 || (3.0..5.5).contains(&ratio),
+        "theta error {} at {xk:?}, {e_half} at half the step: ratio {ratio}, not second order",
+        e.0
+    );
 }
 
 /// Warm start: on closed-loop tick sequences the warm-started riccati solver reaches the same
@@ -359,14 +363,16 @@ fn bench_mpc_reports_agreement_and_speedup() {
     assert!(v["max_abs_dtau"].as_f64().unwrap() <= 1e-6, "{text}");
     let w = &v["warm_us"];
     assert!(w["ticks"].as_u64().unwrap() > 0 && w["median"].as_f64().unwrap() > 0.0, "{text}");
-    assert!(w["mean_sweeps"].as_f64().unwrap() >= 1.0 && w["mean_sweeps"].as_f64().unwrap() <= w["budget_sweeps"].as_f64().unwrap(), "{text}");
+    assert!(
+        w["mean_sweeps"].as_f64().unwrap() >= 1.0 && w["mean_sweeps"].as_f64().unwrap() <= w["budget_sweeps"].as_f64().unwrap(),
+        "{text}"
+    );
     assert!(w["max_abs_dtau0_vs_cold"].as_f64().unwrap() <= 1e-6, "{text}");
     // zero cases is bad input, one line, exit 2
     let bad = std::process::Command::new(common::mtc_bin()).args(["bench", "mpc", "--cases", "0"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&bad.stderr).lines().filter(|l| l.contains("error")).count(), 1);
 }
-
 
 /// The paper's literal map runs through both solvers alike and is the map the QP carries.
 #[test]
@@ -398,7 +404,10 @@ fn malformed_terrain_data_is_refused() {
     let cases: [(&str, &'static Terrain); 3] = [
         ("no gaits", leak(Terrain { name: "x", axes: good.axes, mpc: good.mpc, gaits: &[] })),
         ("zero weight", leak(Terrain { name: "x", axes: good.axes, mpc: mpc_cfg, gaits: good.gaits })),
-        ("grid mismatch", leak(Terrain { name: "x", axes: &[], mpc: good.mpc, gaits: if good.gaits.len() > 1 { good.gaits } else { &[] } })),
+        (
+            "grid mismatch",
+            leak(Terrain { name: "x", axes: &[], mpc: good.mpc, gaits: if good.gaits.len() > 1 { good.gaits } else { &[] } }),
+        ),
     ];
     for (what, t) in cases {
         let e: BadTerrain = t.check().expect_err(what);

@@ -2,9 +2,9 @@
 //! table's axes and ranges. Both methods interpolate the grid gaits by the commanded velocity
 //! (`--vx`, `--vy`), as the core's `Placer` does.
 use clap::{Args as ClapArgs, ValueEnum};
-use mtc_tools::error::{Error, Result};
 use mtc::foot_placement::Placer;
 use mtc::terrain::Terrain;
+use mtc_tools::error::{Error, Result};
 use mtc_tools::foot_placement::{self, lut, LateralModel, Query};
 use mtc_tools::gait::{GaitLibrary, Stance};
 use mtc_tools::project;
@@ -25,7 +25,9 @@ pub enum Side {
 
 /// Lateral foot placement y_des (stance-to-swing, m, + left) from the lateral CoM state.
 #[derive(ClapArgs)]
-#[command(after_help = "Examples:\n  mtc footplace --terrain flat --y 0.13 --ydot -0.24 --time-left 0.3 --json\n  mtc footplace --terrain flat --y -0.13 --ydot 0.24 --time-left 0.3 --stance left --method direct --json\n  mtc footplace --terrain flat --ranges --json\n  mtc footplace --terrain stairs-20x25 --plot footplace.png\n\nOutput: y_des (m), L_pred = predicted L_x about the stance contact just before the coming impact\n(N m s), L_des = desired L_x at the end of the next step, clamped = an input was outside the table.")]
+#[command(
+    after_help = "Examples:\n  mtc footplace --terrain flat --y 0.13 --ydot -0.24 --time-left 0.3 --json\n  mtc footplace --terrain flat --y -0.13 --ydot 0.24 --time-left 0.3 --stance left --method direct --json\n  mtc footplace --terrain flat --ranges --json\n  mtc footplace --terrain stairs-20x25 --plot footplace.png\n\nOutput: y_des (m), L_pred = predicted L_x about the stance contact just before the coming impact\n(N m s), L_des = desired L_x at the end of the next step, clamped = an input was outside the table."
+)]
 pub struct Args {
     /// Terrain (a trajectories/NAME.json stem).
     #[arg(long, value_name = "NAME")]
@@ -65,7 +67,8 @@ pub struct Args {
 
 /// The compiled terrain, or a bad-input error naming what is available.
 pub fn terrain_of(terrain: &str) -> Result<&'static Terrain> {
-    mtc::terrain::find(terrain).map_err(|e| Error::bad(format!("--terrain {terrain}: no foot-placement table compiled into this build ({e})")))
+    mtc::terrain::find(terrain)
+        .map_err(|e| Error::bad(format!("--terrain {terrain}: no foot-placement table compiled into this build ({e})")))
 }
 
 /// The commanded velocity `[vx, vy]`: `vx` given, else the representative gait's.
@@ -108,8 +111,7 @@ pub fn model_of(terrain: &str) -> Result<LateralModel> {
 fn direct_of(terrain: &str, v: [f64; 2]) -> Result<(Vec<LateralModel>, mtc::interp::Weights)> {
     let (lib, rel) = library_of(terrain)?;
     let models = LateralModel::all_of(&lib, &rel)?;
-    let w = mtc_tools::gait::eval::weights(&lib, &v[..lib.grid.axes.len()])
-        .map_err(|e| Error::bad(format!("{rel}: --vx/--vy: {e:?}")))?;
+    let w = mtc_tools::gait::eval::weights(&lib, &v[..lib.grid.axes.len()]).map_err(|e| Error::bad(format!("{rel}: --vx/--vy: {e:?}")))?;
     Ok((models, w))
 }
 
@@ -153,7 +155,8 @@ fn plot(terrain: &str, out: &std::path::Path) -> Result<()> {
     let data = serde_json::json!({"terrain": terrain, "time_left": tl, "curves": curves});
     let mut cmd = project::python_module("mtc_codegen.plot_footplace");
     cmd.arg(out).stdin(std::process::Stdio::piped());
-    let mut child = cmd.spawn().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
+    let mut child =
+        cmd.spawn().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
     child
         .stdin
         .take()
@@ -193,7 +196,14 @@ pub fn run(a: Args) -> Result<()> {
             println!("{v}");
         } else {
             for ax in &axes {
-                println!("{}: [{}, {}] {}, {} nodes", ax["name"].as_str().unwrap_or(""), ax["min"], ax["max"], ax["unit"].as_str().unwrap_or(""), ax["n"]);
+                println!(
+                    "{}: [{}, {}] {}, {} nodes",
+                    ax["name"].as_str().unwrap_or(""),
+                    ax["min"],
+                    ax["max"],
+                    ax["unit"].as_str().unwrap_or(""),
+                    ax["n"]
+                );
             }
             println!("vy: [{}, {}] m/s (not an axis)\ntable: {} bytes", p.vy_min, p.vy_max, t.bytes());
         }
@@ -224,10 +234,7 @@ pub fn run(a: Args) -> Result<()> {
         _ => Error::bad(format!("--y/--ydot/--time-left/--vy: {e}")),
     })?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::json!({"y_des": num(p.y_des), "L_pred": num(p.l_pred), "L_des": num(p.l_des), "clamped": p.clamped})
-        );
+        println!("{}", serde_json::json!({"y_des": num(p.y_des), "L_pred": num(p.l_pred), "L_des": num(p.l_des), "clamped": p.clamped}));
     } else {
         println!("y_des: {:.6} m\nL_pred: {:.6} N m s\nL_des: {:.6} N m s\nclamped: {}", p.y_des, p.l_pred, p.l_des, p.clamped);
     }

@@ -25,7 +25,9 @@ pub struct Args {
 #[derive(Subcommand)]
 enum Cmd {
     /// Import a FROST gait file (.mat raw results or output library, Caltech .yaml) to mtc-gait/1 JSON.
-    #[command(after_help = "Example:\n  mtc gait import ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --terrain flat -o /tmp/umich.json")]
+    #[command(
+        after_help = "Example:\n  mtc gait import ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --terrain flat -o /tmp/umich.json"
+    )]
     Import {
         /// The source file (.mat or .yaml); the format is detected from its content.
         file: PathBuf,
@@ -40,7 +42,9 @@ enum Cmd {
         out: PathBuf,
     },
     /// Print a library's tables: terrain, step time, degree, outputs, grid, fit residuals.
-    #[command(after_help = "Example:\n  mtc gait show /tmp/umich.json\n  mtc gait show /tmp/caltech.json --gait 85\n  mtc gait show /tmp/umich.json --json")]
+    #[command(
+        after_help = "Example:\n  mtc gait show /tmp/umich.json\n  mtc gait show /tmp/caltech.json --gait 85\n  mtc gait show /tmp/umich.json --json"
+    )]
     Show {
         /// A gait library in mtc-gait/1 JSON.
         file: PathBuf,
@@ -76,10 +80,14 @@ enum Cmd {
     #[command(after_help = "Example:\n  mtc gait eval /tmp/caltech.json --phase 0.5 --velocity 0.3,0.1 --stance left --json")]
     Eval(eval::EvalArgs),
     /// Plot each output over the phase (both stances) to a PNG.
-    #[command(after_help = "Example:\n  mtc gait plot /tmp/umich.json -o /tmp/umich.png\n  mtc gait plot /tmp/caltech.json --velocity 0.5,0 -o /tmp/caltech.png")]
+    #[command(
+        after_help = "Example:\n  mtc gait plot /tmp/umich.json -o /tmp/umich.png\n  mtc gait plot /tmp/caltech.json --velocity 0.5,0 -o /tmp/caltech.png"
+    )]
     Plot(plot::PlotArgs),
     /// Design a template gait library (no optimization): outputs of eq. h and a periodic ALIP orbit.
-    #[command(after_help = "Examples:\n  mtc gait template --terrain flat --speed 0.3,0.5 -o trajectories/flat.json\n  mtc gait template --terrain stairs:0.20x0.25 -o trajectories/stairs-20x25.json")]
+    #[command(
+        after_help = "Examples:\n  mtc gait template --terrain flat --speed 0.3,0.5 -o trajectories/flat.json\n  mtc gait template --terrain stairs:0.20x0.25 -o trajectories/stairs-20x25.json"
+    )]
     Template(crate::gait_design::TemplateArgs),
     /// Optimize a full-order periodic gait (direct collocation, CasADi + IPOPT).
     #[command(after_help = "Example:\n  mtc gait optimize --terrain flat --speed 0.5 -o /tmp/flat-opt.json --plot /tmp/flat-opt.png")]
@@ -135,7 +143,10 @@ fn fit_cmd(file: &Path, degree: usize, fix_ends: bool, terrain: Option<Terrain>,
     let text = String::from_utf8_lossy(&bytes);
     let v = parse_json(&text).map_err(|e| Error::bad(format!("{f}: {e}")))?;
     if v.get("format").and_then(|x| x.as_str()) != Some(SAMPLES_FORMAT) {
-        return Err(Error::bad(format!("{f}: format: expected {SAMPLES_FORMAT:?}, found {}", v.get("format").map_or("nothing".into(), |x| x.to_string()))));
+        return Err(Error::bad(format!(
+            "{f}: format: expected {SAMPLES_FORMAT:?}, found {}",
+            v.get("format").map_or("nothing".into(), |x| x.to_string())
+        )));
     }
     let sf: SamplesFile = from_value_with_path(v).map_err(|e| Error::bad(format!("{f}: {e}")))?;
     let mut lib = fit_library(&sf, degree, fix_ends).map_err(|e| Error::bad(format!("{f}: {e}")))?;
@@ -152,12 +163,8 @@ fn fit_cmd(file: &Path, degree: usize, fix_ends: bool, terrain: Option<Terrain>,
         source_format: "mtc-samples/1".into(),
     };
     write_library(&lib, out)?;
-    let worst = lib
-        .gaits
-        .iter()
-        .flat_map(|g| [&g.right, &g.left])
-        .flat_map(|d| d.fit_residual.iter().flatten())
-        .fold(0.0f64, |a, &b| a.max(b));
+    let worst =
+        lib.gaits.iter().flat_map(|g| [&g.right, &g.left]).flat_map(|d| d.fit_residual.iter().flatten()).fold(0.0f64, |a, &b| a.max(b));
     eprintln!("mtc gait fit: {} gait(s), degree {degree}, worst RMS residual {worst:.3e} -> {}", lib.gaits.len(), out.display());
     Ok(())
 }

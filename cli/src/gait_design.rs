@@ -111,7 +111,10 @@ pub fn template(a: TemplateArgs) -> Result<()> {
         let v: Vec<String> = spec.speeds.iter().map(|v| v.to_string()).collect();
         cmd += &format!(" --speed {}", v.join(","));
     }
-    cmd += &format!(" --step-time {} --step-width {} --degree {} --com-height {} --clearance {}", spec.step_time, spec.step_width, spec.degree, spec.com_height, spec.clearance);
+    cmd += &format!(
+        " --step-time {} --step-width {} --degree {} --com-height {} --clearance {}",
+        spec.step_time, spec.step_width, spec.degree, spec.com_height, spec.clearance
+    );
     let (lib, res) = template::design_library(&spec, &name, &cmd)?;
     let json = serde_json::to_string_pretty(&lib).map_err(|e| Error::failed(e.to_string()))? + "\n";
     project::write_atomic(&a.output, json.as_bytes())?;
@@ -339,7 +342,8 @@ fn optimize_run(a: OptimizeArgs, quiet: bool) -> Result<Option<String>> {
     if let Some(f) = &a.plot {
         cmd.arg("--plot").arg(f);
     }
-    let status = run_forwarding(&mut cmd, quiet).map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
+    let status = run_forwarding(&mut cmd, quiet)
+        .map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())));
     let reason = std::fs::read_to_string(&err_file).ok();
     let _ = std::fs::remove_dir_all(&tmp);
     let (status, solved) = status?;

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 
 /// Regenerate generated/ from trajectories/ (byte-identical across runs), or check it is current.
 #[derive(ClapArgs)]
-#[command(after_help = "Examples:\n  mtc gen                      # regenerate everything\n  mtc gen --terrain flat       # only generated/flat/\n  mtc gen --check              # fail, listing stale files, when generated/ is out of date")]
+#[command(
+    after_help = "Examples:\n  mtc gen                      # regenerate everything\n  mtc gen --terrain flat       # only generated/flat/\n  mtc gen --check              # fail, listing stale files, when generated/ is out of date"
+)]
 pub struct Args {
     /// Only this terrain (a trajectories/NAME.json stem); repeatable. Default: all, plus the model.
     #[arg(long = "terrain", value_name = "NAME")]
@@ -66,8 +68,7 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 fn sync(tmp: &Path, gen: &Path, a: &Args) -> Result<()> {
-    let scopes: Vec<PathBuf> =
-        if a.terrain.is_empty() { vec![PathBuf::new()] } else { a.terrain.iter().map(PathBuf::from).collect() };
+    let scopes: Vec<PathBuf> = if a.terrain.is_empty() { vec![PathBuf::new()] } else { a.terrain.iter().map(PathBuf::from).collect() };
     let new = files(tmp, &scopes);
     let old = files(gen, &scopes);
     let read = |p: &Path| std::fs::read(p).ok();

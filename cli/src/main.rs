@@ -8,9 +8,9 @@ mod footplace;
 mod gait;
 mod gait_design;
 mod gen;
-mod sim;
 mod model;
 mod mpc;
+mod sim;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]

@@ -6,8 +6,8 @@
 //! (`mtc::model`) on the same configurations and compares. Last line: `max_rel_error: X`
 //! (`--json`: one JSON object holding `max_rel_error`).
 use clap::{Args as ClapArgs, Subcommand};
-use mtc_tools::error::{Error, Result};
 use mtc::model::{self, Kinematics, MatQ, Stance, VecQ, Workspace};
+use mtc_tools::error::{Error, Result};
 use mtc_tools::project;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -21,7 +21,9 @@ pub struct Args {
 #[derive(Subcommand)]
 enum Cmd {
     /// Compare the control model (CasADi and compiled C) with MuJoCo; zero-torque drop test.
-    #[command(after_help = "Example:\n  mtc model check            # 200 configurations, table, last line max_rel_error: X\n  mtc model check --json --n 500")]
+    #[command(
+        after_help = "Example:\n  mtc model check            # 200 configurations, table, last line max_rel_error: X\n  mtc model check --json --n 500"
+    )]
     Check {
         /// Print one JSON object instead of the table.
         #[arg(long)]
@@ -41,9 +43,7 @@ enum Cmd {
 pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Check { json, n, seed } => check(json, n, seed),
-        Cmd::Show => {
-            show()
-        }
+        Cmd::Show => show(),
     }
 }
 
@@ -68,7 +68,10 @@ fn show() -> Result<()> {
             k, i.motor_names[k], i.motor_coord[k], i.gear_ratio[k], i.torque_limit[k], i.rotor_inertia[k]
         );
     }
-    let _ = writeln!(o, "\ntorques are joint-side (UDP protocol order = u order); MuJoCo: generated/model/cassie.xml (gear=1, ctrlrange joint-side)");
+    let _ = writeln!(
+        o,
+        "\ntorques are joint-side (UDP protocol order = u order); MuJoCo: generated/model/cassie.xml (gear=1, ctrlrange joint-side)"
+    );
     project::emit(&o)
 }
 
@@ -172,13 +175,11 @@ fn check(json: bool, n: usize, seed: u64) -> Result<()> {
     let text = String::from_utf8_lossy(&stdout).to_string();
     let exported = std::fs::read_to_string(&tmp);
     let _ = std::fs::remove_file(&tmp);
-    let exported = exported.map_err(|e| Error::failed(format!("mtc model check: the Python check wrote no export ({e}); its output:\n{text}")))?;
+    let exported =
+        exported.map_err(|e| Error::failed(format!("mtc model check: the Python check wrote no export ({e}); its output:\n{text}")))?;
     let ex: Export = serde_json::from_str(&exported).map_err(|e| Error::failed(format!("mtc model check: export: {e}")))?;
     let ce = compiled_errors(&ex).map_err(Error::failed)?;
-    let py_max = text
-        .lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("max_rel_error: ").and_then(|x| x.trim().parse::<f64>().ok()));
+    let py_max = text.lines().rev().find_map(|l| l.strip_prefix("max_rel_error: ").and_then(|x| x.trim().parse::<f64>().ok()));
     let py_json: Option<serde_json::Value> = if json { serde_json::from_str(text.trim()).ok() } else { None };
     let py_max = py_max.or_else(|| py_json.as_ref().and_then(|v| v["max_rel_error"].as_f64())).unwrap_or(f64::INFINITY);
     let c_max = ce.values().copied().fold(0.0, f64::max);

@@ -3,9 +3,9 @@
 //! `mtc bench mpc` benchmark (reference vs riccati on the same inputs, and the warm-started
 //! riccati solver on a closed-loop tick sequence).
 use clap::{Args as ClapArgs, Subcommand, ValueEnum};
-use mtc_tools::error::{Error, Result};
 use mtc::impact::ImpactMap;
 use mtc::Fault;
+use mtc_tools::error::{Error, Result};
 use mtc_tools::mpc::{standard::standard, tick_sequence, Mpc, SolverKind, Status};
 use mtc_tools::project::emit;
 use serde_json::json;
@@ -20,7 +20,9 @@ pub struct Args {
 #[derive(Subcommand)]
 enum Cmd {
     /// Solve the MPC once and print tau, x, status, solve time and the QP.
-    #[command(after_help = "Example:\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --solver riccati --json\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --velocity 0.4")]
+    #[command(
+        after_help = "Example:\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --solver riccati --json\n  mtc mpc solve --terrain flat --theta -0.1 --momentum 15 --time-to-impact 0.3 --velocity 0.4"
+    )]
     Solve(SolveArgs),
 }
 
@@ -142,8 +144,7 @@ fn solve(a: SolveArgs) -> Result<()> {
     }
     let qp = mpc.qp();
     let (dt, rc, am, bv) = (qp.dt(), qp.r_c(), qp.a(), qp.b());
-    let stages: Vec<serde_json::Value> =
-        (0..qp.n()).map(|k| json!({"dt": dt[k], "r_c": rc[k], "A": m2(&am[k]), "b": bv[k]})).collect();
+    let stages: Vec<serde_json::Value> = (0..qp.n()).map(|k| json!({"dt": dt[k], "r_c": rc[k], "A": m2(&am[k]), "b": bv[k]})).collect();
     let st = standard(qp);
     let x_imp = mpc.x_imp(kind);
     let (q, qi, map) = (qp.q(), qp.q_imp(), qp.map());

@@ -103,7 +103,9 @@ impl SceneArgs {
 #[derive(Subcommand)]
 enum Cmd {
     /// Serve Cassie's UDP protocol: cassie_out_t to the last sender, cassie_user_in_t torques in.
-    #[command(after_help = "Examples:\n  mtc sim serve --scene flat --lockstep\n  mtc sim serve --scene stairs-hw --realtime --log run.npz --push 2:0,80,0:0.2\n  mtc sim serve --scene flat --sto 1:1.5     # safe torque off from 1 s to 1.5 s")]
+    #[command(
+        after_help = "Examples:\n  mtc sim serve --scene flat --lockstep\n  mtc sim serve --scene stairs-hw --realtime --log run.npz --push 2:0,80,0:0.2\n  mtc sim serve --scene flat --sto 1:1.5     # safe torque off from 1 s to 1.5 s"
+    )]
     Serve {
         #[command(flatten)]
         scene: SceneArgs,
@@ -140,7 +142,9 @@ enum Cmd {
         fall_height: f64,
     },
     /// Drop the unpowered robot and report height over time, loop-closure violation, final pose.
-    #[command(after_help = "Example:\n  mtc sim drop --scene flat --plot drop.png\n  mtc sim drop --scene stairs-hw --spawn-x 1.76 --duration 1 --json")]
+    #[command(
+        after_help = "Example:\n  mtc sim drop --scene flat --plot drop.png\n  mtc sim drop --scene stairs-hw --spawn-x 1.76 --duration 1 --json"
+    )]
     Drop {
         #[command(flatten)]
         scene: SceneArgs,
@@ -222,11 +226,8 @@ fn unhex(s: &str) -> Result<Vec<u8>> {
     if s.len() % 2 != 0 {
         return Err(Error::bad("stdin: odd number of hex digits"));
     }
-    (0..s.len() / 2)
-        .map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).map_err(|_| Error::bad("stdin: not hex")))
-        .collect()
+    (0..s.len() / 2).map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).map_err(|_| Error::bad("stdin: not hex"))).collect()
 }
-
 
 fn pack_test(what: &str) -> Result<()> {
     let mut input = String::new();
@@ -332,7 +333,12 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
             return Err(Error::failed("the simulator exited before serving (see above)"));
         }
         if let Some(p) = line.trim().strip_prefix("mtc sim: serving ").and_then(|r| r.split(':').nth(1)) {
-            break p.split_whitespace().next().unwrap_or("").parse::<u16>().map_err(|_| Error::failed(format!("bad ready line {line:?}")))?;
+            break p
+                .split_whitespace()
+                .next()
+                .unwrap_or("")
+                .parse::<u16>()
+                .map_err(|_| Error::failed(format!("bad ready line {line:?}")))?;
         }
         eprint!("{line}");
     };

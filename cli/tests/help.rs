@@ -44,7 +44,11 @@ fn every_subcommand_has_help_with_an_example() {
         if subs.is_empty() {
             leaves += 1;
             assert!(text.contains("Example"), "`mtc {} --help` shows no example:\n{text}", path.join(" "));
-            assert!(text.contains(&format!("mtc {}", path.join(" "))), "`mtc {} --help`: the example does not run this command:\n{text}", path.join(" "));
+            assert!(
+                text.contains(&format!("mtc {}", path.join(" "))),
+                "`mtc {} --help`: the example does not run this command:\n{text}",
+                path.join(" ")
+            );
         }
         for s in subs {
             let mut p = path.clone();

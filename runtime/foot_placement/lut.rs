@@ -14,8 +14,21 @@ pub const AXES: [&str; 3] = ["y", "ydot", "time_left"];
 pub const CHANNELS: [&str; 3] = ["L1", "L2", "L_minus"];
 /// Names of the params array, in order (same as the generator's `PARAMS`).
 pub const PARAMS: [&str; 15] = [
-    "mass", "g", "step_time", "step_width", "H_bar", "l_bar", "y1", "y2", "n_euler", "delta", "vy_min", "vy_max",
-    "gait_index", "p_z", "zdot_minus",
+    "mass",
+    "g",
+    "step_time",
+    "step_width",
+    "H_bar",
+    "l_bar",
+    "y1",
+    "y2",
+    "n_euler",
+    "delta",
+    "vy_min",
+    "vy_max",
+    "gait_index",
+    "p_z",
+    "zdot_minus",
 ];
 
 /// Model constants carried by a table.
@@ -63,7 +76,6 @@ impl Params {
         let [mass, g, step_time, step_width, h_bar, l_bar, y1, y2, n_euler, delta, vy_min, vy_max, gait_index, p_z, zdot_minus] = p;
         Some(Params { mass, g, step_time, step_width, h_bar, l_bar, y1, y2, n_euler, delta, vy_min, vy_max, gait_index, p_z, zdot_minus })
     }
-
 }
 
 /// A borrowed view of one terrain's table.

@@ -171,17 +171,29 @@ impl Solver {
     }
 
     /// The budget ran out: clamp the current iterate into the bounds, re-simulate.
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn give_up(&mut self, qp: &QpData) -> Status {
         self.finish(qp);
         for (k, v) in self.set.iter_mut().enumerate() {
             let u = self.tau[k];
-            *v = if u <= qp.u_min { -1 } else if u >= qp.u_max { 1 } else { 0 };
+            *v = if u <= qp.u_min {
+                -1
+            } else if u >= qp.u_max {
+                1
+            } else {
+                0
+            };
         }
         Status::BudgetExhausted
     }
 
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn run(&mut self, qp: &QpData, warm: bool, budget: usize) -> Status {
         let n = N;
         self.iterations = 0;
@@ -242,7 +254,10 @@ impl Solver {
     }
 
     /// Impact folded into the stages; node weights `W_k`, `w_k` (cost `xᵀWx + 2wᵀx`).
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn stage_model(&mut self, qp: &QpData) {
         let n = N;
         let q = [[qp.q[0], 0.0], [0.0, qp.q[1]]];
@@ -278,7 +293,10 @@ impl Solver {
 
     /// One equality-constrained solve with `set` fixed (at the bound, or at `ufeas` when
     /// `at_ufeas`): fills tau, x, grad, s. False on non-finite numbers.
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn eqp(&mut self, qp: &QpData, at_ufeas: bool) -> bool {
         self.iterations += 1;
         let n = N;
@@ -296,7 +314,13 @@ impl Solver {
             let apa = mtm(&a, &mm(&pn, &a));
             let (mut pk, mut pvk);
             if self.set[k] != 0 {
-                let u = if at_ufeas { self.ufeas[k] } else if self.set[k] < 0 { qp.u_min } else { qp.u_max };
+                let u = if at_ufeas {
+                    self.ufeas[k]
+                } else if self.set[k] < 0 {
+                    qp.u_min
+                } else {
+                    qp.u_max
+                };
                 self.kff[k] = u;
                 self.kf[k] = [0.0; 2];
                 let xn = [b[0] * u + d[0], b[1] * u + d[1]];
@@ -351,7 +375,10 @@ impl Solver {
         ok
     }
 
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn grad_scale(&self, qp: &QpData) -> f64 {
         let mut s: f64 = 1.0;
         for k in 0..N {
@@ -361,7 +388,10 @@ impl Solver {
     }
 
     /// Full KKT check of the current iterate: free inputs within bounds, multipliers' signs.
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn kkt_ok(&self, qp: &QpData) -> bool {
         let scale = self.grad_scale(qp);
         let ut = TOL * (1.0 + qp.u_min.abs().max(qp.u_max.abs()));
@@ -373,7 +403,10 @@ impl Solver {
     }
 
     /// Clamps tau into the bounds (removes round-off) and re-simulates x and x_imp.
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn finish(&mut self, qp: &QpData) {
         self.x[0] = qp.x0;
         for k in 0..N {
@@ -387,13 +420,22 @@ impl Solver {
     }
 
     /// Phase 2: primal active set from the projection of the current iterate.
-    #[expect(clippy::indexing_slicing, reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)")]
+    #[expect(
+        clippy::indexing_slicing,
+        reason = "fixed [_; N] / [_; N + 1] workspace indexed by k in 0..N or 0..=N, and k_imp in 1..=N (a QpData invariant)"
+    )]
     fn primal_active_set(&mut self, qp: &QpData) -> Status {
         let n = N;
         for k in 0..n {
             let u = self.tau[k].clamp(qp.u_min, qp.u_max);
             self.ufeas[k] = u;
-            self.set[k] = if u <= qp.u_min { -1 } else if u >= qp.u_max { 1 } else { 0 };
+            self.set[k] = if u <= qp.u_min {
+                -1
+            } else if u >= qp.u_max {
+                1
+            } else {
+                0
+            };
         }
         for _ in 0..PRIMAL_ITERS {
             if self.exhausted() {

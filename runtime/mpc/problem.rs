@@ -248,7 +248,8 @@ impl QpData {
         let dt2 = (t - tim) / (N as f64 - kimp).max(1.0);
         let tnow = t - tim;
         let clamp_t = |x: f64| x.max(0.0).min(t);
-        for (k, (((a, b), dt), rc)) in self.a.iter_mut().zip(self.b.iter_mut()).zip(self.dt.iter_mut()).zip(self.r_c.iter_mut()).enumerate() {
+        for (k, (((a, b), dt), rc)) in self.a.iter_mut().zip(self.b.iter_mut()).zip(self.dt.iter_mut()).zip(self.r_c.iter_mut()).enumerate()
+        {
             let kf = k as f64;
             let pre = kf < kimp;
             let d = if pre { dt1 } else { dt2 };

@@ -60,11 +60,7 @@ pub fn fit(s: &[f64], y: &[f64], degree: usize, ends: Ends) -> Result<Fit, Strin
     distinct.sort_by(f64::total_cmp);
     distinct.dedup();
     if distinct.len() < free.len() {
-        return Err(format!(
-            "{} distinct sample phases cannot determine {} free coefficients of degree {m}",
-            distinct.len(),
-            free.len()
-        ));
+        return Err(format!("{} distinct sample phases cannot determine {} free coefficients of degree {m}", distinct.len(), free.len()));
     }
     let n = s.len();
     let mut b = [0.0; MAX_DEGREE + 1];

@@ -14,9 +14,7 @@ pub fn root() -> PathBuf {
 
 /// The Python interpreter for codegen and sim: `$MTC_PYTHON`, else `<root>/.venv/bin/python`.
 pub fn python() -> PathBuf {
-    std::env::var_os("MTC_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join(".venv/bin/python"))
+    std::env::var_os("MTC_PYTHON").map(PathBuf::from).unwrap_or_else(|| root().join(".venv/bin/python"))
 }
 
 /// A `python -m MODULE` command with `codegen/` and `sim/` on `PYTHONPATH`.
@@ -38,12 +36,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         return Err(Error::bad(format!("{}: folder {} does not exist", path.display(), dir.display())));
     }
     let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            Error::failed(format!("{}: cannot write: {e}", path.display()))
-        })
+    std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path)).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::failed(format!("{}: cannot write: {e}", path.display()))
+    })
 }
 
 /// The shared data folder (`../shared` beside the project, or `$MTC_SHARED`), if present.
@@ -67,7 +63,11 @@ pub fn emit(text: &str) -> Result<()> {
 /// line `<error_prefix>message`: stderr lines are passed through as they come, except the first
 /// such line, whose message is returned (for the caller's one `mtc: error:` line). Stdout is
 /// captured (`capture_stdout`) or inherited.
-pub fn run_tool(cmd: &mut Command, error_prefix: &str, capture_stdout: bool) -> std::io::Result<(std::process::ExitStatus, Vec<u8>, Option<String>)> {
+pub fn run_tool(
+    cmd: &mut Command,
+    error_prefix: &str,
+    capture_stdout: bool,
+) -> std::io::Result<(std::process::ExitStatus, Vec<u8>, Option<String>)> {
     use std::io::{BufRead, BufReader, Read};
     use std::process::Stdio;
     cmd.stderr(Stdio::piped());

@@ -1,7 +1,9 @@
 //! JSON views (serde) of the core's wire types in `mtc::cassie_udp`, for `mtc sim pack-test` and
 //! the Python<->Rust protocol round-trip tests. The core carries no serde; these remote
 //! definitions mirror its structs field by field (same names, so the JSON keys are the fields').
-use mtc::cassie_udp::{Battery, CassieOut, CassieUserIn, Drive, Leg, Pelvis, Radio, VectorNav, NUM_MOTORS, NUM_RADIO_CHANNELS, NUM_TELEMETRY};
+use mtc::cassie_udp::{
+    Battery, CassieOut, CassieUserIn, Drive, Leg, Pelvis, Radio, VectorNav, NUM_MOTORS, NUM_RADIO_CHANNELS, NUM_TELEMETRY,
+};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 #[derive(Serialize, Deserialize)]

@@ -57,8 +57,8 @@ pub fn run(a: EvalArgs) -> Result<()> {
     let n = g0.right.outputs.len();
     let mut coeffs = vec![0.0; n * (g0.bezier_degree + 1)];
     let mut out = vec![Eval::default(); n];
-    let b = eval::eval(&lib, a.stance, &v, a.phase, &mut coeffs, &mut out)
-        .map_err(|e| Error::bad(format!("{f}: cannot evaluate: {e:?}")))?;
+    let b =
+        eval::eval(&lib, a.stance, &v, a.phase, &mut coeffs, &mut out).map_err(|e| Error::bad(format!("{f}: cannot evaluate: {e:?}")))?;
     let stance = if a.stance == Stance::Right { "right" } else { "left" };
     let names = &g0.domain(a.stance).outputs;
     if b.clamped {
@@ -86,10 +86,18 @@ fn to_spaced_json<T: Serialize>(v: &T) -> Result<String> {
     struct Spaced;
     impl serde_json::ser::Formatter for Spaced {
         fn begin_array_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
-            if first { Ok(()) } else { w.write_all(b", ") }
+            if first {
+                Ok(())
+            } else {
+                w.write_all(b", ")
+            }
         }
         fn begin_object_key<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
-            if first { Ok(()) } else { w.write_all(b", ") }
+            if first {
+                Ok(())
+            } else {
+                w.write_all(b", ")
+            }
         }
         fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
             w.write_all(b": ")

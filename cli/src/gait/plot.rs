@@ -50,7 +50,9 @@ pub fn run(a: PlotArgs) -> Result<()> {
     let lib = load(&a.file)?;
     let velocity = match (&a.velocity, a.gait) {
         (Some(v), _) => v.0.clone(),
-        (None, Some(k)) => lib.gaits.get(k).ok_or_else(|| Error::bad(format!("--gait {k}: {f} has {} gaits", lib.gaits.len())))?.velocity.clone(),
+        (None, Some(k)) => {
+            lib.gaits.get(k).ok_or_else(|| Error::bad(format!("--gait {k}: {f} has {} gaits", lib.gaits.len())))?.velocity.clone()
+        }
         (None, None) => lib.gaits[representative(&lib)].velocity.clone(),
     };
     let mut v = velocity.clone();
@@ -66,7 +68,11 @@ pub fn run(a: PlotArgs) -> Result<()> {
         for &sk in &s {
             eval::eval_blended(&b, &coeffs, sk, &mut e).map_err(|x| Error::bad(format!("{f}: cannot evaluate: {x:?}")))?;
             for (c, ek) in curves.iter_mut().zip(&e) {
-                if stance == Stance::Right { c.right.push(ek.y) } else { c.left.push(ek.y) }
+                if stance == Stance::Right {
+                    c.right.push(ek.y)
+                } else {
+                    c.left.push(ek.y)
+                }
             }
         }
     }

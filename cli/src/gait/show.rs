@@ -50,7 +50,11 @@ fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 fn fmt_range((a, b): (f64, f64), unit: &str) -> String {
-    if (a - b).abs() < 1e-12 { format!("{a:.4} {unit}") } else { format!("{a:.4} .. {b:.4} {unit}") }
+    if (a - b).abs() < 1e-12 {
+        format!("{a:.4} {unit}")
+    } else {
+        format!("{a:.4} .. {b:.4} {unit}")
+    }
 }
 
 fn summary(o: &mut String, path: &Path, lib: &GaitLibrary) {
@@ -72,11 +76,17 @@ fn summary(o: &mut String, path: &Path, lib: &GaitLibrary) {
         line!(o, "  grid {:<6} {} values (m/s): {}", a.name, a.values.len(), vals.join(" "));
     }
     line!(o, "  gaits       {}", lib.gaits.len());
-    let resid: Vec<f64> = lib.gaits.iter().flat_map(|g| [&g.right, &g.left]).flat_map(|d| d.fit_residual.iter().flatten().copied()).collect();
+    let resid: Vec<f64> =
+        lib.gaits.iter().flat_map(|g| [&g.right, &g.left]).flat_map(|d| d.fit_residual.iter().flatten().copied()).collect();
     if resid.is_empty() {
         line!(o, "  fit resid.  none (coefficients taken as given by the source)");
     } else {
-        line!(o, "  fit resid.  RMS max {:.3e}, mean {:.3e} over all outputs", range(resid.iter().copied()).1, resid.iter().sum::<f64>() / resid.len() as f64);
+        line!(
+            o,
+            "  fit resid.  RMS max {:.3e}, mean {:.3e} over all outputs",
+            range(resid.iter().copied()).1,
+            resid.iter().sum::<f64>() / resid.len() as f64
+        );
     }
     let samples = lib.gaits.iter().filter(|g| g.right.samples.is_some() || g.left.samples.is_some()).count();
     if samples > 0 {
@@ -90,7 +100,11 @@ fn summary(o: &mut String, path: &Path, lib: &GaitLibrary) {
 }
 
 fn stance(s: Stance) -> &'static str {
-    if s == Stance::Right { "right" } else { "left" }
+    if s == Stance::Right {
+        "right"
+    } else {
+        "left"
+    }
 }
 
 fn gait_tables(o: &mut String, lib: &GaitLibrary, k: usize) {

@@ -103,16 +103,7 @@ impl LateralModel {
 
     /// The model from sampled heights `h` at times `t` (from 0 to T), step width `w`.
     #[allow(clippy::too_many_arguments)]
-    pub fn from_samples(
-        mass: f64,
-        g: f64,
-        t: Vec<f64>,
-        h: Vec<f64>,
-        w: f64,
-        p_z: f64,
-        zdot_minus: f64,
-        gait_index: usize,
-    ) -> Result<Self> {
+    pub fn from_samples(mass: f64, g: f64, t: Vec<f64>, h: Vec<f64>, w: f64, p_z: f64, zdot_minus: f64, gait_index: usize) -> Result<Self> {
         let n = t.len();
         if n < 2 || h.len() != n || t[0] != 0.0 {
             return Err(Error::bad("t and H need equal lengths >= 2 and t[0] = 0"));

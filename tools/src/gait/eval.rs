@@ -113,7 +113,14 @@ pub fn eval_blended(b: &Blended, coeffs: &[f64], s: f64, out: &mut [Eval]) -> Re
 }
 
 /// [`blend`] then [`eval_blended`]: desired outputs of `stance` at `velocity` and phase `s`.
-pub fn eval(lib: &GaitLibrary, stance: Stance, velocity: &[f64], s: f64, coeffs: &mut [f64], out: &mut [Eval]) -> Result<Blended, EvalError> {
+pub fn eval(
+    lib: &GaitLibrary,
+    stance: Stance,
+    velocity: &[f64],
+    s: f64,
+    coeffs: &mut [f64],
+    out: &mut [Eval],
+) -> Result<Blended, EvalError> {
     let b = blend(lib, stance, velocity, coeffs)?;
     eval_blended(&b, coeffs, s, out)?;
     Ok(b)

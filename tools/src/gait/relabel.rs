@@ -53,11 +53,8 @@ pub fn relabel(src: &Domain) -> Result<Domain, String> {
     let mut resid = src.fit_residual.as_ref().map(|_| Vec::with_capacity(src.outputs.len()));
     for name in &src.outputs {
         let m = mirror_name(name);
-        let k = src
-            .outputs
-            .iter()
-            .position(|o| *o == m)
-            .ok_or_else(|| format!("cannot relabel output {name:?}: no output {m:?} to mirror"))?;
+        let k =
+            src.outputs.iter().position(|o| *o == m).ok_or_else(|| format!("cannot relabel output {name:?}: no output {m:?} to mirror"))?;
         let sign = mirror_sign(name);
         // `+ 0.0` turns the -0.0 of a negated zero into 0.0 (no `-0` in files and tables)
         coefficients.push(src.coefficients[k].iter().map(|a| sign * a + 0.0).collect());

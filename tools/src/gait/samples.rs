@@ -107,8 +107,15 @@ fn fit_domain(p: &str, d: &SampledDomain, stance: Stance, phase: &Phase, degree:
         coefficients.push(f.coeffs);
         resid.push(f.rms);
     }
-    Ok(Domain { stance, outputs: d.outputs.clone(), coefficients, phase: None,
-        relabeled_from: None, fit_residual: Some(resid), samples: None })
+    Ok(Domain {
+        stance,
+        outputs: d.outputs.clone(),
+        coefficients,
+        phase: None,
+        relabeled_from: None,
+        fit_residual: Some(resid),
+        samples: None,
+    })
 }
 
 /// Fits every domain of `sf` to degree `degree` (optionally fixing the end values to the first

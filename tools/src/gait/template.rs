@@ -175,7 +175,19 @@ fn swing_xz(spec: &TemplateSpec, p: [f64; 2]) -> Result<(Vec<f64>, Vec<f64>)> {
     // Bump: lift at j = 1, 1 inside, 0.3 at j = M-1 (downward velocity at touchdown), 0 at ends.
     // On stairs the lift is steeper (full weight at j = 1) to clear the stance tread's edge early.
     let lift = if matches!(spec.terrain, Terrain::Stairs { .. }) { 1.0 } else { 0.3 };
-    let beta: Vec<f64> = (0..=m).map(|j| if j == 0 || j == m { 0.0 } else if j == 1 { lift } else if j == m - 1 { 0.3 } else { 1.0 }).collect();
+    let beta: Vec<f64> = (0..=m)
+        .map(|j| {
+            if j == 0 || j == m {
+                0.0
+            } else if j == 1 {
+                lift
+            } else if j == m - 1 {
+                0.3
+            } else {
+                1.0
+            }
+        })
+        .collect();
     let z_of = |h: f64| -> Vec<f64> { base.iter().zip(&beta).map(|(b, w)| b + h * w).collect() };
     let ok = |z: &[f64]| -> bool {
         let n = 400;
@@ -211,14 +223,7 @@ pub fn design_gait(spec: &TemplateSpec, v: f64, velocity: Vec<f64>) -> Result<(G
     let m = spec.degree;
     let t_step = spec.step_time;
     let p = step_vector(&spec.terrain, v, t_step);
-    let orbit = orbit::solve(&OrbitSpec {
-        mass: spec.mass,
-        g: G,
-        step_time: t_step,
-        p_st_sw: p,
-        com_height: spec.com_height,
-        degree: m,
-    })?;
+    let orbit = orbit::solve(&OrbitSpec { mass: spec.mass, g: G, step_time: t_step, p_st_sw: p, com_height: spec.com_height, degree: m })?;
     let (x, z) = swing_xz(spec, p)?;
     let slope = terrain::slope(&spec.terrain);
     let constant = |c: f64| vec![c; m + 1];
@@ -258,7 +263,15 @@ pub fn design_gait(spec: &TemplateSpec, v: f64, velocity: Vec<f64>) -> Result<(G
         phase: Phase { variable: "time".into(), t0: 0.0, tf: t_step },
         bezier_degree: m,
         step_width: Some(spec.step_width),
-        right: Domain { stance: Stance::Right, outputs: outputs.clone(), coefficients: rows, relabeled_from: None, fit_residual: None, samples: None, phase: None },
+        right: Domain {
+            stance: Stance::Right,
+            outputs: outputs.clone(),
+            coefficients: rows,
+            relabeled_from: None,
+            fit_residual: None,
+            samples: None,
+            phase: None,
+        },
         left: Domain {
             stance: Stance::Left,
             outputs,
@@ -276,11 +289,8 @@ pub fn design_gait(spec: &TemplateSpec, v: f64, velocity: Vec<f64>) -> Result<(G
 /// A template library; also returns each gait's periodicity residual (max-norm, rad / N m s).
 pub fn design_library(spec: &TemplateSpec, name: &str, command: &str) -> Result<(GaitLibrary, Vec<f64>)> {
     check(spec)?;
-    let grid = if spec.speeds.len() > 1 {
-        Grid { axes: vec![Axis { name: "vx".into(), values: spec.speeds.clone() }] }
-    } else {
-        Grid::default()
-    };
+    let grid =
+        if spec.speeds.len() > 1 { Grid { axes: vec![Axis { name: "vx".into(), values: spec.speeds.clone() }] } } else { Grid::default() };
     let mut gaits = Vec::new();
     let mut residuals = Vec::new();
     for &v in &spec.speeds {

@@ -52,7 +52,11 @@ pub fn from_value_with_path<T: serde::de::DeserializeOwned>(v: serde_json::Value
     serde_path_to_error::deserialize(v).map_err(|e| {
         let p = e.path().to_string();
         let inner = e.into_inner().to_string();
-        if p == "." { inner } else { format!("{p}: {inner}") }
+        if p == "." {
+            inner
+        } else {
+            format!("{p}: {inner}")
+        }
     })
 }
 
@@ -106,7 +110,10 @@ pub fn validate(lib: &GaitLibrary) -> std::result::Result<(), String> {
             let want = a.values[rem % a.values.len()];
             rem /= a.values.len();
             if (g.velocity[ai] - want).abs() > 1e-9 {
-                return Err(format!("{p}.velocity[{ai}]: {} but the grid point is {want} (gaits are row-major, last axis fastest)", g.velocity[ai]));
+                return Err(format!(
+                    "{p}.velocity[{ai}]: {} but the grid point is {want} (gaits are row-major, last axis fastest)",
+                    g.velocity[ai]
+                ));
             }
         }
         if !(g.step_time.is_finite() && g.step_time > 0.0) {

@@ -111,7 +111,10 @@ impl Reference {
     pub fn new(n: usize) -> Result<Reference, String> {
         let rc = consts();
         if rc.len() != 2 || rc[0] as usize != n || rc[1] as usize != npd(n) {
-            return Err(format!("the reference solver (generated/mpc) is for N = {}, the terrain has N = {n} (regenerate with `mtc gen`)", rc.first().copied().unwrap_or(f64::NAN)));
+            return Err(format!(
+                "the reference solver (generated/mpc) is for N = {}, the terrain has N = {n} (regenerate with `mtc gen`)",
+                rc.first().copied().unwrap_or(f64::NAN)
+            ));
         }
         let nz = 2 * (n + 1) + n;
         let ng = 2 * n + 2;

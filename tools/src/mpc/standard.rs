@@ -25,7 +25,8 @@ pub struct Standard {
 /// Builds the standard form of eq. QP for `qp`.
 pub fn standard(qp: &QpData) -> Standard {
     let n = qp.n();
-    let (q_w, q_imp, x_des, x_imp_des, k_imp, map, a_k, b_k) = (qp.q(), qp.q_imp(), qp.x_des(), qp.x_imp_des(), qp.k_imp(), qp.map(), qp.a(), qp.b());
+    let (q_w, q_imp, x_des, x_imp_des, k_imp, map, a_k, b_k) =
+        (qp.q(), qp.q_imp(), qp.x_des(), qp.x_imp_des(), qp.k_imp(), qp.map(), qp.a(), qp.b());
     let nz = 2 * (n + 1) + 2 + n;
     let iimp = 2 * (n + 1);
     let iu = iimp + 2;

@@ -66,8 +66,8 @@ pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
     };
     let mut gaits = Vec::with_capacity(g);
     for k in 0..g {
-        let (right, left) = complete_pair(domain(&rs, Stance::Right, k), domain(&ls, Stance::Left, k))
-            .map_err(|e| format!("GaitLibrary_output: {e}"))?;
+        let (right, left) =
+            complete_pair(domain(&rs, Stance::Right, k), domain(&ls, Stance::Left, k)).map_err(|e| format!("GaitLibrary_output: {e}"))?;
         let step = 1.0 / ct[k];
         gaits.push(gait(vec![v[2 * k], v[2 * k + 1]], Phase { variable: "time".into(), t0: 0.0, tf: step }, right, left));
     }

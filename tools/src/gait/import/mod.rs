@@ -42,9 +42,11 @@ impl Format {
 
     /// Parses a command-line name.
     pub fn parse(s: &str) -> std::result::Result<Format, String> {
-        Format::ALL.iter().find(|(_, n)| *n == s).map(|(f, _)| *f).ok_or_else(|| {
-            format!("unknown format {s:?} (expected frost-mat, frost-output-mat or caltech-yaml)")
-        })
+        Format::ALL
+            .iter()
+            .find(|(_, n)| *n == s)
+            .map(|(f, _)| *f)
+            .ok_or_else(|| format!("unknown format {s:?} (expected frost-mat, frost-output-mat or caltech-yaml)"))
     }
 }
 
@@ -59,10 +61,7 @@ fn detect(bytes: &[u8], mat: Option<&crate::mat5::MatFile>) -> std::result::Resu
             return Ok(Format::FrostMat);
         }
         let names: Vec<&str> = m.vars.iter().map(|(n, _)| n.as_str()).collect();
-        return Err(format!(
-            "unknown format: MAT-file without GaitLibrary or GaitLibrary_output (variables: {})",
-            names.join(", ")
-        ));
+        return Err(format!("unknown format: MAT-file without GaitLibrary or GaitLibrary_output (variables: {})", names.join(", ")));
     }
     let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
     if head.lines().any(|l| l.trim_end() == "domain:" || l.starts_with("domain:")) {
@@ -88,7 +87,11 @@ pub fn import(path: &Path, format: Option<Format>, terrain: Option<Terrain>) -> 
     let mut lib = match fmt {
         Format::FrostMat | Format::FrostOutputMat => {
             let m = mat.as_ref().ok_or_else(|| bad(format!("--format {} needs a MATLAB 5.0 MAT-file", fmt.name())))?;
-            if fmt == Format::FrostMat { frost_mat::import(m) } else { frost_output_mat::import(m) }
+            if fmt == Format::FrostMat {
+                frost_mat::import(m)
+            } else {
+                frost_output_mat::import(m)
+            }
         }
         Format::CaltechYaml => caltech_yaml::import(&bytes),
     }
@@ -111,9 +114,7 @@ pub fn import(path: &Path, format: Option<Format>, terrain: Option<Terrain>) -> 
 /// value is tf. Errors when the two are equal or not finite.
 pub fn phase_from_range(p: &[f64]) -> std::result::Result<Phase, String> {
     match p {
-        [a, b] if a.is_finite() && b.is_finite() && a != b => {
-            Ok(Phase { variable: "time".into(), t0: a.min(*b), tf: a.max(*b) })
-        }
+        [a, b] if a.is_finite() && b.is_finite() && a != b => Ok(Phase { variable: "time".into(), t0: a.min(*b), tf: a.max(*b) }),
         _ => Err(format!("expected a phase range of 2 distinct finite values, found {p:?}")),
     }
 }
