@@ -1,6 +1,8 @@
 """Every `mtc ...` line in the code blocks of README.md, sim/README.md and docs/*.md, and in the
-`--help` examples of the gait, footplace, sim and bench commands, runs as written and exits 0 (a
-README whose examples do not work is a bug).
+`--help` examples of the gait, footplace, sim and bench commands, runs as written, exits 0 and
+prints what its documentation says (`check_output`: the JSON keys, a value range, the headline last
+line, the file it writes); a documented command without such a check fails the test (a README
+whose examples do not work is a bug).
 
 The lines run in order in a temporary folder, so files they write land there: `/tmp/` becomes the
 temporary folder, repository paths (`docs/examples/...`, `trajectories/...`) and `../shared` are made
@@ -9,6 +11,8 @@ be taken on a shared machine), stopped with SIGINT once it serves, and must exit
 read by the `metrics` line). Lines that read `../shared/fixtures` skip with a message when it is absent,
 and so do the lines that read their outputs."""
 import glob
+import json
+import math
 import os
 import re
 import shlex
@@ -91,6 +95,119 @@ def _serve(args, tmp):
     assert p.returncode == 0, line + rest
 
 
+def _opt(args, flag, default=None):
+    return args[args.index(flag) + 1] if flag in args else default
+
+
+def _last(out, key):
+    """The number of the headline last line `key: X`."""
+    lines = out.strip().splitlines()
+    assert lines and lines[-1].startswith(key + ": "), "last line is not `%s: X`: %r" % (key, lines[-1:] )
+    return float(lines[-1].split(": ", 1)[1])
+
+
+def _file(args, tmp, flag):
+    f = _opt(args, flag)
+    return f if os.path.isabs(f) else str(tmp / f)
+
+
+def _png(path):
+    with open(path, "rb") as fh:
+        assert fh.read(8) == b"\x89PNG\r\n\x1a\n", "%s is not a PNG" % path
+
+
+def _gait_file(path):
+    lib = json.loads(open(path).read())
+    assert lib["format"] == "mtc-gait/1" and lib["gaits"], path
+    return lib
+
+
+def _finite(*xs):
+    return all(isinstance(x, (int, float)) and math.isfinite(x) for x in xs)
+
+
+def check_output(args, out, err, tmp):
+    """What the documentation promises each command prints or writes. Returns False when no
+    rule covers the command (the caller fails on that)."""
+    sub = " ".join(a for a in args[:2] if not a.startswith("-"))
+    js = "--json" in args
+    if sub in ("gait import", "gait fit", "gait template"):
+        f = _file(args, tmp, "-o")
+        _gait_file(f)
+        assert os.path.basename(f) in err, "the progress line names the file written: %s" % err
+    elif sub == "gait regenerate-all":
+        d = _file(args, tmp, "--dir")
+        libs = sorted(glob.glob(os.path.join(d, "*.json")))
+        assert len(libs) == 8, libs  # the shipped set: march, flat, four inclines, two stairs
+        for f in libs:
+            _gait_file(f)
+    elif sub == "gait show" and js:
+        assert json.loads(out)["format"] == "mtc-gait/1"
+    elif sub == "gait show":
+        for key in ("terrain", "step time", "degree", "outputs", "gaits"):
+            assert "  %s" % key in out, key
+        k = _opt(args, "--gait")
+        assert k is None or ("gait [%s]" % k) in out, out[:500]
+    elif sub == "gait eval":
+        d = json.loads(out)
+        assert d["phase"] == float(_opt(args, "--phase")) and d["stance"] == _opt(args, "--stance", "right")
+        assert d["outputs"] and all(set(o) == {"name", "value", "d1", "d2"} and _finite(o["value"], o["d1"], o["d2"]) for o in d["outputs"])
+    elif sub == "gait plot":
+        _png(_file(args, tmp, "-o"))
+    elif sub == "gen":
+        assert re.fullmatch(r"generated/ is up to date \(\d+ files\)", out.strip().splitlines()[-1]), out[-300:]
+    elif sub == "mpc solve" and js:
+        d = json.loads(out)
+        assert d["status"] == "optimal" and d["solver"] in ("riccati", "reference"), (d["status"], d["solver"])
+        assert d["terrain"] == _opt(args, "--terrain") and len(d["tau"]) == d["qp"]["N"] == 50
+        lo, hi = float(_opt(args, "--u-min", d["qp"]["u_min"])), float(_opt(args, "--u-max", d["qp"]["u_max"]))
+        assert all(lo - 1e-6 <= t <= hi + 1e-6 for t in d["tau"]), "tau outside [u_min, u_max]"
+        assert len(d["x"]) == 51 and set(d["qp"]) >= {"stages", "impact", "x_des", "standard"}
+    elif sub == "mpc solve":
+        first = out.splitlines()[0]
+        assert re.fullmatch(r"terrain %s solver (riccati|reference) status optimal solve_us [\d.]+" % _opt(args, "--terrain"), first), first
+        assert re.search(r"tau\[0\] -?[\d.]+ N m", out), out
+    elif sub == "bench mpc":
+        assert _last(out, "speedup") > 1.0
+        assert "warm-started" in out and "not optimal: reference 0, riccati 0" in out, out
+    elif sub == "model show":
+        assert out.startswith("Cassie control model: 20 coordinates, 10 motors"), out[:200]
+    elif sub == "model check":
+        assert _last(out, "max_rel_error") <= 1e-6
+    elif sub == "footplace" and "--ranges" in args:
+        d = json.loads(out)
+        assert [a["name"] for a in d["axes"]] == ["y", "ydot", "time_left"] and all(a["min"] < a["max"] for a in d["axes"])
+        assert d["terrain"] == _opt(args, "--terrain") and d["step_width"] > 0
+    elif sub == "footplace" and "--plot" in args:
+        _png(_file(args, tmp, "--plot"))
+    elif sub == "footplace":
+        d = json.loads(out)
+        assert set(d) == {"y_des", "L_pred", "L_des", "clamped"} and _finite(d["y_des"], d["L_pred"], d["L_des"])
+        side = -1.0 if _opt(args, "--stance") == "left" else 1.0
+        assert 0.02 < side * d["y_des"] < 0.8, "placement on the swing side, within a leg's reach: %s" % d
+    elif sub == "bench footplace":
+        assert _last(out, "lut_ns") > 0
+    elif sub == "bench sim":
+        assert _last(out, "realtime_factor") > 0
+        assert "lost replies: 0" in out, out
+    elif sub == "sim scenes":
+        names = list(json.loads(out)) if js else [l.split()[0] for l in out.splitlines() if l and not l[0].isspace()]
+        assert {"flat", "stairs-hw"} <= set(names), names
+    elif sub == "sim drop" and js:
+        d = json.loads(out)
+        assert d["scene"] == _opt(args, "--scene") and _finite(d["pelvis_z_min"]) and d["loop_closure_violation_max"] < 1e-2
+    elif sub == "sim drop":
+        assert out.strip().splitlines()[-1] == "stable: yes", out[-300:]
+        if "--plot" in args:
+            _png(_file(args, tmp, "--plot"))
+    elif sub == "sim metrics":
+        d = json.loads(out)
+        assert d["steps"] > 0 and d["duration"] > 0 and _finite(d["distance"], d["min_pelvis_height"])
+    else:
+        return False
+    return True
+
+
 def test_every_doc_command_runs(tmp_path):
     if not MTC.is_file():
         pytest.fail("target/release/mtc is not built (scripts/test builds it)")
@@ -112,6 +229,11 @@ def test_every_doc_command_runs(tmp_path):
             continue
         r = subprocess.run([str(MTC), *args], cwd=tmp_path, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, "%s: `%s` failed (%d): %s" % (doc, cmd, r.returncode, r.stderr.strip()[-500:])
+        try:
+            covered = check_output(args, r.stdout, r.stderr, tmp_path)
+        except (AssertionError, KeyError, ValueError, IndexError) as e:
+            raise AssertionError("%s: `%s` printed what its documentation does not promise: %r\n%s" % (doc, cmd, e, r.stdout[-800:]))
+        assert covered, "%s: `%s`: no output check for this command (add one to check_output)" % (doc, cmd)
         for a in args:  # every output a command names exists afterwards
             if a.endswith((".png", ".json", ".npz")) and not a.startswith(str(ROOT)):
                 assert os.path.exists(a if os.path.isabs(a) else tmp_path / a), "%s: `%s` did not write %s" % (doc, cmd, a)

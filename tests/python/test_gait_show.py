@@ -43,6 +43,6 @@ def test_odd_provenance_text_does_not_crash_show(tmp_path):
     f = tmp_path / "odd.json"
     f.write_text(json.dumps(lib))
     r = mtc("gait", "show", f, check=False)
-    assert r.returncode in (0, 2) and "panicked" not in r.stderr, r.stderr
-    if r.returncode == 0:
-        assert "sha256 a" + "\u00e9" * 15 + "," in r.stdout
+    # provenance text is free-form: accepted, shown cut at 16 characters (not bytes)
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert "sha256 a" + "\u00e9" * 15 + "," in r.stdout
