@@ -4,7 +4,7 @@
 use clap::{Args as ClapArgs, ValueEnum};
 use mtc::foot_placement::Placer;
 use mtc::terrain::Terrain;
-use mtc_tools::error::{Error, Result};
+use mtc_tools::error::{Context, Error, Result};
 use mtc_tools::foot_placement::{self, lut, LateralModel, Query};
 use mtc_tools::gait::{GaitLibrary, Stance};
 use mtc_tools::project;
@@ -97,7 +97,7 @@ fn library_of(terrain: &str) -> Result<(GaitLibrary, String)> {
     let rel = format!("trajectories/{terrain}.json");
     let path = project::root().join(&rel);
     let text = std::fs::read_to_string(&path).map_err(|e| Error::bad(format!("{rel}: cannot read: {e}")))?;
-    let lib: GaitLibrary = serde_json::from_str(&text).map_err(|e| Error::bad(format!("{rel}: {e}")))?;
+    let lib: GaitLibrary = serde_json::from_str(&text).bad_in(&rel)?;
     Ok((lib, rel))
 }
 

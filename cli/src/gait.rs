@@ -2,7 +2,7 @@
 //! file under `gait/`; to add a command: one variant with a doc comment and `after_help`
 //! example, one match arm.
 use clap::{Args as ClapArgs, Subcommand};
-use mtc_tools::error::{Error, Result};
+use mtc_tools::error::{Context, Error, Result};
 use mtc_tools::gait::import::{import, Format};
 use mtc_tools::gait::samples::{fit_library, SamplesFile, SAMPLES_FORMAT};
 use mtc_tools::gait::validate::{from_value_with_path, parse_json};
@@ -141,15 +141,15 @@ fn fit_cmd(file: &Path, degree: usize, fix_ends: bool, terrain: Option<Terrain>,
         return Err(Error::bad(format!("{f}: empty file")));
     }
     let text = String::from_utf8_lossy(&bytes);
-    let v = parse_json(&text).map_err(|e| Error::bad(format!("{f}: {e}")))?;
+    let v = parse_json(&text).bad_in(&f)?;
     if v.get("format").and_then(|x| x.as_str()) != Some(SAMPLES_FORMAT) {
         return Err(Error::bad(format!(
             "{f}: format: expected {SAMPLES_FORMAT:?}, found {}",
             v.get("format").map_or("nothing".into(), |x| x.to_string())
         )));
     }
-    let sf: SamplesFile = from_value_with_path(v).map_err(|e| Error::bad(format!("{f}: {e}")))?;
-    let mut lib = fit_library(&sf, degree, fix_ends).map_err(|e| Error::bad(format!("{f}: {e}")))?;
+    let sf: SamplesFile = from_value_with_path(v).bad_in(&f)?;
+    let mut lib = fit_library(&sf, degree, fix_ends).bad_in(&f)?;
     if lib.name.is_empty() {
         lib.name = file.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
     }

@@ -10,7 +10,7 @@
 //! orbit: equal lengths, strictly increasing times; no NaN or infinity anywhere.
 use super::{Domain, GaitLibrary, NominalOrbit, Samples, Stance, FORMAT};
 use crate::bezier::MAX_DEGREE;
-use crate::error::{Error, Result};
+use crate::error::{Context, Error, Result};
 use std::path::Path;
 
 /// Reads, parses and validates a library file.
@@ -20,14 +20,14 @@ pub fn load(path: &Path) -> Result<GaitLibrary> {
     if text.trim().is_empty() {
         return Err(Error::bad(format!("{file}: empty file")));
     }
-    let v: serde_json::Value = parse_json(&text).map_err(|e| Error::bad(format!("{file}: {e}")))?;
+    let v: serde_json::Value = parse_json(&text).bad_in(&file)?;
     match v.get("format").and_then(|f| f.as_str()) {
         Some(FORMAT) => {}
         Some(other) => return Err(Error::bad(format!("{file}: format: expected {FORMAT:?}, found {other:?}"))),
         None => return Err(Error::bad(format!("{file}: format: missing (expected {FORMAT:?})"))),
     }
-    let lib: GaitLibrary = from_value_with_path(v).map_err(|e| Error::bad(format!("{file}: {e}")))?;
-    validate(&lib).map_err(|e| Error::bad(format!("{file}: {e}")))?;
+    let lib: GaitLibrary = from_value_with_path(v).bad_in(&file)?;
+    validate(&lib).bad_in(&file)?;
     Ok(lib)
 }
 
