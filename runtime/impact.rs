@@ -38,13 +38,57 @@ pub enum ImpactMap {
     LinearizedLiteral,
 }
 
+/// The reduced-order state at an impact, with its rates (one side of it).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ImpactState {
+    /// θ_c (rad).
+    pub theta_c: f64,
+    /// L about the stance contact (N m s).
+    pub l: f64,
+    /// r_c (m).
+    pub r_c: f64,
+    /// ṙ_c (m/s).
+    pub rdot_c: f64,
+    /// θ̇_c (rad/s).
+    pub thetadot_c: f64,
+}
+
+impl ImpactState {
+    /// The MPC state `[θ_c, L]`.
+    pub fn x(&self) -> [f64; 2] {
+        [self.theta_c, self.l]
+    }
+    /// The fields in order θ_c, L, r_c, ṙ_c, θ̇_c.
+    pub fn to_array(&self) -> [f64; 5] {
+        [self.theta_c, self.l, self.r_c, self.rdot_c, self.thetadot_c]
+    }
+    /// `self + w other` field by field (for interpolating orbits).
+    pub fn add_scaled(&self, w: f64, o: &ImpactState) -> ImpactState {
+        ImpactState {
+            theta_c: self.theta_c + w * o.theta_c,
+            l: self.l + w * o.l,
+            r_c: self.r_c + w * o.r_c,
+            rdot_c: self.rdot_c + w * o.rdot_c,
+            thetadot_c: self.thetadot_c + w * o.thetadot_c,
+        }
+    }
+}
+
+impl From<[f64; 5]> for ImpactState {
+    /// From `[θ_c, L, r_c, ṙ_c, θ̇_c]`.
+    fn from(a: [f64; 5]) -> ImpactState {
+        let [theta_c, l, r_c, rdot_c, thetadot_c] = a;
+        ImpactState { theta_c, l, r_c, rdot_c, thetadot_c }
+    }
+}
+
 /// The nominal orbit at impact (from the gait's `orbit.impact`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Nominal {
-    /// θ̄_c⁻ (rad), L̄⁻ (N m s), r_c⁻ (m), ṙ_c⁻ (m/s), θ̄̇_c⁻ (rad/s).
-    pub minus: [f64; 5],
-    /// θ̄_c⁺, L̄⁺, r_c⁺, ṙ_c⁺, θ̄̇_c⁺, same units.
-    pub plus: [f64; 5],
+    /// Just before impact, about the old stance foot (θ̄_c⁻, L̄⁻, r_c⁻, ṙ_c⁻, θ̄̇_c⁻).
+    pub minus: ImpactState,
+    /// Just after impact, about the new stance foot.
+    pub plus: ImpactState,
     /// `[P^x, P^z]` (m).
     pub p_st_sw: [f64; 2],
     /// Total mass m (kg).
@@ -75,10 +119,10 @@ impl Affine {
 /// The arccos argument is clamped to [−1, 1].
 pub fn reduced_order(x_minus: [f64; 2], n: &Nominal) -> [f64; 2] {
     let (th, l) = (x_minus[0], x_minus[1]);
-    let (rm, rdm, rp) = (n.minus[2], n.minus[3], n.plus[2]);
+    let (rm, rdm, rp) = (n.minus.r_c, n.minus.rdot_c, n.plus.r_c);
     let [px, pz] = n.p_st_sw;
     let arg = ((rm * th.cos() - pz) / rp).clamp(-1.0, 1.0);
-    let sign = if n.plus[0] > 0.0 { 1.0 } else { -1.0 };
+    let sign = if n.plus.theta_c > 0.0 { 1.0 } else { -1.0 };
     let th_p = sign * arg.acos(); // eq. LAplus, theta line
     let thd = l / (n.m * rm * rm);
     let xdot = rm * th.cos() * thd + rdm * th.sin();
@@ -101,8 +145,8 @@ pub fn reduced_order(x_minus: [f64; 2], n: &Nominal) -> [f64; 2] {
 /// term, so this is the exact first-order expansion of eq. LAplus about the nominal (tests check
 /// the δ² error); the paper's literal form is this with `M11 = 1`.
 pub fn linearized(n: &Nominal) -> Affine {
-    let (tm, lm, rm, rdm, thdm) = (n.minus[0], n.minus[1], n.minus[2], n.minus[3], n.minus[4]);
-    let (tp, lp, rp) = (n.plus[0], n.plus[1], n.plus[2]);
+    let (tm, lm, rm, rdm, thdm) = (n.minus.theta_c, n.minus.l, n.minus.r_c, n.minus.rdot_c, n.minus.thetadot_c);
+    let (tp, lp, rp) = (n.plus.theta_c, n.plus.l, n.plus.r_c);
     let [px, pz] = n.p_st_sw;
     let den = rp * tp.sin();
     let m00 = if den.abs() > 1e-6 {
@@ -121,7 +165,7 @@ pub fn linearized(n: &Nominal) -> Affine {
 /// (θ̇⁻ held at its nominal, so `M11 = 1`; σ as everywhere here, the one deviation from the print). First-order accurate in δθ⁻ only.
 pub fn linearized_literal(n: &Nominal) -> Affine {
     let mut a = linearized(n);
-    let (tm, lm, lp) = (n.minus[0], n.minus[1], n.plus[1]);
+    let (tm, lm, lp) = (n.minus.theta_c, n.minus.l, n.plus.l);
     a.m[1][1] = 1.0; // eq. LAplusImpact: dL⁻ enters with coefficient one
     a.c[1] = lp - a.m[1][0] * tm - lm;
     a

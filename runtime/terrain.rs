@@ -11,7 +11,7 @@
 //!
 //! Units: s, m, rad, kg, N m s. The orbit is that of the right-stance step (sagittal, left is the
 //! same); the Bezier table is the right stance, left derived by [`crate::gait_table`].
-use crate::impact::{Affine, Nominal};
+use crate::impact::{Affine, ImpactState, Nominal};
 use crate::interp::{weights_1d, weights_2d, Weights};
 use core::fmt;
 
@@ -81,10 +81,10 @@ pub struct Orbit {
     pub mass: f64,
     /// Gravity g (m/s²).
     pub g: f64,
-    /// Just before impact: θ_c (rad), L (N m s), r_c (m), ṙ_c (m/s), θ̇_c (rad/s).
-    pub minus: [f64; 5],
-    /// Just after impact, same layout.
-    pub plus: [f64; 5],
+    /// Just before impact, about the old stance foot.
+    pub minus: ImpactState,
+    /// Just after impact, about the new stance foot.
+    pub plus: ImpactState,
     /// Stance-to-swing foot vector at impact `[P^x, P^z]` (m).
     pub p_st_sw: [f64; 2],
     /// The generator's linearized impact map (eqs. thetacPlusImpact, LAplusImpact) of this
@@ -200,7 +200,11 @@ impl Terrain {
             if !(g.step_time.is_finite() && g.step_time > 0.0 && o.mass > 0.0 && o.g > 0.0) {
                 return Err(BadTerrain("gaits[*]: step time, mass and g must be > 0"));
             }
-            if !(finite(&o.minus) && finite(&o.plus) && finite(&o.p_st_sw) && o.table.iter().all(|r| finite(r) && r[0] > 0.1)) {
+            if !(finite(&o.minus.to_array())
+                && finite(&o.plus.to_array())
+                && finite(&o.p_st_sw)
+                && o.table.iter().all(|r| finite(r) && r[0] > 0.1))
+            {
                 return Err(BadTerrain("gaits[*].orbit: non-finite, or r_c <= 0.1 m"));
             }
             if g.outputs.degree != degree

@@ -119,7 +119,13 @@ fn mpc_allocates_nothing() {
     let cases: Vec<_> = (0..40)
         .map(|i| {
             let f = i as f64 / 40.0;
-            mpc.params(c.nominal.plus[0] + 0.1 * (f - 0.5), c.nominal.plus[1] + 20.0 * (f - 0.5), f * c.t_step, ImpactMap::Linearized, None)
+            mpc.params(
+                c.nominal.plus.theta_c + 0.1 * (f - 0.5),
+                c.nominal.plus.l + 20.0 * (f - 0.5),
+                f * c.t_step,
+                ImpactMap::Linearized,
+                None,
+            )
         })
         .collect();
     let mut bad = cases[0];

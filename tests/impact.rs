@@ -17,7 +17,7 @@ fn nominal() -> Nominal {
     // momentum about the new contact from its definition, L = m (z xdot - x zdot) (eq. newALIP's sign)
     let lp = m * (zc * xdot - xc * zdot);
     assert!((m * (rm * tm.cos() * xdot - rm * tm.sin() * zdot) - lm).abs() < 1e-9); // L- about the old contact
-    Nominal { minus: [tm, lm, rm, rdm, thdm], plus: [tp, lp, rp, 0.0, lp / (m * rp * rp)], p_st_sw: [px, pz], m }
+    Nominal { minus: [tm, lm, rm, rdm, thdm].into(), plus: [tp, lp, rp, 0.0, lp / (m * rp * rp)].into(), p_st_sw: [px, pz], m }
 }
 
 #[test]
@@ -25,16 +25,16 @@ fn reduced_order_is_eq_laplus() {
     let n = nominal();
     // at the nominal it reproduces the geometric plus state (angle from eq. rcminuscos with the
     // sign of the nominal, momentum from the transfer of L to the new contact point)
-    let xp = reduced_order([n.minus[0], n.minus[1]], &n);
-    assert!((xp[0] - n.plus[0]).abs() < 1e-12, "{} vs {}", xp[0], n.plus[0]);
-    assert!((xp[1] - n.plus[1]).abs() < 1e-10);
+    let xp = reduced_order([n.minus.theta_c, n.minus.l], &n);
+    assert!((xp[0] - n.plus.theta_c).abs() < 1e-12, "{} vs {}", xp[0], n.plus.theta_c);
+    assert!((xp[1] - n.plus.l).abs() < 1e-10);
     // eq. rcminuscos holds for a perturbed state: r- cos th- = r+ cos th+ + h
-    let th = n.minus[0] + 0.03;
-    let xp = reduced_order([th, n.minus[1]], &n);
-    assert!((n.minus[2] * th.cos() - (n.plus[2] * xp[0].cos() + n.p_st_sw[1])).abs() < 1e-12);
+    let th = n.minus.theta_c + 0.03;
+    let xp = reduced_order([th, n.minus.l], &n);
+    assert!((n.minus.r_c * th.cos() - (n.plus.r_c * xp[0].cos() + n.p_st_sw[1])).abs() < 1e-12);
     // L line: the momentum about the new contact, m ((z - P^z) xdot - (x - P^x) zdot), with
     // xdot/zdot by differentiating x = r sin th, z = r cos th
-    let (l, rm, rdm) = (16.0, n.minus[2], n.minus[3]);
+    let (l, rm, rdm) = (16.0, n.minus.r_c, n.minus.rdot_c);
     let thd = l / (n.m * rm * rm);
     let h = 1e-6;
     let pos = |s: f64| ((rm + rdm * s) * (th + thd * s).sin(), (rm + rdm * s) * (th + thd * s).cos());
@@ -50,16 +50,16 @@ fn reduced_order_is_eq_laplus() {
 fn linearized_is_eqs_thetacplus_laplusimpact() {
     let n = nominal();
     let a = linearized(&n);
-    let (tm, rm, rp, tp) = (n.minus[0], n.minus[2], n.plus[2], n.plus[0]);
+    let (tm, rm, rp, tp) = (n.minus.theta_c, n.minus.r_c, n.plus.r_c, n.plus.theta_c);
     // eq. thetacPlusImpact: theta+ = (r- sin th-)/(r+ sin th+) dtheta- + th+
     let d = 0.01;
-    let x = a.apply([tm + d, n.minus[1]]);
+    let x = a.apply([tm + d, n.minus.l]);
     assert!((x[0] - ((rm * tm.sin()) / (rp * tp.sin()) * d + tp)).abs() < 1e-14);
     // at the nominal: x+ = nominal plus
-    let x = a.apply([tm, n.minus[1]]);
-    assert!((x[0] - tp).abs() < 1e-12 && (x[1] - n.plus[1]).abs() < 1e-10);
+    let x = a.apply([tm, n.minus.l]);
+    assert!((x[0] - tp).abs() < 1e-12 && (x[1] - n.plus.l).abs() < 1e-10);
     // eq. LAplusImpact's dtheta- coefficient (paper's expression, theta_dot held at nominal)
-    let (rdm, thdm) = (n.minus[3], n.minus[4]);
+    let (rdm, thdm) = (n.minus.rdot_c, n.minus.thetadot_c);
     let [px, pz] = n.p_st_sw;
     // the printed bracket, with the physical transfer sign (-1, see runtime/impact.rs)
     let coef = -n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));
@@ -75,7 +75,7 @@ fn linearized_error_shrinks_as_delta_squared() {
         let mut prev = f64::NAN;
         for i in 0..5 {
             let d = 0.04 / 2f64.powi(i);
-            let x = [n.minus[0] + d * dir[0], n.minus[1] + d * dir[1]];
+            let x = [n.minus.theta_c + d * dir[0], n.minus.l + d * dir[1]];
             let (lin, non) = (a.apply(x), reduced_order(x, &n));
             let err = ((lin[0] - non[0]) * 100.0).hypot(lin[1] - non[1]);
             if i > 0 && err > 1e-9 {
@@ -88,7 +88,7 @@ fn linearized_error_shrinks_as_delta_squared() {
         assert!(prev / (dmin * dmin) < 500.0, "dir {dir:?}: error {prev} at delta {dmin} is not O(delta^2)");
     }
     // the paper's literal L line (no d theta_dot term) is only first-order accurate in dL
-    let x = [n.minus[0], n.minus[1] + 1.0];
+    let x = [n.minus.theta_c, n.minus.l + 1.0];
     let lit = a.apply(x)[1] - (a.m[1][1] - 1.0) * 1.0;
     assert!((lit - reduced_order(x, &n)[1]).abs() > 1e-3, "the d theta_dot term matters (else remove it)");
 }
@@ -96,7 +96,7 @@ fn linearized_error_shrinks_as_delta_squared() {
 #[test]
 fn reduced_order_affine_is_tangent() {
     let n = nominal();
-    let x0 = [n.minus[0] + 0.02, n.minus[1] - 2.0];
+    let x0 = [n.minus.theta_c + 0.02, n.minus.l - 2.0];
     let a = reduced_order_affine(x0, &n);
     let (y, f) = (a.apply(x0), reduced_order(x0, &n));
     assert!((y[0] - f[0]).abs() < 1e-9 && (y[1] - f[1]).abs() < 1e-7);
@@ -112,8 +112,8 @@ fn linearized_literal_is_the_printed_equations() {
     use mtc::impact::linearized_literal;
     let n = nominal();
     let a = linearized_literal(&n);
-    let (tm, lm, rm, rdm, thdm) = (n.minus[0], n.minus[1], n.minus[2], n.minus[3], n.minus[4]);
-    let (tp, lp, rp) = (n.plus[0], n.plus[1], n.plus[2]);
+    let (tm, lm, rm, rdm, thdm) = (n.minus.theta_c, n.minus.l, n.minus.r_c, n.minus.rdot_c, n.minus.thetadot_c);
+    let (tp, lp, rp) = (n.plus.theta_c, n.plus.l, n.plus.r_c);
     let [px, pz] = n.p_st_sw;
     // the printed bracket, with the physical transfer sign (-1, see runtime/impact.rs)
     let coef = -n.m * (pz * (-rm * tm.sin() * thdm + rdm * tm.cos()) - px * (-rm * tm.cos() * thdm - rdm * tm.sin()));

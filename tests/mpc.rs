@@ -133,9 +133,9 @@ fn generated_stage_data_matches_alip_zoh_and_grid() {
                 }
             }
             // node k_imp is the pre-impact state of the orbit; the impact target is its plus state
-            let xm = [c.nominal.minus[0], c.nominal.minus[1]];
+            let xm = [c.nominal.minus.theta_c, c.nominal.minus.l];
             assert!((qp.x_des()[kimp][0] - xm[0]).abs() < 1e-9 && (qp.x_des()[kimp][1] - xm[1]).abs() < 1e-6, "{name}: x_des at k_imp");
-            assert_eq!(qp.x_imp_des(), [c.nominal.plus[0], c.nominal.plus[1]]);
+            assert_eq!(qp.x_imp_des(), [c.nominal.plus.theta_c, c.nominal.plus.l]);
             // r_c of every interval is the orbit's at the interval's midpoint time
             let tnow = c.t_step - tc;
             let mut t0 = 0.0;
@@ -205,8 +205,8 @@ fn reduced_order_map_in_the_horizon() {
     let name = terrains()[0];
     let mut mpc = Mpc::new(name).unwrap();
     let c = *mpc.consts();
-    let x_pre = [c.nominal.minus[0] + 0.02, c.nominal.minus[1] - 1.0];
-    let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::ReducedOrder, Some(x_pre));
+    let x_pre = [c.nominal.minus.theta_c + 0.02, c.nominal.minus.l - 1.0];
+    let p = mpc.params(c.nominal.plus.theta_c + 0.03, c.nominal.plus.l + 2.0, 0.6 * c.t_step, ImpactMap::ReducedOrder, Some(x_pre));
     assert_ne!(p.map, c.linearized);
     assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);
     let tr = mpc.reference.tau.clone();
@@ -326,7 +326,7 @@ fn orbit_interpolates_across_the_velocity_grid() {
         }
         let c = *m.consts();
         assert!((c.t_step - 0.5 * (g0.step_time + g1.step_time)).abs() < 1e-15);
-        assert!((c.nominal.minus[1] - 0.5 * (g0.orbit.minus[1] + g1.orbit.minus[1])).abs() < 1e-12);
+        assert!((c.nominal.minus.l - 0.5 * (g0.orbit.minus.l + g1.orbit.minus.l)).abs() < 1e-12);
         assert_eq!(c.linearized, impact::linearized(&c.nominal));
         let differs = g0.orbit.table.iter().zip(g1.orbit.table.iter()).any(|(a, b)| (a[2] - b[2]).abs() > 1e-6);
         assert!(differs, "{}: the grid gaits' orbits are alike: nothing interpolated", t.name);
@@ -380,7 +380,7 @@ fn literal_linearized_map_in_the_horizon() {
     let name = terrains()[0];
     let mut mpc = Mpc::new(name).unwrap();
     let c = *mpc.consts();
-    let p = mpc.params(c.nominal.plus[0] + 0.03, c.nominal.plus[1] + 2.0, 0.6 * c.t_step, ImpactMap::LinearizedLiteral, None);
+    let p = mpc.params(c.nominal.plus.theta_c + 0.03, c.nominal.plus.l + 2.0, 0.6 * c.t_step, ImpactMap::LinearizedLiteral, None);
     assert_eq!(p.map, impact::linearized_literal(&c.nominal));
     assert_eq!(p.map.m[1][1], 1.0);
     assert_eq!(mpc.solve(SolverKind::Reference, &p), Status::Optimal);

@@ -133,8 +133,10 @@ def gait_rust(lib, k, names, cfg, where, lines):
     lines.append("        orbit: Orbit {")
     lines.append("            mass: %s," % _num(o["mass"]))
     lines.append("            g: %s," % _num(o["g"]))
-    lines.append("            minus: %s," % _list([imp["minus"][q] for q in keys]))
-    lines.append("            plus: %s," % _list([imp["plus"][q] for q in keys]))
+    for side in ("minus", "plus"):
+        st = imp[side]
+        lines.append("            %s: ImpactState { theta_c: %s, l: %s, r_c: %s, rdot_c: %s, thetadot_c: %s }," % (
+            side, *[_num(st[q]) for q in keys]))
     lines.append("            p_st_sw: %s," % _list(imp["p_st_sw"]))
     lines.append("            linearized: Affine { m: [%s, %s], c: %s }," % (_list(M[0]), _list(M[1]), _list(c)))
     lines.append("            // [r_c (m), theta_c (rad), L (N m s)] at t = i T / (ORBIT_GRID - 1)")
@@ -189,7 +191,7 @@ def render(lib, terrain, sha, where, cfg, names):
     L = [banner(GENERATOR, sha)]
     L.append("// The registry of terrain `%s` (from %s): per gait of the velocity grid the MPC orbit, the" % (terrain, where))
     L.append("// foot-placement table and the compiled gait table; types in runtime/terrain.rs.")
-    L.append("use crate::impact::Affine;")
+    L.append("use crate::impact::{Affine, ImpactState};")
     L.append("use crate::terrain::{BezierTable, FootplaceTable, Gait, MpcConfig, Orbit, Terrain};")
     L.append("")
     L.append("/// Terrain `%s`." % terrain)

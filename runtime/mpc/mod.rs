@@ -17,7 +17,7 @@ pub mod problem;
 
 include!(concat!(env!("CARGO_MANIFEST_DIR"), "/generated/mpc/mpc_sizes.rs"));
 
-use crate::impact::{self, Affine, ImpactMap, Nominal};
+use crate::impact::{self, Affine, ImpactMap, ImpactState, Nominal};
 use crate::terrain::{Terrain, ORBIT_GRID};
 use crate::Fault;
 use problem::{Consts, OrbitTable, Params, QpData};
@@ -66,12 +66,6 @@ pub struct Mpc {
     solver: active_set::Solver,
 }
 
-fn blend5(acc: &mut [f64; 5], w: f64, x: &[f64; 5]) {
-    for (a, v) in acc.iter_mut().zip(x) {
-        *a += w * v;
-    }
-}
-
 impl Mpc {
     /// The MPC of a compiled-in terrain, at its representative command (the grid gait nearest
     /// zero velocity). `Err` names the problem when the terrain's data is malformed
@@ -79,7 +73,7 @@ impl Mpc {
     pub fn new(terrain: &'static Terrain) -> Result<Mpc, crate::terrain::BadTerrain> {
         terrain.check()?;
         let c = terrain.mpc;
-        let z = Nominal { minus: [0.0; 5], plus: [0.0; 5], p_st_sw: [0.0; 2], m: 1.0 };
+        let z = Nominal { minus: ImpactState::default(), plus: ImpactState::default(), p_st_sw: [0.0; 2], m: 1.0 };
         let consts = Consts {
             t_step: 1.0,
             m: 1.0,
@@ -113,7 +107,7 @@ impl Mpc {
         let w = self.terrain.weights(v).ok_or(Fault::MpcBadInput)?;
         let mut rows = [[0.0; 3]; ORBIT_GRID];
         let (mut t_step, mut m, mut g) = (0.0, 0.0, 0.0);
-        let (mut minus, mut plus, mut p) = ([0.0; 5], [0.0; 5], [0.0; 2]);
+        let (mut minus, mut plus, mut p) = (ImpactState::default(), ImpactState::default(), [0.0; 2]);
         for (&i, &wk) in w.index.iter().zip(&w.weight).take(w.len) {
             let Some(gait) = self.terrain.gaits.get(i) else { return Err(Fault::MpcBadInput) };
             if wk == 0.0 {
@@ -128,8 +122,8 @@ impl Mpc {
             t_step += wk * gait.step_time;
             m += wk * o.mass;
             g += wk * o.g;
-            blend5(&mut minus, wk, &o.minus);
-            blend5(&mut plus, wk, &o.plus);
+            minus = minus.add_scaled(wk, &o.minus);
+            plus = plus.add_scaled(wk, &o.plus);
             p[0] += wk * o.p_st_sw[0];
             p[1] += wk * o.p_st_sw[1];
         }
@@ -182,7 +176,7 @@ impl Mpc {
             ImpactMap::Linearized => c.linearized,
             ImpactMap::LinearizedLiteral => impact::linearized_literal(&c.nominal),
             ImpactMap::ReducedOrder => {
-                let x0 = x_pre.unwrap_or([c.nominal.minus[0], c.nominal.minus[1]]);
+                let x0 = x_pre.unwrap_or([c.nominal.minus.theta_c, c.nominal.minus.l]);
                 impact::reduced_order_affine(x0, &c.nominal)
             }
         };

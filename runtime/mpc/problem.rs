@@ -267,7 +267,7 @@ impl QpData {
             let v = orbit.at(tk);
             *xd = [v[1], v[2]];
         }
-        self.x_imp_des = [c.nominal.plus[0], c.nominal.plus[1]];
+        self.x_imp_des = [c.nominal.plus.theta_c, c.nominal.plus.l];
         self.k_imp = kimp as usize;
         self.x0 = [p.theta_c, p.l];
         self.map = p.map;

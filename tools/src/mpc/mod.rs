@@ -163,8 +163,8 @@ pub fn random_cases(c: &Consts, count: usize, seed: u64) -> Vec<Params> {
         s ^= s >> 27;
         (s.wrapping_mul(2685821657736338717) >> 11) as f64 / (1u64 << 53) as f64
     };
-    let (tp, tm) = (c.nominal.plus[0], c.nominal.minus[0]);
-    let (lp, lm) = (c.nominal.plus[1], c.nominal.minus[1]);
+    let (tp, tm) = (c.nominal.plus.theta_c, c.nominal.minus.theta_c);
+    let (lp, lm) = (c.nominal.plus.l, c.nominal.minus.l);
     (0..count)
         .map(|i| {
             let t_imp = 1.1 * c.t_step * rnd();
