@@ -47,7 +47,7 @@ pub mod link;
 pub mod model;
 pub mod mpc;
 pub mod robot;
-mod robot_state;
+pub mod robot_state;
 mod stance;
 pub mod terrain;
 

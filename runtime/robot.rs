@@ -12,7 +12,7 @@ include!(concat!(env!("CARGO_MANIFEST_DIR"), "/generated/robot/cassie_robot.rs")
 /// `clamp(2 tau_max (1 - |w| / w0), 0, tau_max)` (DESIGN.md, "Motors and sensors"; `w0` the
 /// joint-side no-load speed). Full torque up to `w0 / 2`, zero from `w0`. A NaN speed or a motor
 /// index out of range gives 0 (no torque allowed).
-pub fn torque_limit_at(k: usize, w: f64) -> f64 {
+pub fn speed_limit(k: usize, w: f64) -> f64 {
     match (TORQUE_LIMIT.get(k), NO_LOAD_SPEED.get(k)) {
         (Some(&tau), Some(&w0)) if w.is_finite() => (2.0 * tau * (1.0 - w.abs() / w0)).clamp(0.0, tau),
         _ => 0.0,
@@ -20,9 +20,9 @@ pub fn torque_limit_at(k: usize, w: f64) -> f64 {
 }
 
 /// Clamps a joint-side torque command of motor `k` into its envelope at speed `w`: within
-/// `±`[`torque_limit_at`]. NaN torques give 0.
+/// `±`[`speed_limit`]. NaN torques give 0.
 pub fn clamp_torque(k: usize, tau: f64, w: f64) -> f64 {
-    let lim = torque_limit_at(k, w);
+    let lim = speed_limit(k, w);
     if tau.is_nan() {
         0.0
     } else {

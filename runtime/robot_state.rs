@@ -1,7 +1,8 @@
 //! The controller's side of the one joint-angle conversion at the link: [`decode`] reads a
 //! robot-to-controller datagram into a [`RobotState`] in the control model's coordinates (the
 //! SDF angles of `mtc::model`), [`encode`] writes model-convention torques as a
-//! controller-to-robot datagram. Re-exported by `mtc::cassie_udp`.
+//! controller-to-robot datagram ([`from_wire`]: the conversion alone, on an unpacked
+//! `cassie_out_t`). Re-exported by `mtc::cassie_udp`.
 //!
 //! Wire (robot, Agility) convention per leg and joint (`mtc::robot::WIRE_SIGN`, `WIRE_OFFSET`,
 //! from `codegen/cassie.yaml`): `wire = sign * model + offset` for positions, `wire = sign *
@@ -9,13 +10,15 @@
 //! order: hip roll, hip yaw, hip pitch, knee (the five motors' drive positions, toe from its
 //! motor), shin and tarsus (joint encoders). Positions rad, velocities rad/s, torques N m
 //! (joint side), IMU in the pelvis frame.
-use crate::cassie_udp::{unpack_out_datagram, Header, Leg, USER_IN_DATAGRAM_LEN};
+use crate::cassie_udp::{unpack_out_datagram, CassieOut, Header, Leg, USER_IN_DATAGRAM_LEN};
 use crate::model::NQ;
 use crate::robot::{IMU_ACCEL_SATURATION, IMU_GYRO_SATURATION, JOINT_RANGE_WIRE, TORQUE_LIMIT, WIRE_OFFSET, WIRE_SIGN};
 use crate::Fault;
 
 /// Joints per leg ([`crate::robot::LEG_JOINTS`]).
 pub const LEG_JOINTS: usize = 7;
+/// The same: leg coordinates per leg of `mtc::model`.
+pub const LEG_NQ: usize = LEG_JOINTS;
 /// Index within [`crate::robot::LEG_JOINTS`] of each of a leg's five motors (hip roll, hip
 /// yaw, hip pitch, knee, toe).
 pub const MOTOR_JOINT: [usize; 5] = [0, 1, 2, 3, 6];
@@ -131,67 +134,95 @@ pub fn to_model(leg: usize, j: usize, wire: f64) -> f64 {
     sign(leg, j) * (wire - offset(leg, j))
 }
 
-fn finite(name: &'static str, x: f32) -> Result<f64, Fault> {
+fn check(name: &'static str, x: f32) -> Result<(), Fault> {
     if x.is_finite() {
-        Ok(f64::from(x))
+        Ok(())
     } else {
         Err(Fault::NanField(name))
     }
 }
 
-fn leg_into(leg: usize, l: &Leg, names: &[&'static str; LEG_JOINTS], s: &mut RobotState) -> Result<(), Fault> {
-    let name = |j: usize| names.get(j).copied().unwrap_or("leg");
-    let (Some(q), Some(qd), Some(tau), Some(toe)) =
-        (s.q.get_mut(leg), s.qd.get_mut(leg), s.torque.get_mut(5 * leg..5 * leg + 5), s.toe_joint_encoder.get_mut(leg))
-    else {
-        return Ok(()); // never: leg is 0 or 1
-    };
-    for ((d, &j), t) in l.drives.iter().zip(&MOTOR_JOINT).zip(tau.iter_mut()) {
-        let n = name(j);
-        let (p, v, f) = (finite(n, d.position)?, finite(n, d.velocity)?, finite(n, d.torque)?);
-        if let (Some(qj), Some(qdj)) = (q.get_mut(j), qd.get_mut(j)) {
-            *qj = to_model(leg, j, p);
-            *qdj = sign(leg, j) * v;
-            *t = sign(leg, j) * f;
+/// The NaN/inf check of what [`from_wire`] reads (radio channels excepted: NaN there means safe
+/// torque off).
+fn check_finite(o: &CassieOut) -> Result<(), Fault> {
+    for (l, names) in [(&o.left_leg, &LEFT_NAMES), (&o.right_leg, &RIGHT_NAMES)] {
+        for (d, &j) in l.drives.iter().zip(&MOTOR_JOINT) {
+            let n = names.get(j).copied().unwrap_or("leg");
+            check(n, d.position)?;
+            check(n, d.velocity)?;
+            check(n, d.torque)?;
+        }
+        let [_, _, _, _, shin, tarsus, toe] = names;
+        for (n, x) in [
+            (shin, l.shin_position),
+            (shin, l.shin_velocity),
+            (tarsus, l.tarsus_position),
+            (tarsus, l.tarsus_velocity),
+            (toe, l.foot_position),
+        ] {
+            check(n, x)?;
         }
     }
-    for (j, pos, vel) in [(SHIN, l.shin_position, l.shin_velocity), (TARSUS, l.tarsus_position, l.tarsus_velocity)] {
-        let (p, v) = (finite(name(j), pos)?, finite(name(j), vel)?);
-        if let (Some(qj), Some(qdj)) = (q.get_mut(j), qd.get_mut(j)) {
-            *qj = to_model(leg, j, p);
-            *qdj = sign(leg, j) * v;
+    let vn = &o.vector_nav;
+    for (n, xs) in [
+        ("vector_nav.angular_velocity", &vn.angular_velocity[..]),
+        ("vector_nav.linear_acceleration", &vn.linear_acceleration[..]),
+        ("vector_nav.orientation", &vn.orientation[..]),
+    ] {
+        for &x in xs {
+            check(n, x)?;
         }
     }
-    *toe = to_model(leg, 6, finite(name(6), l.foot_position)?);
     Ok(())
 }
 
-/// Decodes a robot-to-controller datagram (header + `cassie_out_t`) into model coordinates.
-/// `BadPacketSize` for a datagram of the wrong size, `NanField` for a NaN/inf joint, torque, IMU
-/// or radio reading. Ranges are not checked here ([`RobotState::check`]: an out-of-range
-/// reading is still the robot's state, the supervisor decides). Allocation-free.
-pub fn decode(d: &[u8]) -> Result<RobotState, Fault> {
-    let (header, o) = unpack_out_datagram(d)?;
-    let mut s = RobotState { header, ..RobotState::default() };
-    leg_into(0, &o.left_leg, &LEFT_NAMES, &mut s)?;
-    leg_into(1, &o.right_leg, &RIGHT_NAMES, &mut s)?;
+fn leg_from_wire(leg: usize, l: &Leg, s: &mut RobotState) {
+    let (Some(q), Some(qd), Some(tau), Some(toe)) =
+        (s.q.get_mut(leg), s.qd.get_mut(leg), s.torque.get_mut(5 * leg..5 * leg + 5), s.toe_joint_encoder.get_mut(leg))
+    else {
+        return; // never: leg is 0 or 1
+    };
+    for ((d, &j), t) in l.drives.iter().zip(&MOTOR_JOINT).zip(tau.iter_mut()) {
+        if let (Some(qj), Some(qdj)) = (q.get_mut(j), qd.get_mut(j)) {
+            *qj = to_model(leg, j, f64::from(d.position));
+            *qdj = sign(leg, j) * f64::from(d.velocity);
+            *t = sign(leg, j) * f64::from(d.torque);
+        }
+    }
+    for (j, pos, vel) in [(SHIN, l.shin_position, l.shin_velocity), (TARSUS, l.tarsus_position, l.tarsus_velocity)] {
+        if let (Some(qj), Some(qdj)) = (q.get_mut(j), qd.get_mut(j)) {
+            *qj = to_model(leg, j, f64::from(pos));
+            *qdj = sign(leg, j) * f64::from(vel);
+        }
+    }
+    *toe = to_model(leg, 6, f64::from(l.foot_position));
+}
+
+/// The one wire -> model conversion of an unpacked `cassie_out_t` (no checks; [`decode`] is
+/// this plus the size and NaN checks, and what the link uses). NaN radio channels read as -1
+/// (safe torque off).
+pub fn from_wire(o: &CassieOut) -> RobotState {
+    let mut s = RobotState::default();
+    leg_from_wire(0, &o.left_leg, &mut s);
+    leg_from_wire(1, &o.right_leg, &mut s);
     let vn = &o.vector_nav;
-    for (dst, src) in s.gyro.iter_mut().zip(vn.angular_velocity) {
-        *dst = finite("vector_nav.angular_velocity", src)?;
-    }
-    for (dst, src) in s.accel.iter_mut().zip(vn.linear_acceleration) {
-        *dst = finite("vector_nav.linear_acceleration", src)?;
-    }
-    for (dst, src) in s.quat.iter_mut().zip(vn.orientation) {
-        *dst = finite("vector_nav.orientation", src)?;
-    }
-    // NaN radio channels mean safe torque off (CassieOut::safe_torque_off), not a bad packet
-    for (dst, src) in s.radio.iter_mut().zip(o.radio.channel) {
-        *dst = if src.is_finite() { f64::from(src) } else { -1.0 };
-    }
+    s.gyro = vn.angular_velocity.map(f64::from);
+    s.accel = vn.linear_acceleration.map(f64::from);
+    s.quat = vn.orientation.map(f64::from);
+    s.radio = o.radio.channel.map(|c| if c.is_finite() { f64::from(c) } else { -1.0 });
     s.safe_torque_off = o.safe_torque_off();
     s.calibrated = o.is_calibrated != 0;
-    Ok(s)
+    s
+}
+
+/// Decodes a robot-to-controller datagram (header + `cassie_out_t`) into model coordinates.
+/// `BadPacketSize` for a datagram of the wrong size, `NanField` for a NaN/inf joint, torque or
+/// IMU reading. Ranges are not checked here ([`RobotState::check`]: an out-of-range reading is
+/// still the robot's state, the supervisor decides). Allocation-free.
+pub fn decode(d: &[u8]) -> Result<RobotState, Fault> {
+    let (header, o) = unpack_out_datagram(d)?;
+    check_finite(&o)?;
+    Ok(RobotState { header, ..from_wire(&o) })
 }
 
 /// What the controller sends: joint-side motor torques in model convention (N m, protocol

@@ -350,11 +350,11 @@ fn mujoco_xml_and_model_tables_match_the_robot_facts() {
     // the envelope: full torque to half the no-load speed, zero from it
     for k in 0..robot::NUM_MOTORS {
         let w0 = robot::NO_LOAD_SPEED[k];
-        assert_eq!(robot::torque_limit_at(k, 0.4 * w0), robot::TORQUE_LIMIT[k]);
-        assert!((robot::torque_limit_at(k, -0.75 * w0) - 0.5 * robot::TORQUE_LIMIT[k]).abs() < 1e-9);
-        assert_eq!(robot::torque_limit_at(k, 1.1 * w0), 0.0);
+        assert_eq!(robot::speed_limit(k, 0.4 * w0), robot::TORQUE_LIMIT[k]);
+        assert!((robot::speed_limit(k, -0.75 * w0) - 0.5 * robot::TORQUE_LIMIT[k]).abs() < 1e-9);
+        assert_eq!(robot::speed_limit(k, 1.1 * w0), 0.0);
         assert_eq!(robot::clamp_torque(k, 1e4, 0.0), robot::TORQUE_LIMIT[k]);
         assert_eq!(robot::clamp_torque(k, f64::NAN, 0.0), 0.0);
     }
-    assert_eq!(robot::torque_limit_at(10, 0.0), 0.0, "no such motor: no torque");
+    assert_eq!(robot::speed_limit(10, 0.0), 0.0, "no such motor: no torque");
 }
