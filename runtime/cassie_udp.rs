@@ -55,18 +55,18 @@ pub const KNEE: usize = 3;
 pub const FOOT: usize = 4;
 
 // ---- cassie_user_in_t (offsets within the payload; generated from codegen/cassie.yaml) ----
-/// `torque` f32[10].
+/// `torque` `f32[10]`.
 pub const USER_IN_TORQUE: usize = p::cassie_user_in_t::TORQUE;
-/// `telemetry` i16[9].
+/// `telemetry` `i16[9]`.
 pub const USER_IN_TELEMETRY: usize = p::cassie_user_in_t::TELEMETRY;
 /// Telemetry words.
 pub const NUM_TELEMETRY: usize = p::cassie_user_in_t::TELEMETRY_LEN;
 
 // ---- cassie_out_t (offsets within the payload) ----
 use p::{battery as bat, cassie_out_t as o, pelvis as pel, radio as rad, vector_nav as vn};
-/// i32[6].
+/// `i32[6]`.
 pub const OUT_ETHERCAT_STATUS: usize = o::ETHER_CAT_STATUS;
-/// i32[21].
+/// `i32[21]`.
 pub const OUT_ETHERCAT_NOTIFICATIONS: usize = o::ETHER_CAT_NOTIFICATIONS;
 /// f32.
 pub const OUT_TASK_EXECUTION_TIME: usize = o::TASK_EXECUTION_TIME;
@@ -78,17 +78,17 @@ pub const OUT_CPU_TEMPERATURE: usize = o::CPU_TEMPERATURE;
 pub const OUT_BATTERY_DATA_GOOD: usize = o::BATTERY + bat::DATA_GOOD;
 /// f32.
 pub const OUT_BATTERY_STATE_OF_CHARGE: usize = o::BATTERY + bat::STATE_OF_CHARGE;
-/// f32[12].
+/// `f32[12]`.
 pub const OUT_BATTERY_VOLTAGE: usize = o::BATTERY + bat::VOLTAGE;
 /// f32.
 pub const OUT_BATTERY_CURRENT: usize = o::BATTERY + bat::CURRENT;
-/// f32[4].
+/// `f32[4]`.
 pub const OUT_BATTERY_TEMPERATURE: usize = o::BATTERY + bat::TEMPERATURE;
 /// u8.
 pub const OUT_RADIO_RECEIVER_SIGNAL_GOOD: usize = o::RADIO + rad::RECEIVER_SIGNAL_GOOD;
 /// u8.
 pub const OUT_RADIO_MEDULLA_SIGNAL_GOOD: usize = o::RADIO + rad::MEDULLA_SIGNAL_GOOD;
-/// f32[16].
+/// `f32[16]`.
 pub const OUT_RADIO_CHANNEL: usize = o::RADIO + rad::CHANNEL;
 /// u8.
 pub const OUT_VN_DATA_GOOD: usize = o::VECTOR_NAV + vn::DATA_GOOD;
@@ -98,13 +98,13 @@ pub const OUT_VN_VPE_STATUS: usize = o::VECTOR_NAV + vn::VPE_STATUS;
 pub const OUT_VN_PRESSURE: usize = o::VECTOR_NAV + vn::PRESSURE;
 /// f32.
 pub const OUT_VN_TEMPERATURE: usize = o::VECTOR_NAV + vn::TEMPERATURE;
-/// f32[3].
+/// `f32[3]`.
 pub const OUT_VN_MAGNETIC_FIELD: usize = o::VECTOR_NAV + vn::MAGNETIC_FIELD;
-/// f32[3].
+/// `f32[3]`.
 pub const OUT_VN_ANGULAR_VELOCITY: usize = o::VECTOR_NAV + vn::ANGULAR_VELOCITY;
-/// f32[3].
+/// `f32[3]`.
 pub const OUT_VN_LINEAR_ACCELERATION: usize = o::VECTOR_NAV + vn::LINEAR_ACCELERATION;
-/// f32[4] w, x, y, z.
+/// `f32[4]` w, x, y, z.
 pub const OUT_VN_ORIENTATION: usize = o::VECTOR_NAV + vn::ORIENTATION;
 /// u8.
 pub const OUT_PELVIS_MEDULLA_COUNTER: usize = o::PELVIS + pel::MEDULLA_COUNTER;
@@ -124,7 +124,7 @@ pub const OUT_LEFT_LEG: usize = o::LEFT_LEG;
 pub const OUT_RIGHT_LEG: usize = o::RIGHT_LEG;
 /// u8.
 pub const OUT_IS_CALIBRATED: usize = o::IS_CALIBRATED;
-/// i16[4].
+/// `i16[4]`.
 pub const OUT_MESSAGES: usize = o::MESSAGES;
 /// Radio channels.
 pub const NUM_RADIO_CHANNELS: usize = rad::CHANNEL_LEN;

@@ -6,6 +6,8 @@
 //! hip yaw, hip pitch, knee, toe; left leg first); per-leg joint arrays follow [`LEG_JOINTS`].
 //! Units: rad, rad/s, N m, m, s.
 #![allow(clippy::excessive_precision, clippy::unreadable_literal, clippy::approx_constant)]
+// the generated docs write array types as `f32[3]`
+#![allow(rustdoc::broken_intra_doc_links)]
 include!(concat!(env!("CARGO_MANIFEST_DIR"), "/generated/robot/cassie_robot.rs"));
 
 /// Speed-dependent torque limit of motor `k` (protocol order) at joint-side speed `w` (rad/s):
