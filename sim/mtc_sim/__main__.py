@@ -75,6 +75,13 @@ def _options(a):
             raise BadInput("--radio %r: channel 0..15, value in [-1, 1]" % s)
         radio[ch] = val
     params = dict(_kv(s, "--param") for s in a.param)
+    from . import perturb
+    try:
+        pert = {}
+        for s in a.perturb:
+            pert.update(perturb.parse(s))
+    except perturb.BadPerturb as e:
+        raise BadInput(str(e))
     for name, v, lo in (("--delay-ms", a.delay_ms, 0), ("--noise", a.noise, 0), ("--bias", a.bias, 0),
                         ("--payload", a.payload, 0), ("--friction", a.friction, 1e-6)):
         if not v >= lo:
@@ -82,7 +89,7 @@ def _options(a):
     o = Options(scene=a.scene, model=path, seed=a.seed, delay_ms=a.delay_ms, noise=a.noise, bias=a.bias,
                 payload_kg=a.payload, friction_scale=a.friction, pushes=[_push(s) for s in a.push],
                 sto_windows=[_window(s) for s in a.sto], sto_initial=a.sto_on, radio=radio, scene_params=params,
-                gantry=a.gantry, clearance=getattr(a, "clearance", 0.0), spawn_x=a.spawn_x)
+                gantry=a.gantry, clearance=getattr(a, "clearance", 0.0), spawn_x=a.spawn_x, perturb=pert)
     return o
 
 
@@ -189,11 +196,13 @@ def cmd_drop(a):
 
 
 def _common(p):
+    from .sim import Options
     p.add_argument("--scene", default="flat")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--model", default="")
-    p.add_argument("--delay-ms", type=float, default=3.0)
-    p.add_argument("--noise", type=float, default=0.0)
+    p.add_argument("--delay-ms", type=float, default=Options.delay_ms)  # the robot's: 6 ticks
+    p.add_argument("--noise", type=float, default=Options.noise)  # the robot's IMU noise
+    p.add_argument("--perturb", action="append", default=[])
     p.add_argument("--bias", type=float, default=0.0)
     p.add_argument("--payload", type=float, default=0.0)
     p.add_argument("--friction", type=float, default=1.0)

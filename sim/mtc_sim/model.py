@@ -175,28 +175,40 @@ def build(robot_xml: str, scene: str, seed: int = 0, overrides: dict | None = No
     return m, rob
 
 
-# Standing pose (rad), Cassie's usual joint conventions: per side hip roll, yaw, pitch, knee, shin, tarsus, toe.
-# Right hip roll is mirrored. Passive closure joints (achilles rod, heel spring, crank, plantar rod) are solved.
-STAND = {"hip_roll": 0.0045, "hip_yaw": 0.0, "hip_pitch": 0.4973, "knee": -1.1997, "shin": 0.0,
-         "tarsus": 1.4267, "toe": -1.5968}
+def stand_angles() -> dict:
+    """{role: (left, right)} of the nominal standing pose in the model's (SDF) angles: codegen/cassie.yaml's
+    ``stand`` (robot convention) through :mod:`mtc_sim.wire`'s inverse. For models without a ``stand`` key."""
+    from . import robot as R
+    from .wire import joint_to_model
+    return {role: tuple(joint_to_model(leg, j, R.STAND_WIRE[leg, j]) for leg in (0, 1))
+            for j, role in enumerate(R.LEG_JOINTS)}
 
 
-def initial_qpos(m: mujoco.MjModel) -> np.ndarray:
-    """The standing pose: keyframe ``stand``/``home`` if the model has one, else :data:`STAND` with the
-    loop closures solved (see :func:`solve_closures`)."""
+def keyframe_id(m: mujoco.MjModel) -> int:
     for name in ("stand", "home", "standing"):
         k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, name)
         if k >= 0:
-            return m.key_qpos[k].copy()
+            return k
+    return -1
+
+
+def initial_qpos(m: mujoco.MjModel) -> np.ndarray:
+    """The standing pose: keyframe ``stand``/``home`` if the model has one (generated/model/cassie.xml's
+    ``stand``: standing on z = 0, springs at their static deflection), else :func:`stand_angles` with the
+    loop closures left to :func:`place`."""
+    k = keyframe_id(m)
+    if k >= 0:
+        return m.key_qpos[k].copy()
     q = m.qpos0.copy()
-    for side in SIDES:
-        for role, v in STAND.items():
+    st = stand_angles()
+    for leg, side in enumerate(SIDES):
+        for role, v in st.items():
             try:
                 j = find_joint(m, side, role)
             except KeyError:
                 continue
-            q[m.jnt_qposadr[j]] = -v if (role == "hip_roll" and side == "right") else v
-        for name, v in (("toe_crank", STAND["toe"]), ("plantar_rod", -STAND["toe"])):  # four-bar initial guess
+            q[m.jnt_qposadr[j]] = v[leg]
+        for name, v in (("toe_crank", st["toe"][leg]), ("plantar_rod", -st["toe"][leg])):  # four-bar initial guess
             j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "%s_%s" % (side, name))
             if j >= 0:
                 q[m.jnt_qposadr[j]] = v
@@ -241,13 +253,21 @@ def lowest_robot_point(m, d, rob: Robot) -> float:
     return zmin
 
 
+FOOT_SITES = ("left_toe", "left_heel", "right_toe", "right_heel")
+
+
 def place(m, d, rob: Robot, clearance: float = 0.0):
-    """Resets ``d`` to the standing pose with the lowest robot point ``clearance`` (m) above the spawn."""
+    """Resets ``d`` to the standing pose at the spawn point (pelvis above (x, y), heading yaw).
+
+    ``clearance`` 0: standing on the terrain. The ``stand`` keyframe stands in static equilibrium on z = 0,
+    so the robot is raised by the highest terrain point under its toe and heel sites (on flat ground: the
+    exact equilibrium, contact penetration included; on a slope the uphill end touches). ``clearance`` > 0
+    (drops), or a model without those sites: the lowest robot point ``clearance`` above the spawn height."""
     mujoco.mj_resetData(m, d)
     d.qpos[:] = initial_qpos(m)
     sp = rob.spawn
     a = rob.base_qadr
-    if m.neq:
+    if m.neq and keyframe_id(m) < 0:
         # hold base, motors, springs; solve the rod balls and cranks, then let the tarsus settle too
         held = set(range(rob.base_dadr, rob.base_dadr + 6)) | set(rob.motor_dadr) | set(rob.enc_dadr[:, 0].tolist())
         held |= set(np.nonzero(~rob.robot_body[m.dof_bodyid])[0].tolist())  # loose terrain bodies
@@ -255,10 +275,17 @@ def place(m, d, rob: Robot, clearance: float = 0.0):
         tarsus = set(rob.enc_dadr[:, 1].tolist())
         solve_closures(m, d, np.array(sorted(set(range(m.nv)) - held - springs - tarsus)))
         solve_closures(m, d, np.array(sorted(set(range(m.nv)) - held - springs)))
+    key_z = float(d.qpos[a + 2]) if keyframe_id(m) >= 0 else None
     d.qpos[a:a + 2] = [sp.x, sp.y]
-    d.qpos[a + 3:a + 7] = [math.cos(sp.yaw / 2), 0, 0, math.sin(sp.yaw / 2)]
+    q = np.zeros(4)
+    mujoco.mju_mulQuat(q, np.array([math.cos(sp.yaw / 2), 0, 0, math.sin(sp.yaw / 2)]), d.qpos[a + 3:a + 7].copy())
+    d.qpos[a + 3:a + 7] = q
     mujoco.mj_kinematics(m, d)
-    d.qpos[a + 2] += sp.z + clearance - lowest_robot_point(m, d, rob)
+    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in FOOT_SITES]
+    if clearance > 0 or key_z is None or min(sites) < 0:
+        d.qpos[a + 2] += sp.z + clearance - lowest_robot_point(m, d, rob)
+    else:
+        d.qpos[a + 2] = key_z + max(terrain_height(m, d, *d.site_xpos[s][:2]) for s in sites)
     e = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "mtc_gantry")
     if e >= 0:  # weld the pelvis where it is now: anchor 0, relative pose = pelvis pose in the world
         m.eq_data[e, :3] = 0

@@ -1,5 +1,8 @@
 """Cassie's UDP robot link (DESIGN.md, "Robot link"), Python side; same layout as runtime/cassie_udp.rs.
 
+The layout (every struct, field offset, type and size) is read from ``protocol.structs`` of
+``generated/robot/cassie_robot.json`` (from ``codegen/cassie.yaml``): the offsets exist once.
+
 Each datagram is a 2-byte header ``[own seq (u8, wrapping), last seq received from the peer]`` and a
 payload: ``cassie_out_t`` (697 bytes, robot -> controller) or ``cassie_user_in_t`` (58 bytes,
 controller -> robot). Little-endian, unpadded, float fields as float32.
@@ -18,135 +21,112 @@ import struct
 
 import numpy as np
 
-HEADER_LEN = 2
-OUT_LEN = 697
-USER_IN_LEN = 58
+from . import robot as R
+
+_CODES = {"u8": "B", "u16": "H", "i16": "h", "i32": "i", "u32": "I", "f32": "f"}
+_STRUCTS = R.PROTOCOL["structs"]
+
+
+def _layout(name):
+    """The layout of struct ``name`` from the JSON: (field, offset, code, count) for numbers (count 0 =
+    a scalar), (field, offset, sub-layout, count, block size) for nested structs (count 0 = one block)."""
+    out = []
+    for fname, off, typ, count in _STRUCTS[name]["fields"]:
+        if typ in _CODES:
+            out.append((fname, off, _CODES[typ], count))
+        else:
+            out.append((fname, off, _layout(typ), count, _STRUCTS[typ]["size"]))
+    return out
+
+
+def _offset(struct, *path):
+    """Byte offset of a field path (``_offset("cassie_out_t", "radio", "channel")``) from the JSON."""
+    off = 0
+    for f in path:
+        row = next(r for r in _STRUCTS[struct]["fields"] if r[0] == f)
+        off += row[1]
+        struct = row[2]
+    return off
+
+
+HEADER_LEN = R.PROTOCOL["header_len"]
+OUT_LEN = _STRUCTS["cassie_out_t"]["size"]
+USER_IN_LEN = _STRUCTS["cassie_user_in_t"]["size"]
 OUT_DATAGRAM_LEN = HEADER_LEN + OUT_LEN
 USER_IN_DATAGRAM_LEN = HEADER_LEN + USER_IN_LEN
-ROBOT_PORT = 25000
-CONTROLLER_PORT = 25001
+ROBOT_PORT = R.PROTOCOL["robot_port"]
+CONTROLLER_PORT = R.PROTOCOL["controller_port"]
 
-NUM_MOTORS = 10
-DRIVES_PER_LEG = 5
-MOTOR_NAMES = ("hip_roll", "hip_yaw", "hip_pitch", "knee", "toe")
-NUM_RADIO_CHANNELS = 16
-RADIO_STO_CHANNEL = 8  # channel[8] < 1: safe torque off
+NUM_MOTORS = len(R.GEAR)
+DRIVES_PER_LEG = NUM_MOTORS // 2
+MOTOR_NAMES = tuple(R.RAW["motor_names"])
+NUM_RADIO_CHANNELS = next(r[3] for r in _STRUCTS["radio"]["fields"] if r[0] == "channel")
+RADIO_STO_CHANNEL = R.PROTOCOL["radio_sto_channel"]  # channel[8] < 1: safe torque off
 
 # cassie_user_in_t
-USER_IN_TORQUE = 0  # f32[10]
-USER_IN_TELEMETRY = 40  # i16[9]
-NUM_TELEMETRY = 9
+USER_IN_TORQUE = _offset("cassie_user_in_t", "torque")  # f32[10]
+USER_IN_TELEMETRY = _offset("cassie_user_in_t", "telemetry")  # i16[9]
+NUM_TELEMETRY = next(r[3] for r in _STRUCTS["cassie_user_in_t"]["fields"] if r[0] == "telemetry")
 
 # cassie_out_t (offsets within the payload)
-OUT_ETHERCAT_STATUS = 0
-OUT_ETHERCAT_NOTIFICATIONS = 24
-OUT_TASK_EXECUTION_TIME = 108
-OUT_OVERLOAD_COUNTER = 112
-OUT_CPU_TEMPERATURE = 116
-OUT_BATTERY = 120
-OUT_RADIO = 193
-OUT_RADIO_CHANNEL = 195
-OUT_VECTOR_NAV = 259
-OUT_VN_ANGULAR_VELOCITY = 282
-OUT_VN_LINEAR_ACCELERATION = 294
-OUT_VN_ORIENTATION = 306
-OUT_PELVIS = 322
-OUT_LEFT_LEG = 332
-OUT_RIGHT_LEG = 510
-OUT_IS_CALIBRATED = 688
-OUT_MESSAGES = 689
+OUT_TASK_EXECUTION_TIME = _offset("cassie_out_t", "task_execution_time")
+OUT_BATTERY = _offset("cassie_out_t", "battery")
+OUT_RADIO = _offset("cassie_out_t", "radio")
+OUT_RADIO_CHANNEL = _offset("cassie_out_t", "radio", "channel")
+OUT_VECTOR_NAV = _offset("cassie_out_t", "vector_nav")
+OUT_VN_ANGULAR_VELOCITY = _offset("cassie_out_t", "vector_nav", "angular_velocity")
+OUT_VN_LINEAR_ACCELERATION = _offset("cassie_out_t", "vector_nav", "linear_acceleration")
+OUT_VN_ORIENTATION = _offset("cassie_out_t", "vector_nav", "orientation")
+OUT_LEFT_LEG = _offset("cassie_out_t", "left_leg")
+OUT_RIGHT_LEG = _offset("cassie_out_t", "right_leg")
+OUT_IS_CALIBRATED = _offset("cassie_out_t", "is_calibrated")
 
 # leg block
-LEG_LEN = 178
-DRIVE_LEN = 30
-DRIVE_STATUS_WORD = 0
-DRIVE_POSITION = 2  # then velocity, torque, driveTemperature, dcLinkVoltage, torqueLimit, gearRatio (f32)
-LEG_JOINTS = 150  # shin pos, shin vel, tarsus pos, tarsus vel, foot pos, foot vel (f32)
-LEG_MEDULLA_COUNTER = 174
-LEG_MEDULLA_CPU_LOAD = 175
-LEG_REED_SWITCH_STATE = 177
+LEG_LEN = _STRUCTS["leg"]["size"]
+DRIVE_LEN = _STRUCTS["drive"]["size"]
+DRIVE_STATUS_WORD = _offset("drive", "status_word")
+DRIVE_POSITION = _offset("drive", "position")  # then velocity, torque, driveTemperature, dcLinkVoltage, torqueLimit, gearRatio (f32)
+LEG_JOINTS = _offset("leg", "shin_position")  # shin pos, shin vel, tarsus pos, tarsus vel, foot pos, foot vel (f32)
 
-# (name, offset, struct code, count (0 = scalar)) or (name, offset, sub-layout)
-DRIVE_LAYOUT = [
-    ("status_word", 0, "H", 0),
-    ("position", 2, "f", 0),
-    ("velocity", 6, "f", 0),
-    ("torque", 10, "f", 0),
-    ("drive_temperature", 14, "f", 0),
-    ("dc_link_voltage", 18, "f", 0),
-    ("torque_limit", 22, "f", 0),
-    ("gear_ratio", 26, "f", 0),
-]
-LEG_LAYOUT = [
-    ("drives", 0, [DRIVE_LAYOUT] * DRIVES_PER_LEG),
-    ("shin_position", 150, "f", 0),
-    ("shin_velocity", 154, "f", 0),
-    ("tarsus_position", 158, "f", 0),
-    ("tarsus_velocity", 162, "f", 0),
-    ("foot_position", 166, "f", 0),
-    ("foot_velocity", 170, "f", 0),
-    ("medulla_counter", 174, "B", 0),
-    ("medulla_cpu_load", 175, "H", 0),
-    ("reed_switch_state", 177, "B", 0),
-]
-OUT_LAYOUT = [
-    ("ether_cat_status", 0, "i", 6),
-    ("ether_cat_notifications", 24, "i", 21),
-    ("task_execution_time", 108, "f", 0),
-    ("overload_counter", 112, "I", 0),
-    ("cpu_temperature", 116, "f", 0),
-    ("battery", 120, [
-        ("data_good", 0, "B", 0),
-        ("state_of_charge", 1, "f", 0),
-        ("voltage", 5, "f", 12),
-        ("current", 53, "f", 0),
-        ("temperature", 57, "f", 4),
-    ]),
-    ("radio", 193, [
-        ("receiver_signal_good", 0, "B", 0),
-        ("medulla_signal_good", 1, "B", 0),
-        ("channel", 2, "f", 16),
-    ]),
-    ("vector_nav", 259, [
-        ("data_good", 0, "B", 0),
-        ("vpe_status", 1, "H", 0),
-        ("pressure", 3, "f", 0),
-        ("temperature", 7, "f", 0),
-        ("magnetic_field", 11, "f", 3),
-        ("angular_velocity", 23, "f", 3),
-        ("linear_acceleration", 35, "f", 3),
-        ("orientation", 47, "f", 4),
-    ]),
-    ("pelvis", 322, [
-        ("medulla_counter", 0, "B", 0),
-        ("medulla_cpu_load", 1, "H", 0),
-        ("bleeder_state", 3, "B", 0),
-        ("left_reed_switch_state", 4, "B", 0),
-        ("right_reed_switch_state", 5, "B", 0),
-        ("vtm_temperature", 6, "f", 0),
-    ]),
-    ("left_leg", OUT_LEFT_LEG, LEG_LAYOUT),
-    ("right_leg", OUT_RIGHT_LEG, LEG_LAYOUT),
-    ("is_calibrated", 688, "B", 0),
-    ("messages", 689, "h", 4),
-]
-USER_IN_LAYOUT = [("torque", 0, "f", 10), ("telemetry", 40, "h", 9)]
+DRIVE_LAYOUT = _layout("drive")
+LEG_LAYOUT = _layout("leg")
+OUT_LAYOUT = _layout("cassie_out_t")
+USER_IN_LAYOUT = _layout("cassie_user_in_t")
+
+
+def _check_views():
+    """The numpy views of :class:`OutBuffer` assume runs of adjacent f32 fields: check them on the layout."""
+    drive = [r[0] for r in _STRUCTS["drive"]["fields"]]
+    f = {r[0]: (r[1], r[2]) for r in _STRUCTS["drive"]["fields"]}
+    run = drive[drive.index("position"):]
+    assert [f[n] for n in run] == [(DRIVE_POSITION + 4 * k, "f32") for k in range(len(run))] and len(run) == 7, run
+    leg = {r[0]: (r[1], r[2]) for r in _STRUCTS["leg"]["fields"]}
+    names = ["shin_position", "shin_velocity", "tarsus_position", "tarsus_velocity", "foot_position", "foot_velocity"]
+    assert [leg[n] for n in names] == [(LEG_JOINTS + 4 * k, "f32") for k in range(6)], names
+    assert OUT_VN_LINEAR_ACCELERATION == OUT_VN_ANGULAR_VELOCITY + 12 and OUT_VN_ORIENTATION == OUT_VN_ANGULAR_VELOCITY + 24
+    assert OUT_RIGHT_LEG == OUT_LEFT_LEG + LEG_LEN
+
+
+_check_views()
 
 _INTS = {"B", "H", "h", "i", "I"}
+
+
+def _blocks(entry, base):
+    """(index or None, offset) of each block of a nested-struct entry."""
+    _, off, _, count, size = entry
+    if count:
+        return [(i, base + off + i * size) for i in range(count)]
+    return [(None, base + off)]
 
 
 def _fields(layout, base=0):
     """Flattened (path, offset, code, count) of a layout (for offset tables and tests)."""
     for entry in layout:
-        if len(entry) == 3:
-            name, off, sub = entry
-            if sub and isinstance(sub[0], list):  # array of blocks (drives)
-                for i, s in enumerate(sub):
-                    for p, o, c, n in _fields(s, base + off + i * DRIVE_LEN):
-                        yield (name, i) + p, o, c, n
-            else:
-                for p, o, c, n in _fields(sub, base + off):
-                    yield (name,) + p, o, c, n
+        if len(entry) == 5:
+            for i, b in _blocks(entry, base):
+                for p, o, c, n in _fields(entry[2], b):
+                    yield ((entry[0],) if i is None else (entry[0], i)) + p, o, c, n
         else:
             name, off, code, n = entry
             yield (name,), base + off, code, n
@@ -155,12 +135,9 @@ def _fields(layout, base=0):
 def _unpack(layout, buf: bytes, base: int = 0) -> dict:
     out = {}
     for entry in layout:
-        if len(entry) == 3:
-            name, off, sub = entry
-            if sub and isinstance(sub[0], list):
-                out[name] = [_unpack(s, buf, base + off + i * DRIVE_LEN) for i, s in enumerate(sub)]
-            else:
-                out[name] = _unpack(sub, buf, base + off)
+        if len(entry) == 5:
+            blocks = [_unpack(entry[2], buf, b) for _, b in _blocks(entry, base)]
+            out[entry[0]] = blocks if entry[3] else blocks[0]
         else:
             name, off, code, n = entry
             v = struct.unpack_from("<%d%s" % (max(n, 1), code), buf, base + off)
@@ -174,15 +151,15 @@ def _pack_into(layout, buf: bytearray, values: dict, base: int = 0, where: str =
         if name not in values:
             raise ValueError("%s%s: missing" % (where, name))
         v = values[name]
-        if len(entry) == 3:
-            _, off, sub = entry
-            if sub and isinstance(sub[0], list):
-                if len(v) != len(sub):
-                    raise ValueError("%s%s: expected %d blocks" % (where, name, len(sub)))
-                for i, s in enumerate(sub):
-                    _pack_into(s, buf, v[i], base + off + i * DRIVE_LEN, "%s%s[%d]." % (where, name, i))
+        if len(entry) == 5:
+            blocks = _blocks(entry, base)
+            if entry[3]:
+                if len(v) != len(blocks):
+                    raise ValueError("%s%s: expected %d blocks" % (where, name, len(blocks)))
+                for i, b in blocks:
+                    _pack_into(entry[2], buf, v[i], b, "%s%s[%d]." % (where, name, i))
             else:
-                _pack_into(sub, buf, v, base + off, where + name + ".")
+                _pack_into(entry[2], buf, v, blocks[0][1], where + name + ".")
         else:
             _, off, code, n = entry
             if n:
@@ -226,7 +203,8 @@ def zero_out() -> dict:
     return unpack_out(bytes(OUT_LEN))
 
 
-_TORQUE = struct.Struct("<BB10f")
+_TORQUE = struct.Struct("<BB%df" % NUM_MOTORS)
+assert USER_IN_TORQUE == 0 and HEADER_LEN == 2  # _TORQUE reads header + torques in one go
 
 
 def parse_command(datagram: bytes):

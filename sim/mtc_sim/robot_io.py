@@ -1,22 +1,35 @@
-"""Cassie's sensors and motors as the robot has them, between MuJoCo and the ``cassie_out_t`` packet.
+"""Cassie's motors and sensors as the robot has them, between MuJoCo and the ``cassie_out_t`` packet.
+
+Every number of the robot comes from ``generated/robot/cassie_robot.json`` (:mod:`mtc_sim.robot`;
+DESIGN.md "Motors and sensors"); the filter designs below are the simulator's, stated here.
 
 Motors (joint side, torque order L hip roll, yaw, pitch, knee, toe, then R):
 
-* gear ratios 25, 25, 16, 16, 50; torque limits 112.5, 112.5, 195.2, 195.2, 45 N m (DESIGN.md);
-* speed-dependent limit: full torque up to ``W_KNEE`` (joint rad/s), falling linearly to zero at ``W_MAX``
-  (estimates for Cassie's motors: rotor knee/no-load speeds of about 200/400 rad/s for roll/yaw and 190/320
-  rad/s for pitch/knee, 300/500 rad/s for the toe motor, divided by the gear);
-* command delay ``delay_ms`` (default 3 ms: six 0.5 ms steps), applied before the limits;
-* safe torque off (radio channel 8 < 1): zero torque while it is on.
+* delay: the command received at tick k is applied at tick k + ``TORQUE_DELAY_TICKS`` (6 ticks = 3 ms);
+* speed-dependent limit: ``limit = clamp(2 tau_max (1 - |w| / w0), 0, tau_max)``, w the joint speed and
+  w0 the joint-side no-load speed (full torque up to w0 / 2, zero at w0), applied to the delayed command;
+* safe torque off (radio channel 8 < 1): zero torque;
+* ``strength`` (a hidden perturbation, 1 = nominal) scales the torque the joint gets; the drive still
+  reports the torque it was asked for (the ``torque`` field is the limited, delayed command).
 
-Sensors:
+Encoders, on the 16 channels of :mod:`mtc_sim.wire` (10 motors, then L/R shin, tarsus, foot), in the
+robot's convention (converted first, then quantized, as the robot counts):
 
-* motor encoders: joint-side position quantized to ``2 pi / (MOTOR_CPR * gear)``; velocity = first-order
-  low-pass (``VEL_CUTOFF_HZ``) of the finite difference of the quantized position, like the drives' filter;
-* joint encoders shin, tarsus, foot: quantized to ``2 pi / JOINT_CPR``, same velocity filter;
-* IMU at the model's ``imu`` site: orientation (w, x, y, z, world to pelvis), gyro (rad/s, pelvis frame),
-  accelerometer (specific force, m/s^2, pelvis frame; +9.81 z at rest), plus optional Gaussian noise
-  (``noise`` scales ``NOISE_STD``) and a constant bias drawn from the seed (``bias`` scales ``BIAS_STD``).
+* positions quantized to the encoder resolution: motor encoders 13 bits per motor revolution (hip roll,
+  yaw, pitch, knee) and 18 bits (foot motor), i.e. ``2 pi / (2^bits gear)`` at the joint; joint encoders
+  18 bits per revolution (shin, tarsus), 13 bits (foot);
+* drive (motor) velocities: a 9-tap FIR of the quantized positions, the least-squares slope of the last
+  9 samples: ``v_k = sum_i h_i p_(k-i)``, ``h_i = (4 - i) / (60 dt)``, i = 0..8 (exact on ramps, group
+  delay 4 ticks = 2 ms; ``FIR_TAPS``);
+* joint velocities (shin, tarsus, foot): a second-order IIR, the Butterworth low-pass at
+  ``IIR_CUTOFF_HZ`` = 100 Hz (bilinear transform, prewarped, at 2 kHz) of the backward difference
+  ``(p_k - p_(k-1)) / dt``; ``|H(e^jw)|^2 = 1 / (1 + (tan(w dt / 2) / tan(pi fc dt))^4)``, unit DC gain.
+
+IMU (VectorNav, at the model's ``imu`` site: pelvis frame, see codegen/cassie.yaml): orientation
+quaternion (w, x, y, z, world to IMU frame) as MuJoCo computes it; gyro (rad/s) and accelerometer
+(specific force, m/s^2; +9.81 on z upright at rest) in the IMU frame, plus white Gaussian noise of the
+robot's standard deviations (5e-4 rad/s, 1e-2 m/s^2) times ``noise`` (default 1), a constant bias drawn
+from the seed times ``bias`` (``BIAS_STD``, default 0), saturated at +-34.9 rad/s and +-157 m/s^2.
 """
 from __future__ import annotations
 
@@ -25,89 +38,162 @@ import math
 import numpy as np
 
 from . import protocol as P
+from . import robot as R
+from . import wire
 
-GEAR = np.array([25.0, 25.0, 16.0, 16.0, 50.0] * 2)
-TAU_LIMIT = np.array([112.5, 112.5, 195.2, 195.2, 45.0] * 2)
-W_KNEE = np.array([200.0, 200.0, 190.0, 190.0, 300.0] * 2) / GEAR  # joint rad/s
-W_MAX = np.array([400.0, 400.0, 320.0, 320.0, 500.0] * 2) / GEAR
-MOTOR_CPR = 8192
-JOINT_CPR = 2 ** 18
-VEL_CUTOFF_HZ = 100.0
+GEAR = R.GEAR
+TAU_LIMIT = R.TAU_LIMIT
+NO_LOAD_SPEED = R.NO_LOAD_SPEED
+FULL_TORQUE_SPEED = NO_LOAD_SPEED / 2  # joint rad/s up to which the full torque is available
 STATUS_OPERATION_ENABLED = 0x0637
-NOISE_STD = {"gyro": 0.005, "accel": 0.05, "quat": 0.001}  # per unit of --noise
-BIAS_STD = {"gyro": 0.002, "accel": 0.05}  # per unit of --bias
+FIR_TAPS = 9
+IIR_CUTOFF_HZ = 100.0
+BIAS_STD = {"gyro": 0.002, "accel": 0.05}  # per unit of --bias (the simulator's choice)
 
 
 def speed_limit(w: np.ndarray) -> np.ndarray:
-    """Joint-side torque limit (N m) at joint speeds ``w`` (rad/s)."""
-    f = np.clip((W_MAX - np.abs(w)) / (W_MAX - W_KNEE), 0.0, 1.0)
-    return TAU_LIMIT * f
+    """Joint-side torque limit (N m) of the 10 motors at joint speeds ``w`` (rad/s)."""
+    return np.clip(2 * TAU_LIMIT * (1 - np.abs(w) / NO_LOAD_SPEED), 0.0, TAU_LIMIT)
 
 
 class MotorModel:
-    """Delay line, torque limits and safe torque off. ``apply(cmd, w, sto)`` -> applied torque (10,)."""
+    """Delay line, torque limits, safe torque off, strength. ``apply(cmd, w, sto)`` -> applied torque (10,);
+    ``reported`` holds what the drives report (before the strength scale)."""
 
-    def __init__(self, dt: float, delay_ms: float = 3.0):
-        self.n = max(0, int(round(delay_ms * 1e-3 / dt)))
+    def __init__(self, delay_ticks: int = R.TORQUE_DELAY_TICKS, strength: float = 1.0):
+        self.n = max(0, int(delay_ticks))
         self.line = np.zeros((self.n + 1, P.NUM_MOTORS))
         self.k = 0
+        self.strength = float(strength)
+        self.reported = np.zeros(P.NUM_MOTORS)
         self.tau = np.zeros(P.NUM_MOTORS)
         self._w = np.zeros(P.NUM_MOTORS)
-        self._slope = TAU_LIMIT / (W_MAX - W_KNEE)
+        self._slope = 2 * TAU_LIMIT / NO_LOAD_SPEED
+        self._two_limit = 2 * TAU_LIMIT
+        self._neg_limit = -TAU_LIMIT
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
-        """The torque applied this step (a buffer reused every call)."""
+        """The torque applied this tick (a buffer reused every call)."""
         line = self.line
         line[self.k] = cmd
         self.k = (self.k + 1) % line.shape[0]
-        tau = self.tau
+        rep, tau = self.reported, self.tau
         if sto:
+            rep[:] = 0.0
             tau[:] = 0.0
             return tau
+        old = line[self.k]  # the command from n ticks ago (the oldest slot)
         lim = self._w
-        np.abs(w, out=lim)  # speed_limit(w), without temporaries
-        if (lim <= W_KNEE).all():  # below every knee speed: only the (receipt-side) static limit
-            np.minimum(line[self.k], TAU_LIMIT, out=tau)
-            np.maximum(tau, -TAU_LIMIT, out=tau)
-            return tau
-        np.subtract(W_MAX, lim, out=lim)
-        np.multiply(lim, self._slope, out=lim)
-        np.minimum(lim, TAU_LIMIT, out=lim)
-        np.maximum(lim, 0.0, out=lim)
-        np.minimum(line[self.k], lim, out=tau)  # the command from n steps ago (the oldest slot)
-        np.negative(lim, out=lim)
-        np.maximum(tau, lim, out=tau)
+        np.abs(w, out=lim)
+        if (lim <= FULL_TORQUE_SPEED).all():  # below every knee of the curve: the static limit only
+            np.minimum(old, TAU_LIMIT, out=rep)
+            np.maximum(rep, self._neg_limit, out=rep)
+        else:  # limit = clamp(2 tau_max - (2 tau_max / w0) |w|, 0, tau_max)
+            np.multiply(lim, self._slope, out=lim)
+            np.subtract(self._two_limit, lim, out=lim)
+            np.minimum(lim, TAU_LIMIT, out=lim)
+            np.maximum(lim, 0.0, out=lim)
+            np.minimum(old, lim, out=rep)
+            np.negative(lim, out=lim)
+            np.maximum(rep, lim, out=rep)
+        if self.strength == 1.0:
+            tau[:] = rep
+        else:
+            np.multiply(rep, self.strength, out=tau)
         return tau
 
 
+def fir_taps(dt: float) -> np.ndarray:
+    """h_i (i = 0 newest .. 8 oldest) of the drive-velocity FIR: least-squares slope of 9 samples."""
+    i = np.arange(FIR_TAPS)
+    c = (FIR_TAPS - 1) / 2
+    return (c - i) / (np.sum((i - c) ** 2) * dt)
+
+
+def butterworth2(fc: float, dt: float):
+    """(b0, b1, b2, a1, a2) of the second-order Butterworth low-pass at fc (Hz), bilinear, prewarped."""
+    K = math.tan(math.pi * fc * dt)
+    n = 1.0 / (1.0 + math.sqrt(2.0) * K + K * K)
+    b0 = K * K * n
+    return b0, 2 * b0, b0, 2 * (K * K - 1) * n, (1 - math.sqrt(2.0) * K + K * K) * n
+
+
 class Encoders:
-    """Quantized positions and filtered velocities of 16 encoders: the 10 motors (resolution
-    ``2 pi / (MOTOR_CPR * gear)``), then L shin, tarsus, foot, R shin, tarsus, foot (``2 pi / JOINT_CPR``)."""
+    """Quantized positions and filtered velocities of the 16 channels (see the module doc), in the
+    robot's convention. ``read(q_model)`` -> (positions (16,), velocities (16,)), buffers reused."""
 
     def __init__(self, dt: float):
-        self.res = np.concatenate([2 * math.pi / (MOTOR_CPR * GEAR), np.full(6, 2 * math.pi / JOINT_CPR)])
         self.dt = dt
-        self.alpha = 1.0 - math.exp(-2 * math.pi * VEL_CUTOFF_HZ * dt)
+        self.res = R.RESOLUTION.copy()
+        self.inv_res = 1.0 / self.res
         self.p = np.zeros(16)
-        self.prev = None
         self.v = np.zeros(16)
-        self._d = np.zeros(16)
+        self.hist = np.zeros((FIR_TAPS, 16))  # ring of quantized positions, newest at index t % 9
+        self.t = 0
+        h = fir_taps(dt)
+        b0, b1, b2, a1, a2 = butterworth2(IIR_CUTOFF_HZ, dt)
+        self.iir = (b0, b1, b2, a1, a2)
+        # v_k = sum_i c_i p_(k-i) - a1 y_(k-1) - a2 y_(k-2) on the joint channels, c = conv(b, [1, -1]) / dt
+        c = np.zeros(FIR_TAPS)
+        c[:4] = np.array([b0, b1 - b0, b2 - b1, -b2]) / dt
+        taps = np.stack([h, c])  # (2, 9): drive FIR, joint IIR's position part
+        # column j of W[t % 9]: the weights of the sample in ring slot j
+        self.W = np.array([taps[:, (n - np.arange(FIR_TAPS)) % FIR_TAPS] for n in range(FIR_TAPS)])
+        self._m = np.zeros((2, 16))
+        self.y = np.zeros((2, 6))  # the joint channels' last two outputs, ring (newest at t % 2)
+        self.ay = np.array([[-a1, -a2], [-a2, -a1]])  # weights of ring slots (0, 1) when the newest is slot 0 / 1
+        self._first = True
 
-    def read(self, q: np.ndarray):
-        """True joint positions (16,) -> (quantized positions, filtered velocities), buffers reused."""
-        p, dd = self.p, self._d
-        np.divide(q, self.res, out=p)
+    def read(self, q_model: np.ndarray):
+        p, v = self.p, self.v
+        wire.to_wire(q_model, q_out=p)
+        p *= self.inv_res
         np.rint(p, out=p)
-        np.multiply(p, self.res, out=p)
-        if self.prev is None:
-            self.prev = p.copy()
-        else:  # v <- (1 - a) v + a (p - prev) / dt
-            np.subtract(p, self.prev, out=dd)
-            dd *= self.alpha / self.dt
-            self.v *= 1.0 - self.alpha
-            self.v += dd
-            self.prev[:] = p
-        return p, self.v
+        p *= self.res
+        if self._first:  # at rest before the first sample
+            self.hist[:] = p
+            self._first = False
+        t = self.t = self.t + 1
+        j = t % FIR_TAPS
+        self.hist[j] = p
+        m = self._m
+        np.dot(self.W[j], self.hist, out=m)  # (2, 16): FIR on every channel, IIR taps on every channel
+        v[:10] = m[0, :10]
+        v[10:] = m[1, 10:]
+        k = t & 1
+        yv = v[10:]
+        yv += self.ay[1 - k] @ self.y  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
+        self.y[k] = yv
+        return p, v
+
+
+class Imu:
+    """MuJoCo's IMU sensors (gyro 3, accel 3, quat 4: the packet's order from offset 282) -> packet values."""
+
+    def __init__(self, noise: float, bias: float, rng: np.random.Generator):
+        g, a = float(R.IMU["gyro_noise_std"]), float(R.IMU["accel_noise_std"])
+        self.std = np.array([g] * 3 + [a] * 3) * noise
+        self.sat = np.array([float(R.IMU["gyro_saturation"])] * 3 + [float(R.IMU["accel_saturation"])] * 3)
+        self._neg_sat = -self.sat
+        self.bias = np.concatenate([rng.normal(0, BIAS_STD["gyro"], 3), rng.normal(0, BIAS_STD["accel"], 3)]) * bias
+        self.rng = rng
+        self.noisy = noise > 0
+        self.biased = bias > 0
+        self._n = np.zeros(6)
+
+    def read(self, raw10: np.ndarray) -> np.ndarray:
+        """raw10 (a fresh array: modified in place) -> the 10 packet values."""
+        x = raw10[:6]
+        if self.noisy:
+            n = self._n
+            self.rng.standard_normal(out=n)
+            n *= self.std
+            x += n
+        if self.biased:
+            x += self.bias
+        np.minimum(x, self.sat, out=x)
+        np.maximum(x, self._neg_sat, out=x)
+        return raw10
 
 
 def fill_static(out: P.OutBuffer):

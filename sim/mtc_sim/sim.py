@@ -1,7 +1,12 @@
 """One simulated Cassie in a scene: ``Sim.step(torque)`` advances 0.5 ms and refreshes the ``cassie_out_t``
-datagram in ``Sim.out``. Perturbations (pushes, payload, friction, noise, latency, safe torque off) come
-from :class:`Options`. Everything is deterministic for a seed (MuJoCo is deterministic on one machine;
-noise and scenes draw from generators seeded with it).
+datagram in ``Sim.out``. Perturbations (pushes, payload, friction, noise, latency, safe torque off, the
+hidden model perturbations of :mod:`mtc_sim.perturb`) come from :class:`Options`. Everything is
+deterministic for a seed (MuJoCo is deterministic on one machine; noise, scenes and perturbations draw
+from generators seeded with it).
+
+Timing: the packet written by step k describes the robot at the start of that step (time t_k = k dt,
+the state the torque of step k was applied to): encoders, IMU and contacts all of that instant. Before
+the first step ``Sim.out`` holds the spawn state (the standing pose).
 """
 from __future__ import annotations
 
@@ -12,7 +17,9 @@ import mujoco
 import numpy as np
 
 from . import model as M
+from . import perturb as PT
 from . import protocol as P
+from . import robot as R
 from . import robot_io as IO
 from .log import Log
 
@@ -30,8 +37,8 @@ class Options:
     scene: str = "flat"
     model: str = ""
     seed: int = 0
-    delay_ms: float = 3.0
-    noise: float = 0.0
+    delay_ms: float = R.TORQUE_DELAY_TICKS * R.CONTROL_PERIOD_S * 1e3  # the robot's: 6 ticks = 3 ms
+    noise: float = 1.0  # IMU noise, in units of the robot's standard deviations (0: none)
     bias: float = 0.0
     payload_kg: float = 0.0
     friction_scale: float = 1.0
@@ -43,6 +50,7 @@ class Options:
     clearance: float = 0.0  # spawn height of the lowest robot point above the ground (m)
     gantry: bool = False  # pelvis welded to the world at the spawn pose
     spawn_x: float | None = None  # start at this x (m) on the terrain instead of the scene's spawn point
+    perturb: dict = field(default_factory=dict)  # perturb.parse(...) of --perturb: hidden model changes
 
 
 class Sim:
@@ -51,12 +59,17 @@ class Sim:
         self.m, self.rob = M.build(o.model or M.default_model_path(), o.scene, o.seed, o.scene_params,
                                    o.payload_kg, o.friction_scale, o.gantry)
         self.d = mujoco.MjData(self.m)
+        self.perturbation = PT.apply(self.m, self.rob, o.perturb, o.seed) if o.perturb else {}
+        if o.perturb:
+            PT.set_const(self.m, self.d)
         if o.spawn_x is not None:
             self.rob.spawn = M.terrain_spawn(self.m, self.d, o.spawn_x)
         M.place(self.m, self.d, self.rob, o.clearance)
         self.dt = self.m.opt.timestep
-        self.motors = IO.MotorModel(self.dt, o.delay_ms)
+        self.motors = IO.MotorModel(int(round(o.delay_ms * 1e-3 / self.dt)), self.perturbation.get("torque", 1.0))
         self.enc = IO.Encoders(self.dt)
+        self.rng = np.random.default_rng(o.seed + 1)
+        self.imu = IO.Imu(o.noise, o.bias, self.rng)
         self.out = P.OutBuffer()
         IO.fill_static(self.out)
         self._sto_const = None if o.sto_windows else o.sto_initial
@@ -64,24 +77,22 @@ class Sim:
         for ch, v in o.radio.items():
             self.out.radio[int(ch)] = v
         self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if self.sto(0.0) else 1.0
-        self.rng = np.random.default_rng(o.seed + 1)
-        self.gyro_bias = self.rng.normal(0, IO.BIAS_STD["gyro"], 3) * o.bias
-        self.accel_bias = self.rng.normal(0, IO.BIAS_STD["accel"], 3) * o.bias
         self.applied = np.zeros(P.NUM_MOTORS)
         self.cmd = np.zeros(P.NUM_MOTORS)
         self.steps = 0
-        self.log = Log(log_path, self) if log_path else None
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
         self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
         dr, lj = self.out.drives, self.out.leg_joints  # views into the packet, made once
         self._v_pos, self._v_vel, self._v_tau = dr[:, :, 0], dr[:, :, 1], dr[:, :, 2]
         self._v_jpos, self._v_jvel = lj[:, 0::2], lj[:, 1::2]
-        r = self.rob  # IMU quat, gyro, accel are contiguous in the packet (306, 282, 294 -> 282..322)
+        r = self.rob  # IMU gyro, accel, quat are contiguous in the packet (282, 294, 306 -> 282..322)
         self._imu = np.concatenate([np.arange(r.imu_gyro, r.imu_gyro + 3), np.arange(r.imu_accel, r.imu_accel + 3),
                                     np.arange(r.imu_quat, r.imu_quat + 4)])
         self._push_on = False
-        self.refresh_sensors()
+        self.log = Log(log_path, self) if log_path else None
+        self._state_k = None
+        self.refresh_sensors(self.d.qpos[self._q16])
 
     # ---------------------------------------------------------------- inputs
     def sto(self, t: float) -> bool:
@@ -108,42 +119,31 @@ class Sim:
         t = d.time
         self.cmd = cmd
         sto = self.sto(t)
+        q16 = d.qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
         self.applied = self.motors.apply(cmd, d.qvel[self._dm], sto)
         d.qfrc_applied[self._dm] = self.applied
         if self.o.pushes:
             self._pushes(t)
-        mujoco.mj_step(self.m, d)
+        if self.log is not None:
+            self._state_k = (t, d.qpos.copy(), d.qvel.copy())
+        mujoco.mj_step(self.m, d)  # sensors, contacts, kinematics of t_k; then integrates to t_k + dt
         self.steps += 1
-        self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if self.sto(d.time) else 1.0
-        self.refresh_sensors()
+        self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if sto else 1.0
+        self.refresh_sensors(q16)
         if self.log is not None:
             self.log.record(self, sto)
 
-    def refresh_sensors(self):
-        d, out, rob = self.d, self.out, self.rob
-        p, v = self.enc.read(d.qpos[self._q16])
+    def refresh_sensors(self, q16):
+        """Writes encoders, drive torques and the IMU into the packet (q16: model positions of the 16
+        encoder channels; the IMU from MuJoCo's sensordata)."""
+        out = self.out
+        p, v = self.enc.read(q16)
         self._v_pos[...] = p[:10].reshape(2, 5)
         self._v_vel[...] = v[:10].reshape(2, 5)
-        self._v_tau[...] = self.applied.reshape(2, 5)
+        self._v_tau[...] = self.motors.reported.reshape(2, 5)
         self._v_jpos[...] = p[10:].reshape(2, 3)
         self._v_jvel[...] = v[10:].reshape(2, 3)
-        sd = d.sensordata
-        if self.o.noise > 0 or self.o.bias > 0:
-            q = sd[rob.imu_quat:rob.imu_quat + 4]
-            g = sd[rob.imu_gyro:rob.imu_gyro + 3] + self.gyro_bias
-            a = sd[rob.imu_accel:rob.imu_accel + 3] + self.accel_bias
-            n = self.o.noise
-            if n > 0:
-                r = self.rng.standard_normal(10)
-                q = q + r[:4] * IO.NOISE_STD["quat"] * n
-                q = q / math.sqrt(float(q @ q))
-                g = g + r[4:7] * IO.NOISE_STD["gyro"] * n
-                a = a + r[7:10] * IO.NOISE_STD["accel"] * n
-            out.quat[:] = q
-            out.gyro[:] = g
-            out.accel[:] = a
-        else:
-            out.imu[:] = sd[self._imu]
+        out.imu[:] = self.imu.read(self.d.sensordata[self._imu])
 
     def close(self):
         if self.log is not None:

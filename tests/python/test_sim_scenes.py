@@ -78,13 +78,25 @@ def test_belts_move():
     assert (ray_z(m, d, 1.0) - ray_z(m, d, 0.0)) == pytest.approx(math.tan(math.radians(8)), abs=1e-3)
 
 
+def hold(s, kp=400.0, kd=8.0):
+    """Joint-side torques that keep the motors at the stand keyframe (its ctrl: the holding torques, plus PD)."""
+    k = mujoco.mj_name2id(s.m, mujoco.mjtObj.mjOBJ_KEY, "stand")
+    q0 = s.m.key_qpos[k][s.rob.motor_qadr]
+    return s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr]
+
+
 def test_belt_carries_a_standing_robot():
-    # on the walkway the feet move with the belt: the pelvis drifts +x at about the belt speed
-    s = Sim(Options(scene="walkway", model=MODEL, delay_ms=0))
-    x0 = s.d.qpos[0]
-    for _ in range(1000):
-        s.step(np.zeros(10))
-    assert (s.d.qpos[0] - x0) / 0.5 > 0.2
+    # on the walkway the feet of the standing robot move with the belt (0.5 m/s); on flat ground they stay
+    def feet_x(scene):
+        s = Sim(Options(scene=scene, model=MODEL, delay_ms=0))
+        site = s.m.site("left_toe").id
+        x0 = s.d.site_xpos[site][0]
+        for _ in range(400):
+            s.step(hold(s))
+        return (s.d.site_xpos[site][0] - x0) / 0.2
+
+    assert feet_x("walkway") > 0.35
+    assert abs(feet_x("flat")) < 0.02
 
 
 def test_compliant_terrains_are_soft_and_loose():
@@ -152,19 +164,22 @@ def test_push_moves_the_pelvis():
 
 
 def test_speed_dependent_torque_limit():
-    # robot on the gantry, full toe torque: the toe spins up and the applied torque follows the documented
-    # curve (toe: 45 N m up to 300/50 = 6 rad/s, falling linearly to zero at 500/50 = 10 rad/s, joint side)
+    # robot on the gantry, full toe torque: the toe spins up and the applied torque follows DESIGN.md's
+    # curve, limit = clamp(2 tau_max (1 - |w_motor| / w_max), 0, tau_max), foot motor 5500 rpm no-load,
+    # gear 50: joint side full torque to 5.76 rad/s, zero at 11.52 rad/s
     s = Sim(Options(scene="flat", model=MODEL, delay_ms=0, gantry=True, clearance=0.1))
     cmd = np.zeros(10)
     cmd[4] = -45.0
+    w0 = 5500 * 2 * math.pi / 60 / 50
     seen = []
     for _ in range(200):
         w = s.d.qvel[s.rob.motor_dadr[4]]  # speed when the torque is applied
         s.step(cmd)
         seen.append((abs(w), -s.applied[4]))
     seen = np.array(seen)
-    expect = 45.0 * np.clip((10.0 - seen[:, 0]) / (10.0 - 6.0), 0.0, 1.0)
-    assert seen[:, 0].max() > 7.0  # it did get into the falling part of the curve
+    expect = np.clip(2 * 45.0 * (1 - seen[:, 0] / w0), 0.0, 45.0)
+    assert seen[:, 0].max() > 0.75 * w0  # it did get into the falling part of the curve
+    assert (seen[:, 1] < 45.0 - 1.0).sum() > 10
     assert seen[:, 1] == pytest.approx(expect, abs=1e-9)
 
 
@@ -177,8 +192,8 @@ def test_imu_noise_and_bias():
             g.append(s.out.gyro.copy())
         return np.array(g[100:])
 
-    clean, noisy, biased = gyro(), gyro(noise=1.0, seed=1), gyro(bias=10.0, seed=1)
+    clean, noisy, biased = gyro(noise=0.0), gyro(noise=10.0, seed=1), gyro(noise=0.0, bias=10.0, seed=1)
     assert np.abs(clean).max() < 1e-3
-    assert 0.003 < np.std(noisy - clean) < 0.008  # documented 0.005 rad/s per unit of --noise
+    assert 0.0045 < np.std(noisy - clean) < 0.0055  # the robot's 5e-4 rad/s per unit of --noise
     off = (biased - clean).mean(axis=0)
     assert np.linalg.norm(off) > 0.005 and np.std(biased - clean, axis=0).max() < 1e-4  # constant offset, no noise

@@ -1,6 +1,9 @@
 """The simulator over real loopback UDP with the real MuJoCo and generated/model/cassie.xml: lockstep
 determinism, sensors and drive blocks, motor delay and limits, safe torque off, bad datagrams, realtime
-timeout, clean shutdown with the log flushed."""
+timeout, clean shutdown with the log flushed.
+
+Timing (sim/README.md): reply k and log row k describe the robot at t_k = k dt, the state the torque of
+step k was applied to; the log's joints are in the model (SDF) convention, the wire in the robot's."""
 import math
 import os
 import signal
@@ -15,6 +18,12 @@ from simutil import MODEL, Server
 
 GEAR = [25, 25, 16, 16, 50] * 2
 LIMIT = [112.5, 112.5, 195.2, 195.2, 45.0] * 2  # DESIGN.md, "Cassie facts"
+MOTOR_CPR = [2 ** 13] * 4 + [2 ** 18]  # DESIGN.md, "Motors and sensors": counts per motor revolution
+MOTOR_CPR = MOTOR_CPR * 2
+# DESIGN.md "Joint angles on the wire are the robot's": wire = sign * model + offset, per leg joint
+# (motors hip roll, yaw, pitch, knee, toe; then shin, tarsus, foot)
+SIGN = [1, -1, 1, 1, 1] + [1] * 5 + [1] * 6
+OFFSET = [0, 0, 0, -math.pi / 4, 0] * 2 + [0, 1.0123, 0] * 2
 
 
 def drive(reply, k, field):
@@ -67,22 +76,28 @@ def test_header_sequence_numbers(tmp_path):
 
 def test_sensors_and_drive_blocks(tmp_path):
     log = str(tmp_path / "s.npz")
-    with Server("--scene", "flat", "--log", log) as s:
+    with Server("--scene", "flat", "--noise", "0", "--log", log) as s:
         reps = [s.send(np.zeros(10)) for _ in range(8000)]  # 4 s: fallen and at rest
         s.stop()
     L = np.load(log)
     last = reps[-1]
+    true = L["joint_q"][-1]  # model convention, the instant of the last reply
     for k in range(10):
         assert drive(last, k, "gear_ratio") == GEAR[k]
         assert drive(last, k, "torque_limit") == pytest.approx(LIMIT[k])
-        # encoder counts: joint-side position is an integer number of 2 pi / (8192 gear)
-        counts = drive(last, k, "position") * 8192 * GEAR[k] / (2 * math.pi)
-        assert abs(counts - round(counts)) < 0.02, k
-        assert drive(last, k, "position") == pytest.approx(L["joint_q"][-1, k], abs=2 * math.pi / 8192 / GEAR[k])
+        # encoder counts: the joint-side wire position is an integer number of 2 pi / (cpr gear), up to
+        # the float32 rounding of the wire (a quarter count for the 18-bit foot motor)
+        res = 2 * math.pi / (MOTOR_CPR[k] * GEAR[k])
+        pos = drive(last, k, "position")
+        counts = pos / res
+        assert abs(counts - round(counts)) <= 0.02 + abs(float(np.spacing(np.float32(pos)))) / res, k
+        assert drive(last, k, "position") == pytest.approx(SIGN[k] * true[k] + OFFSET[k], abs=res)
     # leg block +150: shin, tarsus, foot encoders equal the true joints within one count
     for leg, base in ((0, 332), (1, 510)):
         shin, _, tarsus, _, foot, _ = struct.unpack_from("<6f", last, 2 + base + 150)
-        assert [shin, tarsus, foot] == pytest.approx(L["joint_q"][-1, 10 + 3 * leg:13 + 3 * leg], abs=3e-5)
+        want = [SIGN[10 + 3 * leg + j] * true[10 + 3 * leg + j] + OFFSET[10 + 3 * leg + j] for j in range(3)]
+        assert [shin, tarsus] == pytest.approx(want[:2], abs=2 * math.pi / 2 ** 18 + 1e-6)
+        assert foot == pytest.approx(want[2], abs=2 * math.pi / 2 ** 13)
     gyro = struct.unpack_from("<3f", last, 2 + 282)
     acc = np.array(struct.unpack_from("<3f", last, 2 + 294))
     quat = np.array(struct.unpack_from("<4f", last, 2 + 306))
@@ -98,21 +113,28 @@ def test_sensors_and_drive_blocks(tmp_path):
     assert radio(last, 8) == 1.0  # safe torque off not engaged
 
 
-def test_gantry_upright_imu_reads_plus_g():
-    # pelvis welded to the world (feet 5 cm off the ground): at rest the accelerometer reads +9.81 on z
-    with Server("--scene", "flat", "--gantry", "--clearance", "0.05") as s:
+def test_gantry_holds_the_pelvis_and_the_imu_reads_plus_g(tmp_path):
+    # pelvis welded to the world (feet 5 cm off the ground): at rest the accelerometer reads gravity in the
+    # pelvis frame (+9.81 on z when level; the standing pose leans forward a little), no noise asked for
+    log = str(tmp_path / "g.npz")
+    with Server("--scene", "flat", "--gantry", "--clearance", "0.05", "--noise", "0", "--log", log) as s:
         reps = [s.send(np.zeros(10)) for _ in range(400)]
         s.stop()
-    acc = struct.unpack_from("<3f", reps[-1], 2 + 294)
-    quat = struct.unpack_from("<4f", reps[-1], 2 + 306)
-    assert acc == pytest.approx((0, 0, 9.81), abs=0.02)
-    assert quat == pytest.approx((1, 0, 0, 0), abs=1e-3)
+    L = np.load(log)
+    acc = np.array(struct.unpack_from("<3f", reps[-1], 2 + 294))
+    quat = np.array(struct.unpack_from("<4f", reps[-1], 2 + 306))
+    assert np.abs(L["pelvis_pos"] - L["pelvis_pos"][0]).max() < 1e-3  # held
+    assert np.dot(quat, L["pelvis_quat"][0]) ** 2 == pytest.approx(1.0, abs=1e-6)
+    w, x, y, z = quat
+    g_P = 9.81 * np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])  # R^T e_z g
+    assert acc == pytest.approx(g_P, abs=0.02)
+    assert acc[2] > 9.7
 
 
 def test_motor_delay_and_limits(tmp_path):
     log = str(tmp_path / "d.npz")
     cmd = np.array([500.0, -500.0, 10.0, 0, 0, 0, 0, 0, 0, -300.0])
-    with Server("--scene", "flat", "--delay-ms", "3", "--log", log) as s:
+    with Server("--scene", "flat", "--log", log) as s:  # the default delay: the robot's 6 ticks
         reps = [s.send(np.zeros(10)) for _ in range(20)] + [s.send(cmd) for _ in range(20)]
         _, stats = s.stop()
     L = np.load(log)
@@ -133,11 +155,12 @@ def test_safe_torque_off_window(tmp_path):
         reps = [s.send(cmd) for _ in range(120)]
         s.stop()
     L = np.load(log)
-    t = L["t"]
-    on = (t > 0.02 + 1e-9) & (t <= 0.04)
+    t = L["t"]  # the instant each reply describes: step k starts at k dt
+    assert t == pytest.approx(np.arange(120) * 0.0005)
+    on = (t > 0.02 - 1e-9) & (t < 0.04 - 1e-9)
     ch8 = np.array([radio(r, 8) for r in reps])
-    assert np.all(ch8[on] < 1) and np.all(ch8[t < 0.0195] == 1) and np.all(ch8[t > 0.0405] == 1)
-    assert np.all(L["torque"][L["sto"]] == 0) and L["sto"].sum() == 40
+    assert np.all(ch8[on] < 1) and np.all(ch8[~on] == 1)
+    assert np.all(L["torque"][L["sto"]] == 0) and L["sto"].sum() == 40 and np.array_equal(L["sto"], on)
     assert np.all(L["torque"][~L["sto"]][:, 2] == 5.0)
     assert np.all(L["torque_cmd"][:, 2] == 5.0)
 
@@ -183,7 +206,7 @@ def test_clean_shutdown_flushes_log(tmp_path, sig):
         code, stats = s.stop(sig)
     assert code == 0 and stats["steps"] == 123
     L = np.load(log)
-    assert L["t"].size == 123 and L["t"][-1] == pytest.approx(123 * 0.0005)
+    assert L["t"].size == 123 and L["t"][-1] == pytest.approx(122 * 0.0005)  # row k: the state at k dt
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".")]  # no temporary file left
 
 

@@ -553,7 +553,7 @@ class Cassie:
 
 def load(path=None):
     """Parses the SDF (default: the installed package's cassie_v2.sdf) and builds the model."""
-    return Cassie(sdfmod.parse(path or paths.sdf_path()))
+    return Cassie(sdfmod.load(path or paths.sdf_path()))
 
 
 def stand_pose(m, knee=-1.2):

@@ -6,6 +6,13 @@ constraints at the SDF's closing joints: achilles rod end to heel spring (SDF re
 `*-achilles-spring-joint`) and plantar rod end to foot (SDF ball `*-plantar-foot-joint`). The rod spin
 about its own axis is free (its inertia about that axis is 3.8e-6 kg m^2).
 
+Contacts: every collision geom touches the terrain (contype bit 1; terrain geoms have conaffinity 1).
+The shin, tarsus and foot geoms also collide across the legs (DESIGN.md "Motors and sensors"): class
+`collision_left` has contype 1|2 and conaffinity 4, `collision_right` contype 1|4 and conaffinity 2, so
+a left geom meets a right one, never one of its own leg, the pelvis or the hips.
+
+The IMU site `imu` sits where codegen/cassie.yaml puts the VectorNav (pelvis frame, axes aligned).
+
 Joint angles are the SDF's: zero = the SDF pose, axes and limits from the SDF. Springs are joint
 stiffness (`stiffness`, `springref` 0). Motors use the joint-side convention: `gear="1"`, ctrl and
 ctrlrange in joint-side N m (what the UDP protocol carries); the gear ratio is kept as the custom
@@ -20,14 +27,15 @@ from . import names as N
 
 TIMESTEP = 0.0005
 PELVIS_HEIGHT = 1.15        # m, pelvis height of qpos0 (SDF: 1.01 with the straight legs below the ground)
-IMU_POS = (0.03155, 0.0, -0.07996)   # VectorNav in the pelvis frame (approximate, from Cassie's public sim)
+LEG_COLLIDERS = ("shin", "tarsus", "foot")   # bodies whose geoms collide with the other leg's (DESIGN.md)
 EQ_SOLREF = (0.001, 1.0)
 EQ_SOLIMP = (0.99, 0.999, 0.001)
 
 
 def f(x):
-    """Deterministic number format (10 significant digits, no -0)."""
-    s = "%.10g" % float(x)
+    """Deterministic number format (10 significant digits, no -0; |x| < 1e-15, rounding noise, is 0)."""
+    x = float(x)
+    s = "%.10g" % (0.0 if abs(x) < 1e-15 else x)
     return "0" if s in ("-0", "0") else s
 
 
@@ -102,12 +110,17 @@ def inertial_xml(inertial):
         fv(inertial.com), f(inertial.mass), fv([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
 
 
-def geom_xml(c, name):
+def geom_class(s, body):
+    """Collision class of a geom on `body` of leg `s` (None: the pelvis)."""
+    return "collision_%s" % s if s and body in LEG_COLLIDERS else "collision"
+
+
+def geom_xml(c, name, cls="collision"):
     if c.kind == "sphere":
-        return '<geom name="%s" class="collision" type="sphere" pos="%s" size="%s"/>' % (name, fv(c.pose.p), f(c.radius))
+        return '<geom name="%s" class="%s" type="sphere" pos="%s" size="%s"/>' % (name, cls, fv(c.pose.p), f(c.radius))
     a = c.pose.R[:, 2] * 0.5 * c.length
-    return '<geom name="%s" class="collision" type="capsule" fromto="%s" size="%s"/>' % (
-        name, fv(list(c.pose.p - a) + list(c.pose.p + a)), f(c.radius))
+    return '<geom name="%s" class="%s" type="capsule" fromto="%s" size="%s"/>' % (
+        name, cls, fv(list(c.pose.p - a) + list(c.pose.p + a)), f(c.radius))
 
 
 def generate(sdf, header):
@@ -119,7 +132,10 @@ def generate(sdf, header):
     o.append('  <option timestep="%s" integrator="implicitfast" cone="elliptic"/>' % f(TIMESTEP))
     o.append('  <default>')
     o.append('    <geom contype="0" conaffinity="0" group="3" friction="1 0.005 0.0001"/>')
-    o.append('    <default class="collision"><geom contype="1" conaffinity="0" group="3" rgba="0.5 0.5 0.6 0.4" condim="4" solref="0.005 1"/></default>')
+    o.append('    <default class="collision"><geom contype="1" conaffinity="0" group="3" rgba="0.5 0.5 0.6 0.4" condim="4" solref="0.005 1"/>')
+    o.append('      <default class="collision_left"><geom contype="3" conaffinity="4"/></default>')
+    o.append('      <default class="collision_right"><geom contype="5" conaffinity="2"/></default>')
+    o.append('    </default>')
     o.append('    <default class="visual"><geom contype="0" conaffinity="0" group="1" density="0"/></default>')
     o.append('    <equality solref="%s" solimp="%s"/>' % (fv(EQ_SOLREF), fv(EQ_SOLIMP)))
     o.append('  </default>')
@@ -130,12 +146,14 @@ def generate(sdf, header):
     o.append('  </custom>')
     o.append('  <worldbody>')
     o.append('    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>')
-    o.append('    <geom name="floor" type="plane" size="0 0 0.05" contype="1" conaffinity="1" group="0" rgba="0.6 0.65 0.7 1" condim="4"/>')
+    # the ground contact of the robot's collision class (and of mtc_sim's hard terrain): solref 0.005 1, condim 4
+    o.append('    <geom name="floor" type="plane" size="0 0 0.05" contype="1" conaffinity="1" group="0" rgba="0.6 0.65 0.7 1" condim="4" solref="0.005 1"/>')
     pel = sdf.links["pelvis"]
     o.append('    <body name="pelvis" pos="0 0 %s">' % f(PELVIS_HEIGHT))
     o.append('      <freejoint name="pelvis"/>')
     o.append('      ' + inertial_xml(pel.inertial))
-    o.append('      <site name="imu" pos="%s"/>' % fv(IMU_POS))
+    from .. import robot
+    o.append('      <site name="imu" pos="%s"/>' % fv(robot.load().raw["imu"]["position"]))
     for c in pel.collisions:
         o.append('      ' + geom_xml(c, "pelvis_collision"))
     for s in N.SIDES:
@@ -199,12 +217,12 @@ def leg_xml(sdf, s, motors):
         for k, c in enumerate(L.collisions):
             if body == "foot":
                 toe, heel, r = foot_line(sdf, s)
-                out.append('%s  <geom name="%s_foot_collision" class="collision" type="capsule" fromto="%s" size="%s"/>' % (
-                    ind, s, fv(list(heel) + list(toe)), f(r)))
+                out.append('%s  <geom name="%s_foot_collision" class="%s" type="capsule" fromto="%s" size="%s"/>' % (
+                    ind, s, geom_class(s, body), fv(list(heel) + list(toe)), f(r)))
                 out.append('%s  <site name="%s_toe" pos="%s"/>' % (ind, s, fv(toe)))
                 out.append('%s  <site name="%s_heel" pos="%s"/>' % (ind, s, fv(heel)))
             else:
-                out.append('%s  %s' % (ind, geom_xml(c, "%s_%s_collision%s" % (s, body, "" if k == 0 else k))))
+                out.append('%s  %s' % (ind, geom_xml(c, "%s_%s_collision%s" % (s, body, "" if k == 0 else k), geom_class(s, body))))
         for body2, joint2 in children.get(body, []):
             emit(body2, joint2, L.X_M, depth + 1)
         out.append('%s</body>' % ind)
@@ -215,7 +233,9 @@ def leg_xml(sdf, s, motors):
     return out
 
 
-def add_keyframe(xml, name, qpos):
-    """The MJCF with a <keyframe> holding `qpos` (before </mujoco>)."""
-    key = '  <keyframe>\n    <key name="%s" qpos="%s"/>\n  </keyframe>\n' % (name, fv(qpos))
+def add_keyframe(xml, name, qpos, ctrl=None, note=None):
+    """The MJCF with a <keyframe> holding `qpos` (and `ctrl`; `note` as a comment) before </mujoco>."""
+    c = "" if ctrl is None else ' ctrl="%s"' % fv(ctrl)
+    n = "" if note is None else "    <!-- %s -->\n" % note
+    key = '  <keyframe>\n%s    <key name="%s" qpos="%s"%s/>\n  </keyframe>\n' % (n, name, fv(qpos), c)
     return xml.replace("</mujoco>\n", key + "</mujoco>\n")

@@ -65,14 +65,15 @@ LEG_TREE = [
 ]
 
 # The five motors of a leg, in the UDP protocol order, with gear ratio, joint-side torque limit (N m)
-# and rotor inertia (kg m^2, motor side; MuJoCo armature = rotor inertia * gear^2).
-MOTORS = [
-    ("hip_roll", 25.0, 112.5, 61e-6),
-    ("hip_yaw", 25.0, 112.5, 61e-6),
-    ("hip_pitch", 16.0, 195.2, 365e-6),
-    ("knee", 16.0, 195.2, 365e-6),
-    ("toe", 50.0, 45.0, 4.9e-6),
-]
+# and rotor inertia (kg m^2, motor side; MuJoCo armature = rotor inertia * gear^2), from
+# codegen/cassie.yaml (the one list of the robot's facts, `mtc_codegen.robot`).
+def _motors():
+    from .. import robot
+    rb = robot.load()
+    return [(n, rb.gear[k], rb.torque_limit[k], rb.rotor_inertia[k]) for k, n in enumerate(robot.MOTOR_NAMES)]
+
+
+MOTORS = _motors()
 
 # The 20 coordinates of the control model.
 BASE_COORDS = ["base_x", "base_y", "base_z", "base_roll", "base_pitch", "base_yaw"]

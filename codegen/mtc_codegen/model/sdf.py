@@ -7,7 +7,8 @@ Conventions of SDF 1.6 used here (and only these):
 - `rpy` is fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
 
 Errors (missing file, XML syntax, a missing field) raise `SdfError` with one line naming the file
-and the element; `mtc gen` prints it and exits 2.
+and the element; `mtc gen` prints it and exits 2. `load` = `parse` + the mirror correction of the
+right foot and plantar rod (module `mirror`); the generator and the control model use `load`.
 """
 import os
 import xml.etree.ElementTree as ET
@@ -103,6 +104,7 @@ class Sdf:
     path: Path
     links: dict
     joints: list
+    mirror_fixes: list = field(default_factory=list)   # [(link, deg)] set by `load` (see `mirror`)
 
     def joint(self, name):
         for j in self.joints:
@@ -150,8 +152,18 @@ def _num(el, tag, where, default=None):
         raise SdfError("%s/%s: not a number: %r" % (where, tag, c.text))
 
 
+def load(path):
+    """`parse`, then the right leg's link frames made the mirror of the left ones where the SDF is
+    off by more than `mirror.TOLERANCE_DEG` (`mirror.correct`; the fixes are in `mirror_fixes`).
+    What the generator and the control model use."""
+    from . import mirror
+    model = parse(path)
+    model.mirror_fixes = mirror.correct(model)
+    return model
+
+
 def parse(path):
-    """Parses the SDF at `path` into an `Sdf`; raises `SdfError` (one line) on bad input."""
+    """Parses the SDF at `path` into an `Sdf` as written; raises `SdfError` (one line) on bad input."""
     path = Path(path)
     if not path.is_file():
         raise SdfError("%s: SDF file not found (install example-robot-data==6.0.0: scripts/setup)" % path)

@@ -29,12 +29,16 @@ pub struct SceneArgs {
     /// Robot MJCF (default generated/model/cassie.xml).
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Motor command delay (ms).
-    #[arg(long, default_value_t = 3.0)]
-    delay_ms: f64,
-    /// Sensor noise scale (0: none; 1: gyro 0.005 rad/s, accel 0.05 m/s^2, quaternion 0.001).
-    #[arg(long, default_value_t = 0.0)]
-    noise: f64,
+    /// Motor command delay (ms; default the robot's, codegen/cassie.yaml: 6 ticks = 3 ms).
+    #[arg(long)]
+    delay_ms: Option<f64>,
+    /// IMU noise scale (default 1: the robot's standard deviations, codegen/cassie.yaml; 0: none).
+    #[arg(long)]
+    noise: Option<f64>,
+    /// Hidden model perturbations, seeded: mass=1.1,com_x=0.02,springs=0.8,friction=0.7,torque=0.9,imu_tilt_deg=1
+    /// (a value may be LO~HI, drawn from the seed); in the log header, never on the wire.
+    #[arg(long, value_name = "KEY=VAL,...", allow_hyphen_values = true)]
+    perturb: Vec<String>,
     /// Constant IMU bias scale drawn from the seed (1: gyro 0.002 rad/s, accel 0.05 m/s^2 std).
     #[arg(long, default_value_t = 0.0)]
     bias: f64,
@@ -76,10 +80,15 @@ impl SceneArgs {
         if let Some(m) = &self.model {
             c.arg("--model").arg(m);
         }
-        c.arg("--delay-ms").arg(self.delay_ms.to_string());
-        c.arg("--noise").arg(self.noise.to_string()).arg("--bias").arg(self.bias.to_string());
+        if let Some(d) = self.delay_ms {
+            c.arg("--delay-ms").arg(d.to_string());
+        }
+        if let Some(n) = self.noise {
+            c.arg("--noise").arg(n.to_string());
+        }
+        c.arg("--bias").arg(self.bias.to_string());
         c.arg("--payload").arg(self.payload.to_string()).arg("--friction").arg(self.friction.to_string());
-        for (flag, list) in [("--push", &self.push), ("--sto", &self.sto), ("--radio", &self.radio), ("--param", &self.param)] {
+        for (flag, list) in [("--push", &self.push), ("--sto", &self.sto), ("--radio", &self.radio), ("--param", &self.param), ("--perturb", &self.perturb)] {
             for v in list {
                 c.arg(format!("{flag}={v}"));
             }
@@ -102,7 +111,7 @@ impl SceneArgs {
 #[derive(Subcommand)]
 enum Cmd {
     /// Serve Cassie's UDP protocol: cassie_out_t to the last sender, cassie_user_in_t torques in.
-    #[command(after_help = "Examples:\n  mtc sim serve --scene flat --lockstep\n  mtc sim serve --scene stairs-hw --realtime --log run.npz --push 2:0,80,0:0.2\n  mtc sim serve --scene flat --sto 1:1.5     # safe torque off from 1 s to 1.5 s")]
+    #[command(after_help = "Examples:\n  mtc sim serve --scene flat --lockstep\n  mtc sim serve --scene stairs-hw --realtime --log run.npz --push 2:0,80,0:0.2\n  mtc sim serve --scene flat --sto 1:1.5     # safe torque off from 1 s to 1.5 s\n  mtc sim serve --scene flat --seed 3 --perturb mass=1.1,com_x=0.02,springs=0.8,friction=0.7,torque=0.9,imu_tilt_deg=1 --log run.npz")]
     Serve {
         #[command(flatten)]
         scene: SceneArgs,
