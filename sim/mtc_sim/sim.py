@@ -10,7 +10,6 @@ the first step ``Sim.out`` holds the spawn state (the standing pose).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import mujoco

@@ -3,7 +3,6 @@ model (CasADi, codegen) for the 20 coordinates' CoM, finite differences for the 
 weight for the contact forces."""
 import json
 
-import mujoco
 import numpy as np
 import pytest
 

@@ -6,7 +6,6 @@ import os
 import subprocess
 import sys
 
-import mujoco
 import numpy as np
 import pytest
 
