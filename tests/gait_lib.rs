@@ -104,7 +104,8 @@ fn grid_is_built_sorted_and_1d_when_vy_is_constant() {
     validate(&lib).unwrap();
     // a 2x2 grid with one point missing is refused
     let g = vec![gait(vec![0.0, 0.0], 0.4, 1.0), gait(vec![1.0, 0.0], 0.4, 1.0), gait(vec![0.0, 1.0], 0.4, 1.0)];
-    assert!(grid_gaits(g).unwrap_err().contains("do not fill"));
+    let e = grid_gaits(g).unwrap_err();
+    assert!(e.contains("not a grid") && e.contains("1 missing, e.g. (vx, vy) = (1, 1)"), "{e}");
 }
 
 #[test]

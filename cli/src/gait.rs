@@ -3,7 +3,7 @@
 //! example, one match arm.
 use clap::{Args as ClapArgs, Subcommand};
 use mtc_tools::error::{Error, Result};
-use mtc_tools::gait::import::{import, Format};
+use mtc_tools::gait::import::{import, Format, Options};
 use mtc_tools::gait::samples::{fit_library, SamplesFile, SAMPLES_FORMAT};
 use mtc_tools::gait::validate::{from_value_with_path, parse_json};
 use mtc_tools::gait::{GaitLibrary, Provenance, Stance, Terrain};
@@ -11,6 +11,7 @@ use mtc_tools::project::write_atomic;
 use std::path::{Path, PathBuf};
 
 mod eval;
+mod merge;
 mod plot;
 mod show;
 
@@ -24,21 +25,45 @@ pub struct Args {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Import a FROST gait file (.mat raw results or output library, Caltech .yaml) to mtc-gait/1 JSON.
-    #[command(after_help = "Example:\n  mtc gait import ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --terrain flat -o /tmp/umich.json")]
+    /// Import FROST / Caltech gait files (.mat libraries, single solutions, split libraries, .yaml) to mtc-gait/1 JSON.
+    #[command(after_help = "Layouts (detected from the content; --format overrides): frost-mat (GaitLibrary), \
+frost-solution-mat (loose params/states/tspan), frost-output-mat (GaitLibrary_output, flat or grid arrays), \
+frost-output-split (several files), caltech-yaml, caltech-nested-mat (nested_lib), caltech-lib-mat (lib). \
+See docs/gait-format.md.
+
+Examples:
+  mtc gait import ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --terrain flat -o /tmp/umich.json
+  mtc gait import 05dms.mat -o /tmp/v05.json                      (speed from the name: 0.5 m/s)
+  mtc gait import solution.mat --velocity 0.5,0.1 -o /tmp/v05.json
+  mtc gait import GaitLibrary_RightStance_HAlpha.mat GaitLibrary_LeftStance_HAlpha.mat \\
+      GaitLibrary_ct.mat GaitLibrary_Velocity.mat --slice height=0.85 -o /tmp/h085.json")]
     Import {
-        /// The source file (.mat or .yaml); the format is detected from its content.
-        file: PathBuf,
-        /// Override detection: frost-mat, frost-output-mat or caltech-yaml.
+        /// The source file(s): one .mat or .yaml, or the parts of a library split across files.
+        #[arg(required = true, num_args = 1..)]
+        files: Vec<PathBuf>,
+        /// Override detection: frost-mat, frost-solution-mat, frost-output-mat, frost-output-split, caltech-yaml, caltech-nested-mat or caltech-lib-mat.
         #[arg(long, value_parser = Format::parse)]
         format: Option<Format>,
         /// Terrain the gaits are for (flat, march, incline:DEG, stairs:RISExRUN); default unknown.
         #[arg(long, value_parser = Terrain::parse_spec)]
         terrain: Option<Terrain>,
+        /// Commanded velocity VX[,VY] (m/s) of a single solution that does not carry its speed.
+        #[arg(long, value_parser = parse_velocity, allow_hyphen_values = true)]
+        velocity: Option<Velocity>,
+        /// Import the slice NAME=VALUE of a grid with extra axes (e.g. height=0.85, metres), linear between grid values.
+        #[arg(long, value_parser = parse_slice)]
+        slice: Vec<(String, f64)>,
         /// Output mtc-gait/1 JSON (written atomically; nothing is written on error).
         #[arg(short, long)]
         out: PathBuf,
     },
+    /// Merge gait libraries (e.g. single gaits imported with --velocity) into one grid library.
+    #[command(after_help = "Refuses two gaits at one velocity, grid holes, and differing outputs, degrees or terrains.
+
+Example:
+  mtc gait import 00dms.mat -o /tmp/v00.json && mtc gait import 05dms.mat -o /tmp/v05.json
+  mtc gait merge /tmp/v00.json /tmp/v05.json --terrain flat -o /tmp/walk.json")]
+    Merge(merge::MergeArgs),
     /// Print a library's tables: terrain, step time, degree, outputs, grid, fit residuals.
     #[command(after_help = "Example:\n  mtc gait show /tmp/umich.json\n  mtc gait show /tmp/caltech.json --gait 85\n  mtc gait show /tmp/umich.json --json")]
     Show {
@@ -91,7 +116,10 @@ enum Cmd {
 
 pub fn run(a: Args) -> Result<()> {
     match a.cmd {
-        Cmd::Import { file, format, terrain, out } => import_cmd(&file, format, terrain, &out),
+        Cmd::Import { files, format, terrain, velocity, slice, out } => {
+            import_cmd(&files, &Options { format, terrain, velocity: velocity.map(|v| v.0), slice }, &out)
+        }
+        Cmd::Merge(m) => merge::run(m),
         Cmd::Show { file, json, gait, all } => show::show(&file, json, gait, all),
         Cmd::Fit { file, degree, fix_ends, terrain, out } => fit_cmd(&file, degree, fix_ends, terrain, &out),
         Cmd::Eval(e) => eval::run(e),
@@ -108,16 +136,19 @@ pub fn write_library(lib: &GaitLibrary, out: &Path) -> Result<()> {
     write_atomic(out, (text + "\n").as_bytes())
 }
 
-fn import_cmd(file: &Path, format: Option<Format>, terrain: Option<Terrain>, out: &Path) -> Result<()> {
+fn import_cmd(files: &[PathBuf], o: &Options, out: &Path) -> Result<()> {
     let t = std::time::Instant::now();
-    let lib = import(file, format, terrain)?;
+    let lib = import(files, o)?;
     let dt = t.elapsed();
     write_library(&lib, out)?;
+    let grid = lib.grid.axes.iter().map(|a| format!("{} {}", a.values.len(), a.name)).collect::<Vec<_>>().join(" x ");
+    let notes = lib.provenance.tool.split_once("; ").map(|(_, n)| format!(" [{n}]")).unwrap_or_default();
     eprintln!(
-        "mtc gait import: {} ({}): {} gait(s), {} outputs, degree {}, imported in {:.1} ms -> {}",
-        file.display(),
+        "mtc gait import: {} ({}{notes}): {} gait(s) on {}, {} outputs, degree {}, imported in {:.1} ms -> {}",
+        files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(" + "),
         lib.provenance.source_format,
         lib.gaits.len(),
+        if grid.is_empty() { "no grid".to_string() } else { grid },
         lib.gaits[0].right.outputs.len(),
         lib.gaits[0].bezier_degree,
         dt.as_secs_f64() * 1e3,
@@ -185,6 +216,17 @@ pub fn parse_stance(s: &str) -> std::result::Result<Stance, String> {
 /// A `--velocity VX[,VY]` value (m/s).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Velocity(pub Vec<f64>);
+
+/// Parses `NAME=VALUE` (a `--slice`).
+pub fn parse_slice(s: &str) -> std::result::Result<(String, f64), String> {
+    match s.split_once('=') {
+        Some((n, v)) if !n.trim().is_empty() => match v.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok((n.trim().to_string(), x)),
+            _ => Err(format!("slice {s:?}: VALUE must be a finite number (NAME=VALUE, e.g. height=0.85)")),
+        },
+        _ => Err(format!("slice {s:?}: expected NAME=VALUE, e.g. height=0.85")),
+    }
+}
 
 /// Parses `VX[,VY]`.
 pub fn parse_velocity(s: &str) -> std::result::Result<Velocity, String> {

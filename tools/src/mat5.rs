@@ -1,16 +1,22 @@
 //! A small reader for MATLAB level-5 MAT-files (`save -v7` and older, not the HDF5-based v7.3).
 //!
 //! Covers what gait libraries use: the 128-byte header (either byte order), data element tags
-//! including the small-element format, `miCOMPRESSED` (zlib), `miMATRIX` with array flags,
+//! including the small-element format, `miCOMPRESSED` (zlib, also streams that some MATLAB
+//! versions end without the end marker or checksum: [`inflate`]), `miMATRIX` with array flags,
 //! dimensions and name, numeric classes (double, single, int8..uint64, logical; every stored
-//! type is widened to `f64`), char arrays, cell arrays and struct arrays. Sparse, complex,
-//! object and function-handle arrays are read as [`Value::Unsupported`] so that a file holding
-//! one still opens; asking for its data gives a clear error.
+//! type is widened to `f64`), char arrays, cell arrays and struct arrays. MATLAB objects
+//! (`mxOBJECT_CLASS`, old-style classes such as `cfit`; `mxOPAQUE_CLASS`, classdef objects) are
+//! read as [`Value::Object`] with their class name; sparse, complex and function-handle arrays
+//! as [`Value::Unsupported`]. A file holding one still opens; asking for its data gives a clear
+//! error (for objects: "contains a MATLAB object (class cfit) ...").
 //!
 //! Data is column-major as in MATLAB: element `(i, j, k)` of a `d0 x d1 x d2` array is at
 //! `i + d0 * (j + d1 * k)`. Navigation ([`Node`]) tracks a MATLAB-style path
 //! (`GaitLibrary{1}.opt.params{3}.atime`, 1-based) for error messages.
-use std::io::Read;
+mod inflate;
+mod node;
+
+pub use node::Node;
 
 /// Array class of a numeric array (`mxDOUBLE_CLASS` ...), or logical.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,6 +45,9 @@ pub enum Value {
     Cell { dims: Vec<usize>, items: Vec<Value> },
     /// Struct array: `items[element][field]`, elements column-major.
     Struct { dims: Vec<usize>, fields: Vec<String>, items: Vec<Vec<Value>> },
+    /// A MATLAB object, which only MATLAB can decode: its class name (`cfit`, `table`...).
+    /// Opaque (classdef) objects store no dimensions; they get `[1, 1]`.
+    Object { class: String, dims: Vec<usize> },
     /// An array this reader does not decode (what it is, e.g. `sparse`, `complex double`).
     Unsupported { what: String, dims: Vec<usize> },
 }
@@ -50,6 +59,9 @@ pub struct MatFile {
     pub header: String,
     /// `(name, value)` per top-level variable.
     pub vars: Vec<(String, Value)>,
+    /// How many compressed elements ended without the zlib end marker or checksum (read
+    /// because they inflated to exactly their declared size).
+    pub unterminated_streams: usize,
 }
 
 const MI_INT8: u32 = 1;
@@ -67,6 +79,9 @@ const MI_COMPRESSED: u32 = 15;
 const MI_UTF8: u32 = 16;
 const MI_UTF16: u32 = 17;
 const MI_UTF32: u32 = 18;
+
+/// `mxOPAQUE_CLASS`: classdef (MCOS) objects.
+const MX_OPAQUE: u32 = 17;
 
 /// Nesting limit (cells in structs in cells ...), against malicious files.
 const MAX_DEPTH: usize = 64;
@@ -148,14 +163,6 @@ fn numbers(ty: u32, d: &[u8], be: bool) -> Result<Vec<f64>, String> {
     })
 }
 
-fn inflate(d: &[u8]) -> Result<Vec<u8>, String> {
-    let mut out = Vec::new();
-    flate2::read::ZlibDecoder::new(d)
-        .read_to_end(&mut out)
-        .map_err(|e| format!("corrupt or truncated compressed element: {e}"))?;
-    Ok(out)
-}
-
 /// Parses a MAT-file from its bytes. Errors are one line, without the file name.
 pub fn parse(b: &[u8]) -> Result<MatFile, String> {
     if b.is_empty() {
@@ -178,12 +185,15 @@ pub fn parse(b: &[u8]) -> Result<MatFile, String> {
     };
     let mut r = Reader { b, pos: 128, be };
     let mut vars = Vec::new();
+    let mut unterminated_streams = 0;
     while !r.at_end() {
         let at = r.pos;
         let (ty, data) = r.element()?;
         let (name, v) = match ty {
             MI_COMPRESSED => {
-                let raw = inflate(data).map_err(|e| format!("variable at byte {at}: {e}"))?;
+                let z = inflate::inflate(data, be).map_err(|e| format!("variable at byte {at}: {e}"))?;
+                unterminated_streams += usize::from(!z.complete);
+                let raw = z.data;
                 let mut inner = Reader { b: &raw, pos: 0, be };
                 let (ty2, d2) = inner.element().map_err(|e| format!("variable at byte {at} (compressed): {e}"))?;
                 if ty2 != MI_MATRIX {
@@ -196,7 +206,7 @@ pub fn parse(b: &[u8]) -> Result<MatFile, String> {
         };
         vars.push((name, v));
     }
-    Ok(MatFile { header, vars })
+    Ok(MatFile { header, vars, unterminated_streams })
 }
 
 /// Decodes the payload of one `miMATRIX` element into (name, value).
@@ -215,6 +225,19 @@ fn matrix(d: &[u8], be: bool, depth: usize) -> Result<(String, Value), String> {
     }
     let f0 = numbers(MI_UINT32, &flags[..4], be)?[0] as u32;
     let class = f0 & 0xff;
+    if class == MX_OPAQUE {
+        // no dimensions: name, type system (`MCOS`), class name, then the object's data
+        let mut s = [String::new(), String::new(), String::new()];
+        for (k, what) in ["name", "type system", "class name"].iter().enumerate() {
+            let (ty, b) = r.element().map_err(|e| format!("MATLAB object: {what}: {e}"))?;
+            if ty != MI_INT8 && ty != MI_UINT8 {
+                return Err(format!("MATLAB object: {what} missing"));
+            }
+            s[k] = String::from_utf8_lossy(b).to_string();
+        }
+        let [name, _, class] = s;
+        return Ok((name, Value::Object { class, dims: vec![1, 1] }));
+    }
     let complex = f0 & 0x0800 != 0;
     let logical = f0 & 0x0200 != 0;
     let (ty, dd) = r.element()?;
@@ -270,7 +293,13 @@ fn matrix(d: &[u8], be: bool, depth: usize) -> Result<(String, Value), String> {
             }
             Value::Struct { dims, fields, items }
         }
-        3 => Value::Unsupported { what: "object".into(), dims },
+        3 => {
+            let (ty, cn) = r.element().map_err(|e| ctx(format!("MATLAB object: class name: {e}")))?;
+            if ty != MI_INT8 && ty != MI_UINT8 {
+                return Err(ctx("MATLAB object: class name missing".into()));
+            }
+            Value::Object { class: String::from_utf8_lossy(cn).to_string(), dims }
+        }
         4 => {
             let (ty, cd) = if n == 0 && r.at_end() { (MI_UINT16, &[][..]) } else { r.element().map_err(ctx)? };
             let text = match ty {
@@ -326,6 +355,7 @@ impl Value {
             | Value::Char { dims, .. }
             | Value::Cell { dims, .. }
             | Value::Struct { dims, .. }
+            | Value::Object { dims, .. }
             | Value::Unsupported { dims, .. } => dims,
         }
     }
@@ -338,6 +368,7 @@ impl Value {
             Value::Char { .. } => "char".into(),
             Value::Cell { .. } => "cell".into(),
             Value::Struct { .. } => "struct".into(),
+            Value::Object { class, .. } => format!("MATLAB object of class {class}"),
             Value::Unsupported { what, .. } => format!("{what} (unsupported)"),
         };
         format!("{k} {d}")
@@ -349,78 +380,48 @@ impl MatFile {
     pub fn var(&self, name: &str) -> Option<Node<'_>> {
         self.vars.iter().find(|(n, _)| n == name).map(|(n, v)| Node { v, path: n.clone() })
     }
-}
 
-/// A value and its MATLAB-style path, for navigation with clear errors.
-#[derive(Debug, Clone)]
-pub struct Node<'a> {
-    /// The value.
-    pub v: &'a Value,
-    /// Path from the top-level variable, e.g. `GaitLibrary{2}.opt.params{1}.atime`.
-    pub path: String,
-}
-
-impl<'a> Node<'a> {
-    fn err(&self, msg: impl std::fmt::Display) -> String {
-        format!("{}: {msg}", self.path)
-    }
-
-    /// Field `name` of element 1 of a struct (a 1x1 struct, or the first of an array).
-    pub fn field(&self, name: &str) -> Result<Node<'a>, String> {
-        match self.v {
-            Value::Struct { fields, items, .. } => {
-                let k = fields
-                    .iter()
-                    .position(|f| f == name)
-                    .ok_or_else(|| self.err(format!("no field {name:?} (fields: {})", fields.join(", "))))?;
-                let first = items.first().ok_or_else(|| self.err("empty struct array"))?;
-                Ok(Node { v: &first[k], path: format!("{}.{name}", self.path) })
-            }
-            other => Err(self.err(format!("expected a struct with field {name:?}, found {}", other.describe()))),
-        }
-    }
-
-    /// Cell element `i` (0-based here, shown 1-based in paths), column-major.
-    pub fn cell(&self, i: usize) -> Result<Node<'a>, String> {
-        match self.v {
-            Value::Cell { items, .. } => items
-                .get(i)
-                .map(|v| Node { v, path: format!("{}{{{}}}", self.path, i + 1) })
-                .ok_or_else(|| self.err(format!("cell index {} out of range (has {})", i + 1, items.len()))),
-            other => Err(self.err(format!("expected a cell array, found {}", other.describe()))),
-        }
-    }
-
-    /// Number of elements (cells, struct elements, numbers).
-    pub fn len(&self) -> usize {
-        self.v.dims().iter().product()
-    }
-
-    /// True when the array has no elements.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Numeric data (column-major) with its dimensions; rejects non-numeric and non-finite data.
-    pub fn numbers(&self) -> Result<(&'a [usize], &'a [f64]), String> {
-        match self.v {
-            Value::Numeric { dims, data, .. } => {
-                if let Some(k) = data.iter().position(|x| !x.is_finite()) {
-                    return Err(self.err(format!("element {} is {}", k + 1, data[k])));
+    /// Every MATLAB object in the file, at any depth: `(path, class)` in file order
+    /// (MATLAB's unnamed `__function_workspace__` variable is not searched).
+    pub fn objects(&self) -> Vec<(String, String)> {
+        fn walk(v: &Value, path: String, out: &mut Vec<(String, String)>) {
+            match v {
+                Value::Object { class, .. } => out.push((path, class.clone())),
+                Value::Cell { dims, items } => {
+                    for (i, x) in items.iter().enumerate() {
+                        walk(x, format!("{path}{{{}}}", node::subscript(dims, i)), out);
+                    }
                 }
-                Ok((dims, data))
+                Value::Struct { dims, fields, items } => {
+                    for (i, row) in items.iter().enumerate() {
+                        let p = if items.len() == 1 { path.clone() } else { format!("{path}({})", node::subscript(dims, i)) };
+                        for (f, x) in fields.iter().zip(row) {
+                            walk(x, format!("{p}.{f}"), out);
+                        }
+                    }
+                }
+                _ => {}
             }
-            other => Err(self.err(format!("expected a numeric array, found {}", other.describe()))),
         }
+        let mut out = Vec::new();
+        for (n, v) in self.vars.iter().filter(|(n, _)| !n.is_empty()) {
+            walk(v, n.clone(), &mut out);
+        }
+        out
     }
+}
 
-    /// Numeric data that must have exactly `n` elements (any shape).
-    pub fn vector(&self, n: usize) -> Result<&'a [f64], String> {
-        let (dims, d) = self.numbers()?;
-        if d.len() != n {
-            let ds = dims.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("x");
-            return Err(self.err(format!("expected {n} values, found {} ({ds})", d.len())));
+/// The refusal for MATLAB objects: `contains MATLAB objects (class cfit, table), which only ...`.
+pub fn objects_message(classes: &[&str]) -> String {
+    let mut seen: Vec<&str> = Vec::new();
+    for &x in classes {
+        if !seen.contains(&x) {
+            seen.push(x);
         }
-        Ok(d)
     }
+    format!(
+        "contains MATLAB objects (class {}), which only MATLAB can open: convert them to plain arrays in MATLAB \
+         (for a cfit: coeffvalues) and save again with save(..., '-v7')",
+        seen.join(", ")
+    )
 }

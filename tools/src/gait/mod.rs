@@ -7,7 +7,8 @@
 //!
 //! - [`format`]: the data model; [`terrain`]: terrain spec strings and ground geometry.
 //! - [`validate`]: loading with shape/NaN/monotonicity checks.
-//! - [`import`]: FROST `.mat` and Caltech YAML importers; [`relabel`]: left from right stance.
+//! - [`import`]: FROST `.mat` and Caltech YAML / MAT importers; [`relabel`]: left from right
+//!   stance; [`merge`]: one grid library from several files (`mtc gait merge`).
 //! - [`samples`]: the `mtc-samples/1` input of `mtc gait fit`.
 //! - [`eval`]: allocation-free evaluation across the velocity grid for the runtime.
 //! - Design without MATLAB: [`orbit`] (periodic ALIP orbit), [`template`] (designed outputs,
@@ -15,6 +16,7 @@
 pub mod eval;
 pub mod format;
 pub mod import;
+pub mod merge;
 pub mod orbit;
 pub mod relabel;
 pub mod samples;

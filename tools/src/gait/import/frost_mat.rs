@@ -8,10 +8,15 @@
 //! `params.ptime` = `[tf; t0]` (flipped `[t0; tf]` is accepted); `tspan` 1xN sample times;
 //! `states.x`, `states.dx` 22xN (one column per time) become [`Samples`].
 //!
+//! The phase comes from `ptime`; `tspan` only gives the samples. The two may differ slightly
+//! (single solutions with tf 0.40010 in `ptime` and 0.40000 at the end of `tspan`); more than
+//! 1% of the step is refused. [`solution`] reads one solution from its `params`, `tspan`,
+//! `states` (also for [`super::frost_solution_mat`], where they are loose variables).
+//!
 //! Output names (the rows of `atime`, the source's joint outputs, left leg then right):
 //! [`OUTPUTS`].
-use super::{complete_pair, grid_gaits, library, phase_from_range, rows_col_major, source_domain};
-use crate::gait::{Domain, Gait, GaitLibrary, Samples, Stance};
+use super::{complete_pair, phase_from_range, rows_col_major, source_domain, Points};
+use crate::gait::{Domain, Gait, Samples, Stance};
 use crate::mat5::{MatFile, Node};
 
 /// The 10 joint outputs of `atime`, in row order.
@@ -29,7 +34,7 @@ pub const OUTPUTS: [&str; 10] = [
 ];
 
 /// Imports the MAT-file's `GaitLibrary`. Errors name the MATLAB path of the bad field.
-pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
+pub fn import(m: &MatFile) -> Result<Points, String> {
     let lib = m.var("GaitLibrary").ok_or("no variable GaitLibrary")?;
     if lib.is_empty() {
         return Err("GaitLibrary: empty".into());
@@ -38,14 +43,18 @@ pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
     for k in 0..lib.len() {
         gaits.push(gait(&lib.cell(k)?)?);
     }
-    let (grid, gaits) = grid_gaits(gaits)?;
-    Ok(library(grid, gaits))
+    Ok(Points::new(&["vx", "vy"], gaits, "GaitLibrary"))
 }
 
 fn gait(e: &Node) -> Result<Gait, String> {
     let velocity = e.field("velocity")?.vector(2)?.to_vec();
     let opt = e.field("opt")?;
-    let (params, tspan, states) = (opt.field("params")?, opt.field("tspan")?, opt.field("states")?);
+    solution(&opt.field("params")?, &opt.field("tspan")?, &opt.field("states")?, velocity)
+}
+
+/// One FROST solution: `params`, `tspan`, `states` cells of 4 phases (or 2: right stance only),
+/// at `velocity` (the gait's coordinates).
+pub fn solution(params: &Node, tspan: &Node, states: &Node, velocity: Vec<f64>) -> Result<Gait, String> {
     let nph = params.len();
     if nph != 2 && nph != 4 {
         return Err(format!("{}: expected 4 phases (or 2), found {nph}", params.path));
@@ -57,7 +66,16 @@ fn gait(e: &Node) -> Result<Gait, String> {
         let coefficients = rows_col_major(a, OUTPUTS.len()).map_err(|e| format!("{}: {e}", atime.path))?;
         let pt = p.field("ptime")?;
         let phase = phase_from_range(pt.vector(2)?).map_err(|e| format!("{}: {e}", pt.path))?;
-        let samples = samples(&tspan.cell(k)?, &states.cell(k)?)?;
+        let ts = tspan.cell(k)?;
+        let samples = samples(&ts, &states.cell(k)?)?;
+        let (first, last) = (samples.t.first().copied().unwrap_or(phase.t0), samples.t.last().copied().unwrap_or(phase.tf));
+        let step = phase.tf - phase.t0;
+        if (first - phase.t0).abs() > 0.01 * step || (last - phase.tf).abs() > 0.01 * step {
+            return Err(format!(
+                "{}: {first}..{last} differs from {}'s range {}..{} by more than 1% of the step",
+                ts.path, pt.path, phase.t0, phase.tf
+            ));
+        }
         let mut d = source_domain(stance, &OUTPUTS, coefficients);
         d.samples = Some(samples);
         Ok((d, phase))

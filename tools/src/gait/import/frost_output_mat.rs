@@ -1,14 +1,26 @@
-//! Output-space FROST libraries (UMich `GaitLibrary_output_v1.mat`).
+//! Output-space FROST libraries (UMich `GaitLibrary_output_v1.mat` and its grid-array and
+//! split-file variants, see [`super::frost_output_split`]).
 //!
-//! Layout: `GaitLibrary_output.RightStance.HAlpha` and `.LeftStance.HAlpha`, each
-//! `G x n_out x (M+1)` (gait x output x coefficient, MATLAB column-major); `Velocity` 2xG
-//! (`[vx; vy]` per gait); `ct` 1xG = 1 / step time. Phase: `tau = t * ct`, t0 = 0, tf = 1/ct.
-//! Either stance may be missing; it is then made by relabeling.
+//! Layout: `GaitLibrary_output.RightStance.HAlpha` and `.LeftStance.HAlpha`; `Velocity`;
+//! `ct` = 1 / step time (phase `tau = t * ct`, t0 = 0, tf = 1/ct), either at the top or only
+//! per stance (`RightStance.ct`, `LeftStance.ct`, which must agree). The gaits form an array of
+//! grid dimensions `n1 x n2 ...` (a flat list G, or e.g. 31x15, or 11x11x11), MATLAB
+//! column-major:
+//! - `Velocity` is `R x n1 x n2 ...` with R = 2 (`[vx; vy]` per gait, m/s) or 3
+//!   (`[vx; vy; height]`, height in m);
+//! - `HAlpha` is `n1 x n2 ... x 10 x (M+1)` (gait x output x coefficient) or
+//!   `n1 x n2 ... x 10(M+1)` (each gait's 10 x (M+1) matrix column-major), the same memory;
+//! - `ct` has one value per gait, any shape.
+//!
+//! Gaits are then gridded by their velocity values, so axes stored in descending order (the vy
+//! of some files) come out increasing. A missing stance is the other one at the mirrored
+//! velocity `(vx, -vy)`, relabeled.
 //!
 //! Output names (rows per leg, left leg then right): [`OUTPUTS`].
-use super::{complete_pair, gait, grid_gaits, library, source_domain};
-use crate::gait::{Domain, GaitLibrary, Phase, Stance};
-use crate::mat5::MatFile;
+use super::{gait, source_domain, Points};
+use crate::gait::relabel::relabel;
+use crate::gait::{Domain, Phase, Stance};
+use crate::mat5::{MatFile, Node};
 
 /// The 10 outputs of `HAlpha`, in order.
 pub const OUTPUTS: [&str; 10] = [
@@ -24,53 +36,154 @@ pub const OUTPUTS: [&str; 10] = [
     "right_toe",
 ];
 
+/// One numeric array and where it came from (`GaitLibrary_output.ct`, `x_ct.mat: ct`).
+pub struct Arr<'a> {
+    /// Source path for messages.
+    pub path: String,
+    /// MATLAB dimensions.
+    pub dims: &'a [usize],
+    /// Column-major data, finite.
+    pub data: &'a [f64],
+}
+
+impl<'a> Arr<'a> {
+    /// The numeric array at `n` (finite values only).
+    pub fn of(n: &Node<'a>) -> Result<Arr<'a>, String> {
+        let (dims, data) = n.numbers()?;
+        Ok(Arr { path: n.path.clone(), dims, data })
+    }
+}
+
+/// The arrays of an output library, wherever they were read from.
+pub struct Arrays<'a> {
+    /// `Velocity`, `R x grid`.
+    pub velocity: Arr<'a>,
+    /// `ct`: one array, or one per stance (right, left) that must agree.
+    pub ct: Vec<Arr<'a>>,
+    /// `RightStance.HAlpha`, when given.
+    pub right: Option<Arr<'a>>,
+    /// `LeftStance.HAlpha`, when given.
+    pub left: Option<Arr<'a>>,
+}
+
+fn dims_str(d: &[usize]) -> String {
+    d.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("x")
+}
+
 /// Imports `GaitLibrary_output`. Errors name the MATLAB path of the bad field.
-pub fn import(m: &MatFile) -> Result<GaitLibrary, String> {
+pub fn import(m: &MatFile) -> Result<Points, String> {
     let lib = m.var("GaitLibrary_output").ok_or("no variable GaitLibrary_output")?;
-    let vel = lib.field("Velocity")?;
-    let (vdims, v) = vel.numbers()?;
-    if vdims.len() != 2 || vdims[0] != 2 || vdims[1] == 0 {
-        return Err(format!("{}: expected 2xG (vx; vy per gait), found dims {vdims:?}", vel.path));
-    }
-    let g = vdims[1];
-    let ct = lib.field("ct")?;
-    let ct = ct.vector(g).map_err(|e| format!("{e} (one per gait)"))?.to_vec();
-    if let Some(k) = ct.iter().position(|c| *c <= 0.0) {
-        return Err(format!("GaitLibrary_output.ct: element {} is {} (1/step time must be > 0)", k + 1, ct[k]));
-    }
-    type Side<'a> = Option<(String, Vec<usize>, &'a [f64])>;
-    let side = |name: &str| -> Result<Side, String> {
-        let has = matches!(lib.v, crate::mat5::Value::Struct { fields, .. } if fields.iter().any(|f| f == name));
-        if !has {
-            return Ok(None);
-        }
-        let h = lib.field(name)?.field("HAlpha")?;
-        let (dims, data) = h.numbers()?;
-        if dims.len() != 3 || dims[0] != g || dims[1] != OUTPUTS.len() || dims[2] < 1 {
-            return Err(format!("{}: expected {g}x{}x(M+1) (gait x output x coefficient), found dims {dims:?}", h.path, OUTPUTS.len()));
-        }
-        Ok(Some((h.path.clone(), dims.to_vec(), data)))
-    };
+    let velocity = Arr::of(&lib.field("Velocity")?)?;
+    let side = |name: &str| -> Result<Option<Node>, String> { if lib.has_field(name) { Ok(Some(lib.field(name)?)) } else { Ok(None) } };
     let (rs, ls) = (side("RightStance")?, side("LeftStance")?);
-    if let (Some((_, a, _)), Some((lp, b, _))) = (&rs, &ls) {
-        if a != b {
-            return Err(format!("{lp}: dims {b:?} differ from RightStance's {a:?}"));
+    let ct = if lib.has_field("ct") {
+        vec![Arr::of(&lib.field("ct")?)?]
+    } else {
+        let per: Vec<&Node> = [&rs, &ls].into_iter().flatten().filter(|s| s.has_field("ct")).collect();
+        if per.is_empty() {
+            return Err("GaitLibrary_output: no field \"ct\" (1/step time), neither at the top nor as RightStance.ct / LeftStance.ct".into());
+        }
+        per.iter().map(|s| Arr::of(&s.field("ct")?)).collect::<Result<_, _>>()?
+    };
+    fn h<'a>(s: &Option<Node<'a>>) -> Result<Option<Arr<'a>>, String> {
+        s.as_ref().map(|s| Arr::of(&s.field("HAlpha")?)).transpose()
+    }
+    let (right, left) = (h(&rs)?, h(&ls)?);
+    if right.is_none() && left.is_none() {
+        return Err("GaitLibrary_output: neither RightStance nor LeftStance given".into());
+    }
+    points(&Arrays { velocity, ct, right, left }, "GaitLibrary_output")
+}
+
+/// Gaits from the arrays (see the module docs for their shapes).
+pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
+    let vd = a.velocity.dims;
+    if vd.len() < 2 || !(vd[0] == 2 || vd[0] == 3) || vd[1..].iter().any(|d| *d == 0) {
+        return Err(format!(
+            "{}: expected 2xG, 2 x n1 x n2 ... ([vx; vy] per gait) or 3 x ... ([vx; vy; height]), found dims {vd:?}",
+            a.velocity.path
+        ));
+    }
+    let rows = vd[0];
+    let grid = &vd[1..];
+    let g: usize = grid.iter().product();
+    let names: &[&str] = if rows == 2 { &["vx", "vy"] } else { &["vx", "vy", "height"] };
+    // step time per gait, from ct (one per gait)
+    for c in &a.ct {
+        if c.data.len() != g {
+            return Err(format!("{}: expected {g} values (one per gait, {}), found {} ({})", c.path, dims_str(grid), c.data.len(), dims_str(c.dims)));
+        }
+        if let Some(k) = c.data.iter().position(|x| *x <= 0.0) {
+            return Err(format!("{}: element {} is {} (1/step time must be > 0)", c.path, k + 1, c.data[k]));
         }
     }
-    let domain = |s: &Side, stance: Stance, k: usize| -> Option<Domain> {
-        s.as_ref().map(|(_, dims, data)| {
-            let (gn, no, nc) = (dims[0], dims[1], dims[2]);
-            let coefficients = (0..no).map(|i| (0..nc).map(|j| data[k + gn * (i + no * j)]).collect()).collect();
+    if let [r, l] = &a.ct[..] {
+        if let Some(k) = (0..g).find(|&k| (r.data[k] - l.data[k]).abs() > 1e-9 * r.data[k].abs().max(1.0)) {
+            return Err(format!("{}: element {k1} is {}, but {} element {k1} is {} (both stances need the same step time)", l.path, l.data[k], r.path, r.data[k], k1 = k + 1));
+        }
+    }
+    let ct = a.ct[0].data;
+    let n_out = OUTPUTS.len();
+    let coef = |h: &Arr| -> Result<usize, String> {
+        let d = h.dims;
+        let want = format!("{}x{n_out}x(M+1) (gait x output x coefficient) or {}x{n_out}(M+1)", dims_str(grid), dims_str(grid));
+        let bad = || format!("{}: expected {want}, found dims {d:?}", h.path);
+        if d.len() < grid.len() + 1 || d[..grid.len()] != *grid {
+            return Err(bad());
+        }
+        match d[grid.len()..] {
+            [o, c] if o == n_out && c >= 1 => Ok(c),
+            [oc] if oc >= n_out && oc % n_out == 0 => Ok(oc / n_out),
+            _ => Err(bad()),
+        }
+    };
+    let (nc_r, nc_l) = (a.right.as_ref().map(coef).transpose()?, a.left.as_ref().map(coef).transpose()?);
+    if let (Some(r), Some(l), Some(lp)) = (nc_r, nc_l, a.left.as_ref()) {
+        if r != l {
+            return Err(format!("{}: dims {:?} differ from RightStance's {:?}", lp.path, lp.dims, a.right.as_ref().map(|x| x.dims).unwrap_or(&[])));
+        }
+    }
+    let domain = |h: &Option<Arr>, stance: Stance, k: usize| -> Option<Domain> {
+        h.as_ref().map(|h| {
+            let nc = h.data.len() / (g * n_out);
+            let coefficients = (0..n_out).map(|i| (0..nc).map(|j| h.data[k + g * (i + n_out * j)]).collect()).collect();
             source_domain(stance, &OUTPUTS, coefficients)
+        })
+    };
+    let v = |k: usize| -> Vec<f64> { a.velocity.data[rows * k..rows * (k + 1)].to_vec() };
+    // the mirrored point (vx, -vy, same height), for a missing stance
+    let mirror = |k: usize| -> Option<usize> {
+        let p = v(k);
+        (0..g).find(|&j| {
+            let q = v(j);
+            (q[0] - p[0]).abs() < 1e-9 && (q[1] + p[1]).abs() < 1e-9 && q[2..].iter().zip(&p[2..]).all(|(x, y)| (x - y).abs() < 1e-9)
         })
     };
     let mut gaits = Vec::with_capacity(g);
     for k in 0..g {
-        let (right, left) = complete_pair(domain(&rs, Stance::Right, k), domain(&ls, Stance::Left, k))
-            .map_err(|e| format!("GaitLibrary_output: {e}"))?;
+        let (right, left) = match (domain(&a.right, Stance::Right, k), domain(&a.left, Stance::Left, k)) {
+            (Some(r), Some(l)) => (r, l),
+            (r, l) => {
+                let have_right = r.is_some();
+                let j = mirror(k).ok_or_else(|| {
+                    format!(
+                        "{}: {} stance missing and no gait at the mirrored velocity of {:?} to relabel",
+                        a.velocity.path,
+                        if have_right { "left" } else { "right" },
+                        v(k)
+                    )
+                })?;
+                let src = if have_right { domain(&a.right, Stance::Right, j) } else { domain(&a.left, Stance::Left, j) };
+                let m = relabel(&src.ok_or("no stance")?).map_err(|e| format!("{origin}: {e}"))?;
+                if have_right {
+                    (r.ok_or("no stance")?, m)
+                } else {
+                    (m, l.ok_or("no stance")?)
+                }
+            }
+        };
         let step = 1.0 / ct[k];
-        gaits.push(gait(vec![v[2 * k], v[2 * k + 1]], Phase { variable: "time".into(), t0: 0.0, tf: step }, right, left));
+        gaits.push(gait(v(k), Phase { variable: "time".into(), t0: 0.0, tf: step }, right, left));
     }
-    let (grid, gaits) = grid_gaits(gaits)?;
-    Ok(library(grid, gaits))
+    Ok(Points::new(names, gaits, &a.velocity.path))
 }

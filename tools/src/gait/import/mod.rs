@@ -1,39 +1,66 @@
 //! Importers from the gait files Cassie users have (see `docs/gait-format.md`, "Importers"):
 //!
 //! - [`frost_mat`]: raw FROST optimization results, MATLAB v5 (UMich `GaitLibrary_v1.mat`).
-//! - [`frost_output_mat`]: output-space libraries, MATLAB v5 (UMich `GaitLibrary_output_v1.mat`).
-//! - [`caltech_yaml`]: the Caltech YAML library (`20200927.yaml`).
+//! - [`frost_solution_mat`]: one FROST solution saved as loose variables (`00dms.mat`).
+//! - [`frost_output_mat`]: output-space libraries, flat or as grid arrays (UMich
+//!   `GaitLibrary_output_v1.mat`); [`frost_output_split`]: the same split across files.
+//! - [`caltech_yaml`]: the Caltech YAML library (`20200927.yaml`); [`caltech_mat`]: Caltech
+//!   libraries saved as MAT (`nested_lib`, and the older 1-D `lib`); shared: [`caltech`].
 //!
-//! Each keeps its source's own output names, converts FROST's phase range `p = [tf, t0]` (or the
-//! flipped `[t0, tf]`) to [`Phase`], reads coefficient vectors column-major, and makes a missing
-//! stance side by [`relabel`](super::relabel::relabel).
-use super::{relabel::relabel, Axis, Domain, Gait, GaitLibrary, Grid, Phase, Provenance, Stance, Terrain, FORMAT};
+//! Each importer keeps its source's own output names, converts FROST's phase range
+//! `p = [tf, t0]` (or the flipped `[t0, tf]`) to [`Phase`], reads coefficient vectors
+//! column-major, makes a missing stance side by [`relabel`](super::relabel::relabel), and
+//! returns [`Points`]: gaits with their coordinates (`vx`, `vy`, maybe `height`). [`import`]
+//! puts them on a grid ([`grid`]), slices extra axes (`--slice height=0.85`), validates, and
+//! records provenance.
+use super::{relabel::relabel, Domain, Gait, GaitLibrary, Grid, Phase, Provenance, Stance, Terrain, FORMAT};
 use crate::error::{Error, Result};
+use crate::mat5::MatFile;
 use sha2::{Digest, Sha256};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+pub mod caltech;
+pub mod caltech_mat;
 pub mod caltech_yaml;
 pub mod frost_mat;
 pub mod frost_output_mat;
+pub mod frost_output_split;
+pub mod frost_solution_mat;
+pub mod grid;
 
 /// Version of the importers, recorded in provenance.
 pub const IMPORTER_VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// A source format.
+/// A source format (layout).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// Raw FROST results (`GaitLibrary` cell of `{opt, velocity}`).
     FrostMat,
-    /// Output-space library (`GaitLibrary_output` with `RightStance.HAlpha`...).
+    /// One FROST solution as loose variables (`params`, `states`, `tspan`).
+    FrostSolutionMat,
+    /// Output-space library (`GaitLibrary_output` with `RightStance.HAlpha`...), flat or grid arrays.
     FrostOutputMat,
+    /// Output-space library split across files (`..._RightStance_HAlpha.mat`, `..._ct.mat`, ...).
+    FrostOutputSplit,
     /// Caltech YAML (`domain` grid of `{vd_x, vd_y, right, left}`).
     CaltechYaml,
+    /// Caltech MAT (`nested_lib` cell grid of `{vd_x, vd_y, right, left}`).
+    CaltechNestedMat,
+    /// Older Caltech MAT (`lib` rows `[vd_x, vd_y, coefficients]`, right stance only).
+    CaltechLibMat,
 }
 
 impl Format {
     /// Every format, with its command-line name.
-    pub const ALL: [(Format, &'static str); 3] =
-        [(Format::FrostMat, "frost-mat"), (Format::FrostOutputMat, "frost-output-mat"), (Format::CaltechYaml, "caltech-yaml")];
+    pub const ALL: [(Format, &'static str); 7] = [
+        (Format::FrostMat, "frost-mat"),
+        (Format::FrostSolutionMat, "frost-solution-mat"),
+        (Format::FrostOutputMat, "frost-output-mat"),
+        (Format::FrostOutputSplit, "frost-output-split"),
+        (Format::CaltechYaml, "caltech-yaml"),
+        (Format::CaltechNestedMat, "caltech-nested-mat"),
+        (Format::CaltechLibMat, "caltech-lib-mat"),
+    ];
 
     /// The command-line name (`frost-mat` ...).
     pub fn name(self) -> &'static str {
@@ -43,24 +70,84 @@ impl Format {
     /// Parses a command-line name.
     pub fn parse(s: &str) -> std::result::Result<Format, String> {
         Format::ALL.iter().find(|(_, n)| *n == s).map(|(f, _)| *f).ok_or_else(|| {
-            format!("unknown format {s:?} (expected frost-mat, frost-output-mat or caltech-yaml)")
+            let all = Format::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>().join(", ");
+            format!("unknown format {s:?} (expected one of {all})")
         })
     }
 }
 
-/// Guesses the format from the content (MAT header and variable names, else YAML with `domain`).
-/// `mat` is the parsed MAT-file when the bytes are one.
-fn detect(bytes: &[u8], mat: Option<&crate::mat5::MatFile>) -> std::result::Result<Format, String> {
+/// The MAT-file variables that identify each single-file MAT layout, in detection order.
+const MAT_LAYOUTS: [(&str, Format); 4] = [
+    ("GaitLibrary_output", Format::FrostOutputMat),
+    ("GaitLibrary", Format::FrostMat),
+    ("nested_lib", Format::CaltechNestedMat),
+    ("lib", Format::CaltechLibMat),
+];
+
+/// Variables of a loose single solution.
+const SOLUTION_VARS: [&str; 3] = ["params", "states", "tspan"];
+
+/// What an importer read: gaits whose `velocity` holds one coordinate per name in `names`
+/// (`vx`, `vy` in m/s; `height` in m), not yet on a grid. `origin` names the source of the
+/// coordinates in grid errors (`GaitLibrary_output.Velocity`, `domain`).
+#[derive(Debug, Clone)]
+pub struct Points {
+    /// Coordinate names.
+    pub names: Vec<String>,
+    /// The gaits, coordinates in `velocity`.
+    pub gaits: Vec<Gait>,
+    /// Where the coordinates come from, for messages.
+    pub origin: String,
+}
+
+impl Points {
+    /// Points from names, gaits and origin.
+    pub fn new(names: &[&str], gaits: Vec<Gait>, origin: &str) -> Points {
+        Points { names: names.iter().map(|s| s.to_string()).collect(), gaits, origin: origin.into() }
+    }
+}
+
+/// What `mtc gait import` may be told besides the files.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Override layout detection.
+    pub format: Option<Format>,
+    /// Terrain the gaits are for (the files do not say).
+    pub terrain: Option<Terrain>,
+    /// `--velocity VX[,VY]` (m/s) for a file that does not carry its speed.
+    pub velocity: Option<Vec<f64>>,
+    /// `--slice NAME=VALUE`: remove grid axis NAME at VALUE (e.g. `height` = 0.85 m).
+    pub slice: Vec<(String, f64)>,
+}
+
+/// Guesses the layout from the content (MAT variables, else YAML with `domain`). `mat` is the
+/// parsed MAT-file when the bytes are one. Errors say which layouts were tried.
+fn detect(path: &Path, bytes: &[u8], mat: Option<&MatFile>) -> std::result::Result<Format, String> {
     if let Some(m) = mat {
-        if m.var("GaitLibrary_output").is_some() {
-            return Ok(Format::FrostOutputMat);
+        if let Some((_, f)) = MAT_LAYOUTS.iter().find(|(v, _)| m.var(v).is_some()) {
+            return Ok(*f);
         }
-        if m.var("GaitLibrary").is_some() {
-            return Ok(Format::FrostMat);
+        if SOLUTION_VARS.iter().all(|v| m.var(v).is_some()) {
+            return Ok(Format::FrostSolutionMat);
         }
-        let names: Vec<&str> = m.vars.iter().map(|(n, _)| n.as_str()).collect();
+        if let Some(p) = frost_output_split::part(path, m) {
+            let s = frost_output_split::PARTS.iter().find(|(q, _)| *q == p).map(|(_, s)| *s).unwrap_or("?");
+            return Err(format!(
+                "one part ({s}) of an output library split across files: import the parts together, \
+                 mtc gait import X_RightStance_HAlpha.mat X_LeftStance_HAlpha.mat X_ct.mat X_Velocity.mat -o OUT.json"
+            ));
+        }
+        let names: Vec<&str> = m.vars.iter().map(|(n, _)| n.as_str()).filter(|n| !n.is_empty()).collect();
+        let tried = MAT_LAYOUTS.iter().map(|(v, f)| format!("{v} ({})", f.name())).collect::<Vec<_>>().join(", ");
+        let objects = m.objects();
+        let obj = if objects.is_empty() {
+            String::new()
+        } else {
+            let classes: Vec<&str> = objects.iter().map(|(_, c)| c.as_str()).collect();
+            format!("; it {} (at {})", crate::mat5::objects_message(&classes), objects[0].0)
+        };
         return Err(format!(
-            "unknown format: MAT-file without GaitLibrary or GaitLibrary_output (variables: {})",
+            "unknown format: MAT-file with none of the gait library layouts (tried {tried}, params + states + tspan (frost-solution-mat)); variables: {}{obj}",
             names.join(", ")
         ));
     }
@@ -71,40 +158,177 @@ fn detect(bytes: &[u8], mat: Option<&crate::mat5::MatFile>) -> std::result::Resu
     Err("unknown format: neither a MATLAB 5.0 MAT-file nor a YAML file with `domain:` (use --format)".into())
 }
 
-/// Imports `path`. `format` overrides detection; `terrain` overrides the (usually unknown) terrain.
-pub fn import(path: &Path, format: Option<Format>, terrain: Option<Terrain>) -> Result<GaitLibrary> {
-    let file = path.display().to_string();
-    let bad = |m: String| Error::bad(format!("{file}: {m}"));
+fn file_name(p: &Path) -> String {
+    p.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| p.display().to_string())
+}
+
+fn sha256_hex(b: &[u8]) -> String {
+    Sha256::digest(b).iter().map(|x| format!("{x:02x}")).collect()
+}
+
+/// sha256 of several files: of the lines `SHA256  NAME` (as `sha256sum` prints them) sorted by
+/// name. One file: the sha256 of its bytes.
+pub fn sha256_of_files(files: &[(String, String)]) -> String {
+    if let [(_, h)] = files {
+        return h.clone();
+    }
+    let mut v: Vec<&(String, String)> = files.iter().collect();
+    v.sort();
+    sha256_hex(v.iter().map(|(n, h)| format!("{h}  {n}\n")).collect::<String>().as_bytes())
+}
+
+/// Imports one file, or an output library split across several. Errors start with the file.
+pub fn import(files: &[PathBuf], o: &Options) -> Result<GaitLibrary> {
+    match files {
+        [] => Err(Error::bad("mtc gait import: no input file")),
+        [one] => import_one(one, o),
+        many => import_split(many, o),
+    }
+}
+
+fn read(path: &Path) -> Result<Vec<u8>> {
+    let bad = |m: String| Error::bad(format!("{}: {m}", path.display()));
     let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     if bytes.is_empty() {
         return Err(bad("empty file".into()));
     }
+    Ok(bytes)
+}
+
+fn import_one(path: &Path, o: &Options) -> Result<GaitLibrary> {
+    let file = path.display().to_string();
+    let bad = |m: String| Error::bad(format!("{file}: {m}"));
+    let bytes = read(path)?;
     let is_mat = bytes.starts_with(b"MATLAB");
-    let mat = if is_mat && format != Some(Format::CaltechYaml) { Some(crate::mat5::parse(&bytes).map_err(bad)?) } else { None };
-    let fmt = match format {
+    let mat = if is_mat && o.format != Some(Format::CaltechYaml) { Some(crate::mat5::parse(&bytes).map_err(bad)?) } else { None };
+    let fmt = match o.format {
         Some(f) => f,
-        None => detect(&bytes, mat.as_ref()).map_err(bad)?,
+        None => detect(path, &bytes, mat.as_ref()).map_err(bad)?,
     };
-    let mut lib = match fmt {
-        Format::FrostMat | Format::FrostOutputMat => {
-            let m = mat.as_ref().ok_or_else(|| bad(format!("--format {} needs a MATLAB 5.0 MAT-file", fmt.name())))?;
-            if fmt == Format::FrostMat { frost_mat::import(m) } else { frost_output_mat::import(m) }
-        }
+    let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let mut notes = Vec::new();
+    if let Some(n) = mat.as_ref().map(|m| m.unterminated_streams).filter(|n| *n > 0) {
+        notes.push(format!("{n} compressed element(s) without the zlib end marker or checksum"));
+    }
+    if o.velocity.is_some() && fmt != Format::FrostSolutionMat {
+        return Err(bad(format!(
+            "--velocity: this file ({}) carries its own velocities; --velocity is for single solutions (frost-solution-mat)",
+            fmt.name()
+        )));
+    }
+    let m = || mat.as_ref().ok_or_else(|| bad(format!("--format {} needs a MATLAB 5.0 MAT-file", fmt.name())));
+    let points = match fmt {
+        Format::FrostMat => frost_mat::import(m()?),
+        Format::FrostOutputMat => frost_output_mat::import(m()?),
+        Format::CaltechNestedMat => caltech_mat::import_nested(m()?),
+        Format::CaltechLibMat => caltech_mat::import_lib(m()?),
         Format::CaltechYaml => caltech_yaml::import(&bytes),
+        Format::FrostOutputSplit => Err(
+            "--format frost-output-split: a split library is several files: X_RightStance_HAlpha.mat [X_LeftStance_HAlpha.mat] X_ct.mat X_Velocity.mat".into(),
+        ),
+        Format::FrostSolutionMat => {
+            let v = match (&o.velocity, frost_solution_mat::velocity_from_name(&stem)) {
+                (Some(v), _) => v.clone(),
+                (None, Some(v)) => {
+                    notes.push(format!("vx = {} m/s from the file name", v[0]));
+                    v
+                }
+                (None, None) => {
+                    return Err(bad("a single FROST solution does not carry its speed, nor does the file name (NNdms): give --velocity VX[,VY] (m/s)".into()))
+                }
+            };
+            frost_solution_mat::import(m()?, &v)
+        }
     }
     .map_err(bad)?;
-    lib.name = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
-    if let Some(t) = terrain {
-        lib.terrain = t;
+    let hashes = vec![(file_name(path), sha256_hex(&bytes))];
+    finish(points, o, fmt, stem, hashes, notes).map_err(bad)
+}
+
+fn import_split(paths: &[PathBuf], o: &Options) -> Result<GaitLibrary> {
+    let names = paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
+    if let Some(f) = o.format.filter(|f| *f != Format::FrostOutputSplit) {
+        return Err(Error::bad(format!("{names}: --format {} reads one file; several files are read as frost-output-split", f.name())));
+    }
+    if o.velocity.is_some() {
+        return Err(Error::bad(format!("{names}: --velocity: a split library carries its own velocities")));
+    }
+    let mut files = Vec::with_capacity(paths.len());
+    let mut hashes = Vec::new();
+    for p in paths {
+        let bytes = read(p)?;
+        let m = crate::mat5::parse(&bytes).map_err(|e| Error::bad(format!("{}: {e}", p.display())))?;
+        hashes.push((file_name(p), sha256_hex(&bytes)));
+        files.push((p.display().to_string(), p.as_path(), m));
+    }
+    let points = frost_output_split::import(&files).map_err(Error::bad)?;
+    // the name: the stems' common start, without a trailing `_` (GaitLibrary_ct -> GaitLibrary)
+    let stems: Vec<String> = paths.iter().map(|p| p.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default()).collect();
+    let mut common = stems[0].clone();
+    for s in &stems[1..] {
+        let n = common.chars().zip(s.chars()).take_while(|(a, b)| a == b).count();
+        common = common.chars().take(n).collect();
+    }
+    let common = common.trim_end_matches(['_', '-', '.']).to_string();
+    finish(points, o, Format::FrostOutputSplit, common, hashes, vec![]).map_err(|e| Error::bad(format!("{names}: {e}")))
+}
+
+/// Grid, slice, validate; name, terrain and provenance.
+fn finish(
+    p: Points,
+    o: &Options,
+    fmt: Format,
+    name: String,
+    hashes: Vec<(String, String)>,
+    mut notes: Vec<String>,
+) -> std::result::Result<GaitLibrary, String> {
+    let origin = p.origin.clone();
+    let mut g = grid::grid(&p.names, p.gaits).map_err(|e| format!("{origin}: {e}"))?;
+    for (axis, value) in &o.slice {
+        let (s, note) = grid::slice(g, axis, *value)?;
+        g = s;
+        notes.push(format!("slice {note}"));
+    }
+    let g = grid::drop_constant(g);
+    grid::check_velocity_axes(&g).map_err(|e| format!("{origin}: {e}"))?;
+    let mut lib = library(Grid { axes: g.axes }, g.gaits);
+    lib.name = name;
+    if let Some(t) = &o.terrain {
+        lib.terrain = t.clone();
+    }
+    let mut tool = format!("mtc-import-{} {IMPORTER_VERSION}", fmt.name());
+    for n in &notes {
+        tool.push_str("; ");
+        tool.push_str(n);
     }
     lib.provenance = Provenance {
-        source: path.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default(),
-        sha256: Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect(),
-        tool: format!("mtc-import-{} {IMPORTER_VERSION}", fmt.name()),
+        source: hashes.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" + "),
+        sha256: sha256_of_files(&hashes),
+        tool,
         source_format: fmt.name().into(),
     };
-    super::validate::validate(&lib).map_err(bad)?;
+    super::validate::validate(&lib)?;
     Ok(lib)
+}
+
+/// Puts gaits (each with velocity `[vx, vy]`) on a grid ([`grid::grid`]); an axis with one
+/// value is dropped (a constant vy gives a 1-D grid in vx) when there is more than one gait.
+/// Gaits come back row-major, vy fastest.
+pub fn grid_gaits(gaits: Vec<Gait>) -> std::result::Result<(Grid, Vec<Gait>), String> {
+    let g = grid::drop_constant(grid::grid(&["vx".into(), "vy".into()], gaits)?);
+    Ok((Grid { axes: g.axes }, g.gaits))
+}
+
+/// A library shell (name and provenance are filled in by [`import`]).
+pub fn library(grid: Grid, gaits: Vec<Gait>) -> GaitLibrary {
+    GaitLibrary {
+        format: FORMAT.into(),
+        name: String::new(),
+        terrain: Terrain::Unknown,
+        grid,
+        gaits,
+        provenance: Provenance { source: String::new(), sha256: String::new(), tool: String::new(), source_format: String::new() },
+    }
 }
 
 /// FROST phase range `p` (either `[tf, t0]` or flipped `[t0, tf]`) to a [`Phase`]: the larger
@@ -166,59 +390,3 @@ pub fn complete_pair(right: Option<Domain>, left: Option<Domain>) -> std::result
     }
 }
 
-/// Puts gaits (each with velocity `[vx, vy]`) on a grid: axes are the distinct values (within
-/// 1e-9); an axis with one value is dropped, so a constant vy gives a 1-D grid in vx. The grid
-/// must be complete (one gait per point). Gaits come back row-major, vy fastest.
-pub fn grid_gaits(mut gaits: Vec<Gait>) -> std::result::Result<(Grid, Vec<Gait>), String> {
-    let names = ["vx", "vy"];
-    let mut axes: Vec<Axis> = Vec::new();
-    let mut keep = Vec::new();
-    for (k, name) in names.iter().enumerate() {
-        let mut vals: Vec<f64> = gaits.iter().map(|g| g.velocity[k]).collect();
-        vals.sort_by(f64::total_cmp);
-        vals.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-        if vals.len() > 1 {
-            axes.push(Axis { name: (*name).into(), values: vals });
-            keep.push(k);
-        }
-    }
-    let n: usize = axes.iter().map(|a| a.values.len()).product();
-    if gaits.len() != n {
-        return Err(format!("{} gaits do not fill the {} points of the velocity grid", gaits.len(), n));
-    }
-    let index = |g: &Gait| -> usize {
-        let mut i = 0;
-        for (a, &k) in axes.iter().zip(&keep) {
-            let j = a.values.iter().position(|v| (v - g.velocity[k]).abs() < 1e-9).unwrap_or(0);
-            i = i * a.values.len() + j;
-        }
-        i
-    };
-    gaits.sort_by_key(|g| index(g));
-    for w in gaits.windows(2) {
-        if index(&w[0]) == index(&w[1]) {
-            return Err(format!("two gaits at velocity {:?}", w[0].velocity));
-        }
-    }
-    for g in &mut gaits {
-        // snap to the axis values and keep one entry per grid axis
-        g.velocity = axes
-            .iter()
-            .zip(&keep)
-            .map(|(a, &k)| *a.values.iter().find(|v| (**v - g.velocity[k]).abs() < 1e-9).unwrap_or(&g.velocity[k]))
-            .collect();
-    }
-    Ok((Grid { axes }, gaits))
-}
-
-/// A library shell (name and provenance are filled in by [`import`]).
-pub fn library(grid: Grid, gaits: Vec<Gait>) -> GaitLibrary {
-    GaitLibrary {
-        format: FORMAT.into(),
-        name: String::new(),
-        terrain: Terrain::Unknown,
-        grid,
-        gaits,
-        provenance: Provenance { source: String::new(), sha256: String::new(), tool: String::new(), source_format: String::new() },
-    }
-}
