@@ -1,7 +1,7 @@
 //! The MAT v5 reader on small files written by a tiny independent writer in this test
 //! (little-endian, MATLAB's layout: tags, small elements, padding, miCOMPRESSED).
 use mtc_tools::mat5::{parse, Class, Value};
-use std::io::Write;
+use std::io::{Read, Write};
 
 fn tag(ty: u32, data: &[u8]) -> Vec<u8> {
     let mut v = Vec::new();
@@ -186,4 +186,124 @@ fn reads_big_endian_files() {
     f.extend(be_tag(14, &body));
     let m = parse(&f).unwrap();
     assert_eq!(m.var("b").unwrap().vector(2).unwrap(), &[1.5, -2.0]);
+}
+
+/// A compressed element whose zlib stream is `z` (whatever it ends with).
+fn compressed_raw(z: Vec<u8>) -> Vec<u8> {
+    let mut v = 15u32.to_le_bytes().to_vec();
+    v.extend_from_slice(&(z.len() as u32).to_le_bytes());
+    v.extend(z);
+    v
+}
+
+/// zlib header + deflate data flushed with a sync flush: no final block, no Adler-32.
+fn zlib_without_end(el: &[u8]) -> Vec<u8> {
+    let mut c = flate2::Compress::new(flate2::Compression::default(), true);
+    let mut out = Vec::with_capacity(el.len() + 1024);
+    c.compress_vec(el, &mut out, flate2::FlushCompress::Sync).unwrap();
+    assert_eq!(c.total_in() as usize, el.len());
+    out
+}
+
+fn zlib_complete(el: &[u8]) -> Vec<u8> {
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    z.write_all(el).unwrap();
+    z.finish().unwrap()
+}
+
+#[test]
+fn zlib_streams_without_end_marker_or_checksum_are_read_when_complete() {
+    let data: Vec<f64> = (0..500).map(|k| (k as f64 * 0.37).sin()).collect();
+    let el = double(&[500, 1], "v", &data);
+    let ok = |m: &mtc_tools::mat5::MatFile| assert_eq!(m.var("v").unwrap().vector(500).unwrap(), &data[..]);
+    // complete stream: read, not counted
+    let m = parse(&file(&[compressed_raw(zlib_complete(&el))])).unwrap();
+    ok(&m);
+    assert_eq!(m.unterminated_streams, 0);
+    // no end marker, no checksum
+    let no_end = zlib_without_end(&el);
+    assert!(flate2::read::ZlibDecoder::new(&no_end[..]).read_to_end(&mut Vec::new()).is_err(), "stream should be incomplete");
+    let m = parse(&file(&[compressed_raw(no_end.clone()), double(&[1, 1], "after", &[2.0])])).unwrap();
+    ok(&m);
+    assert_eq!(m.unterminated_streams, 1);
+    assert_eq!(m.var("after").unwrap().vector(1).unwrap(), &[2.0]);
+    // end marker but the checksum cut off
+    let mut no_sum = zlib_complete(&el);
+    no_sum.truncate(no_sum.len() - 4);
+    let m = parse(&file(&[compressed_raw(no_sum)])).unwrap();
+    ok(&m);
+    assert_eq!(m.unterminated_streams, 1);
+    // truly truncated: refused, saying how much arrived
+    for keep in [no_end.len() / 2, no_end.len() - 40, 10] {
+        let e = parse(&file(&[compressed_raw(no_end[..keep].to_vec())])).unwrap_err();
+        assert!(e.contains("corrupt or truncated compressed element") && e.contains("ends early"), "{keep}: {e}");
+        if keep > 10 {
+            assert!(e.contains(&format!("of the {} bytes the element declares", el.len())), "{e}");
+        }
+    }
+    // a wrong checksum is corruption, not a missing one
+    let mut bad_sum = zlib_complete(&el);
+    let n = bad_sum.len();
+    bad_sum[n - 1] ^= 0x55;
+    let e = parse(&file(&[compressed_raw(bad_sum)])).unwrap_err();
+    assert!(e.contains("corrupt or truncated compressed element"), "{e}");
+}
+
+/// An opaque (classdef) object: flags, then name, type system, class name, then data.
+fn opaque(name: &str, class: &str) -> Vec<u8> {
+    let mut d = tag(6, &[17u32.to_le_bytes(), 0u32.to_le_bytes()].concat());
+    d.extend(tag(1, name.as_bytes()));
+    d.extend(tag(1, b"MCOS"));
+    d.extend(tag(1, class.as_bytes()));
+    d.extend(matrix(13, 0, &[2, 1], "", &[tag(6, &[0xdd00_0000u32.to_le_bytes(), 2u32.to_le_bytes()].concat())]));
+    tag(14, &d)
+}
+
+#[test]
+fn matlab_objects_open_with_their_class_and_refuse_data() {
+    // old-style object (mxOBJECT_CLASS): dims, name, class name, then struct-like fields
+    let fields = [tag(5, &i32s(&[32])), tag(1, &{
+        let mut b = b"coeff".to_vec();
+        b.resize(32, 0);
+        b
+    })];
+    let mut body = vec![tag(1, b"cfit")];
+    body.extend(fields);
+    body.push(double(&[1, 2], "", &[1.0, 2.0]));
+    let old = matrix(3, 0, &[1, 1], "", &body);
+    let s = struct_1x1("S", &[("fit", old), ("model", opaque("", "table")), ("x", double(&[1, 1], "", &[1.0]))]);
+    let m = parse(&file(&[compressed(&s), opaque("top", "cfit")])).unwrap();
+    let e = m.var("S").unwrap().field("fit").unwrap().numbers().unwrap_err();
+    assert!(e.starts_with("S.fit: contains MATLAB objects (class cfit), which only MATLAB can open"), "{e}");
+    let e = m.var("S").unwrap().field("model").unwrap().field("a").unwrap_err();
+    assert!(e.starts_with("S.model: contains MATLAB objects (class table)"), "{e}");
+    assert_eq!(m.var("S").unwrap().field("x").unwrap().vector(1).unwrap(), &[1.0]);
+    match m.var("top").unwrap().v {
+        Value::Object { class, .. } => assert_eq!(class, "cfit"),
+        other => panic!("{other:?}"),
+    }
+    let found = m.objects();
+    assert_eq!(
+        found,
+        vec![("S.fit".to_string(), "cfit".to_string()), ("S.model".into(), "table".into()), ("top".into(), "cfit".into())]
+    );
+}
+
+#[test]
+fn paths_show_matlab_subscripts() {
+    let s = |v: f64| struct_1x1("", &[("x", double(&[1, 1], "", &[v]))]);
+    let c = matrix(1, 0, &[2, 2], "C", &[s(1.0), s(2.0), s(3.0), s(4.0)]);
+    let m = parse(&file(&[c])).unwrap();
+    let c = m.var("C").unwrap();
+    let x = c.cell(2).unwrap().field("x").unwrap();
+    assert_eq!((x.path.as_str(), x.vector(1).unwrap()), ("C{1,2}.x", &[3.0][..]));
+    // a 2x1 struct array: field_at names the element
+    let mut names = b"x".to_vec();
+    names.resize(32, 0);
+    let sa = matrix(2, 0, &[2, 1], "A", &[tag(5, &i32s(&[32])), tag(1, &names), double(&[1, 1], "", &[5.0]), double(&[1, 1], "", &[6.0])]);
+    let m = parse(&file(&[sa])).unwrap();
+    let a = m.var("A").unwrap();
+    let n = a.field_at(1, "x").unwrap();
+    assert_eq!((n.path.as_str(), n.scalar().unwrap()), ("A(2).x", 6.0));
+    assert!(a.field_at(2, "x").unwrap_err().contains("element 3 out of range (has 2)"));
 }

@@ -26,17 +26,22 @@ pub struct Args {
 #[derive(Subcommand)]
 enum Cmd {
     /// Import FROST / Caltech gait files (.mat libraries, single solutions, split libraries, .yaml) to mtc-gait/1 JSON.
-    #[command(after_help = "Layouts (detected from the content; --format overrides): frost-mat (GaitLibrary), \
-frost-solution-mat (loose params/states/tspan), frost-output-mat (GaitLibrary_output, flat or grid arrays), \
-frost-output-split (several files), caltech-yaml, caltech-nested-mat (nested_lib), caltech-lib-mat (lib). \
-See docs/gait-format.md.
+    #[command(after_help = "Layouts, detected from the content (--format overrides; docs/gait-format.md lists their facts):
+  frost-mat           GaitLibrary cell of {opt, velocity} (UMich GaitLibrary_v1.mat)
+  frost-solution-mat  one solution as loose params, states, tspan (speed: --velocity, or a name NNdms.mat)
+  frost-output-mat    GaitLibrary_output: HAlpha, Velocity, ct; flat list or grid arrays (31x15, 11x11x11)
+  frost-output-split  the same split across files: give them all, e.g.
+                        GaitLibrary_RightStance_HAlpha.mat GaitLibrary_LeftStance_HAlpha.mat
+                        GaitLibrary_ct.mat GaitLibrary_Velocity.mat --slice height=0.85
+  caltech-yaml        domain: grid of {vd_x, vd_y, right, left} (20200927.yaml)
+  caltech-nested-mat  nested_lib cell grid of the same structs
+  caltech-lib-mat     lib rows [vd_x, vd_y, 63 coefficients], right stance only
+A grid with an axis besides vx, vy (walking height) imports as one slice: --slice height=0.85
+(linear between the two nearest heights). Single gaits combine with mtc gait merge.
 
 Examples:
   mtc gait import ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --terrain flat -o /tmp/umich.json
-  mtc gait import 05dms.mat -o /tmp/v05.json                      (speed from the name: 0.5 m/s)
-  mtc gait import solution.mat --velocity 0.5,0.1 -o /tmp/v05.json
-  mtc gait import GaitLibrary_RightStance_HAlpha.mat GaitLibrary_LeftStance_HAlpha.mat \\
-      GaitLibrary_ct.mat GaitLibrary_Velocity.mat --slice height=0.85 -o /tmp/h085.json")]
+  mtc gait import ../shared/fixtures/frost/caltech-20200927/20200927.yaml -o /tmp/caltech.json")]
     Import {
         /// The source file(s): one .mat or .yaml, or the parts of a library split across files.
         #[arg(required = true, num_args = 1..)]
@@ -58,11 +63,14 @@ Examples:
         out: PathBuf,
     },
     /// Merge gait libraries (e.g. single gaits imported with --velocity) into one grid library.
-    #[command(after_help = "Refuses two gaits at one velocity, grid holes, and differing outputs, degrees or terrains.
+    #[command(after_help = "Each gait's velocity is read by axis name (no vy axis: vy = 0). Refuses two gaits at one
+velocity, grid holes (naming a missing point), and differing outputs, Bezier degrees or terrains.
+Typical: single FROST solutions 00dms.mat, 05dms.mat, 10dms.mat, each imported to JSON, then merged.
 
 Example:
-  mtc gait import 00dms.mat -o /tmp/v00.json && mtc gait import 05dms.mat -o /tmp/v05.json
-  mtc gait merge /tmp/v00.json /tmp/v05.json --terrain flat -o /tmp/walk.json")]
+  mtc gait template --terrain flat --speed 0.3,0.6 -o /tmp/slow.json
+  mtc gait template --terrain flat --speed 0.9,1.2 -o /tmp/fast.json
+  mtc gait merge /tmp/slow.json /tmp/fast.json -o /tmp/walk.json")]
     Merge(merge::MergeArgs),
     /// Print a library's tables: terrain, step time, degree, outputs, grid, fit residuals.
     #[command(after_help = "Example:\n  mtc gait show /tmp/umich.json\n  mtc gait show /tmp/caltech.json --gait 85\n  mtc gait show /tmp/umich.json --json")]

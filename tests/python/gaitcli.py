@@ -31,6 +31,24 @@ def mtc(*args, check=True):
     return r
 
 
+def fails(tmp_path, args, *words):
+    """Runs mtc (`{out}` in args becomes tmp_path/out.json) and checks the bad-input contract:
+    exit 2, one stderr line `mtc: error: ...` holding every word, no output and no temporary
+    file left in tmp_path. Returns the line."""
+    out = tmp_path / "out.json"
+    args = [str(a).replace("{out}", str(out)) for a in args]
+    before = set(tmp_path.iterdir())
+    r = mtc(*args, check=False)
+    assert r.returncode == 2, (args, r.returncode, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mtc: error: "), r.stderr
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert not out.exists()
+    assert set(tmp_path.iterdir()) == before, "a temporary file was left behind"
+    return lines[0]
+
+
 def bezier(a, s):
     """Value, d/ds and d2/ds2 of a FROST Bezier curve, from the definition (math.comb)."""
     from math import comb

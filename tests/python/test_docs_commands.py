@@ -39,7 +39,7 @@ def doc_commands():
 
 #: `--help` examples of these subcommands run too (issues 2, 3, 4, 5, 6; `gen`, `model check` and the
 #: gait design commands are slow or write into the repository).
-HELP = [["gait", "import"], ["gait", "show"], ["gait", "fit"], ["gait", "eval"], ["gait", "plot"], ["footplace"],
+HELP = [["gait", "import"], ["gait", "merge"], ["gait", "show"], ["gait", "fit"], ["gait", "eval"], ["gait", "plot"], ["footplace"],
         ["bench", "footplace"], ["bench", "sim"], ["sim", "serve"], ["sim", "scenes"], ["sim", "metrics"],
         ["sim", "drop"], ["mpc", "solve"], ["bench", "mpc"], ["model", "show"]]
 

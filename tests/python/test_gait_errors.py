@@ -8,27 +8,11 @@ import numpy as np
 import pytest
 import scipy.io as sio
 
-from gaitcli import fixture, mtc
+from gaitcli import fails, fixture, mtc
 
 UMICH = "umich-flatground/GaitLibrary_v1.mat"
 UMICH_OUT = "umich-flatground/GaitLibrary_output_v1.mat"
 CALTECH = "caltech-20200927/20200927.yaml"
-
-
-def fails(tmp_path, args, *words):
-    """Runs mtc with `-o OUT` appended when OUT is given by `{out}`, checks the error contract."""
-    out = tmp_path / "out.json"
-    args = [str(a).replace("{out}", str(out)) for a in args]
-    before = set(tmp_path.iterdir())
-    r = mtc(*args, check=False)
-    assert r.returncode == 2, (args, r.returncode, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("mtc: error: "), r.stderr
-    for w in words:
-        assert w in lines[0], (w, lines[0])
-    assert not out.exists()
-    assert set(tmp_path.iterdir()) == before, "a temporary file was left behind"
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

@@ -275,10 +275,7 @@ fn matrix(d: &[u8], be: bool, depth: usize) -> Result<(String, Value), String> {
             if len == 0 || names.len() % len != 0 {
                 return Err(ctx(format!("bad struct field names (length {len}, {} bytes)", names.len())));
             }
-            let fields: Vec<String> = names
-                .chunks(len)
-                .map(|c| String::from_utf8_lossy(c).trim_end_matches('\0').to_string())
-                .collect();
+            let fields: Vec<String> = names.chunks(len).map(|c| String::from_utf8_lossy(c).trim_end_matches('\0').to_string()).collect();
             let mut items = Vec::with_capacity(n);
             for _ in 0..n {
                 let mut row = Vec::with_capacity(fields.len());
@@ -304,11 +301,7 @@ fn matrix(d: &[u8], be: bool, depth: usize) -> Result<(String, Value), String> {
             let (ty, cd) = if n == 0 && r.at_end() { (MI_UINT16, &[][..]) } else { r.element().map_err(ctx)? };
             let text = match ty {
                 MI_UTF8 | MI_INT8 | MI_UINT8 => String::from_utf8_lossy(cd).to_string(),
-                _ => numbers(ty, cd, be)
-                    .map_err(ctx)?
-                    .into_iter()
-                    .map(|c| char::from_u32(c as u32).unwrap_or('\u{fffd}'))
-                    .collect(),
+                _ => numbers(ty, cd, be).map_err(ctx)?.into_iter().map(|c| char::from_u32(c as u32).unwrap_or('\u{fffd}')).collect(),
             };
             Value::Char { dims, text }
         }
@@ -419,9 +412,10 @@ pub fn objects_message(classes: &[&str]) -> String {
             seen.push(x);
         }
     }
+    let hint = if seen.contains(&"cfit") { " (for a cfit: coeffvalues)" } else { "" };
     format!(
-        "contains MATLAB objects (class {}), which only MATLAB can open: convert them to plain arrays in MATLAB \
-         (for a cfit: coeffvalues) and save again with save(..., '-v7')",
+        "contains MATLAB objects (class {}), which only MATLAB can open: convert them to plain arrays in MATLAB{hint} \
+         and save again with save(..., '-v7')",
         seen.join(", ")
     )
 }

@@ -30,7 +30,14 @@ pub fn run(a: MergeArgs) -> Result<()> {
         let bytes = std::fs::read(f).map_err(|e| Error::bad(format!("{}: cannot read: {e}", f.display())))?;
         inputs.push(Input { name: f.display().to_string(), sha256: super::sha256_hex(&bytes), lib });
     }
-    let mut lib = merge(&inputs).map_err(Error::bad)?;
+    let mut lib = merge(&inputs).map_err(|e| {
+        // errors that do not start with the file they concern name all of them
+        if inputs.iter().any(|i| e.starts_with(&i.name)) {
+            Error::bad(e)
+        } else {
+            Error::bad(format!("{}: {e}", inputs.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", ")))
+        }
+    })?;
     lib.name = a.name.unwrap_or_else(|| a.out.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default());
     if let Some(t) = a.terrain {
         lib.terrain = t;

@@ -1,7 +1,8 @@
 //! `mtc gait merge`: one grid library from several `mtc-gait/1` files (typically single gaits
 //! imported with `--velocity`). Each gait's commanded velocity is read by axis name (`vx`,
-//! `vy`; a library without a `vy` axis is at vy = 0); the gaits must fill a vx (x vy) grid,
-//! once each, and agree in outputs, Bezier degree and (known) terrain.
+//! `vy`; a library without a `vy` axis is at vy = 0; one without axes does not say its speed
+//! and is refused); the gaits must fill a vx (x vy) grid, once each, and agree in outputs,
+//! Bezier degree and (known) terrain.
 use super::import::grid::{describe_points, drop_constant, grid, TOL, VELOCITY_AXES};
 use super::import::{library, sha256_of_files};
 use super::{GaitLibrary, Grid, Provenance, Terrain};
@@ -33,12 +34,18 @@ pub fn merge(inputs: &[Input]) -> Result<GaitLibrary, String> {
     let mut owner: Vec<(Vec<f64>, &str)> = Vec::new();
     for inp in inputs {
         let lib = &inp.lib;
+        if lib.grid.axes.is_empty() {
+            return Err(format!(
+                "{}: no velocity grid axes, so its gait's speed is unknown (import single solutions with --velocity VX[,VY])",
+                inp.name
+            ));
+        }
         if let Some(a) = lib.grid.axes.iter().find(|a| !VELOCITY_AXES.contains(&a.name.as_str())) {
             return Err(format!("{}: grid axis {:?} is not vx or vy", inp.name, a.name));
         }
         if lib.terrain != Terrain::Unknown {
             if terrain != Terrain::Unknown && terrain != lib.terrain {
-                return Err(format!("{}: terrain {:?} differs from {terrain_from}'s {terrain:?}", inp.name, lib.terrain));
+                return Err(format!("{}: terrain {} differs from {terrain_from}'s {}", inp.name, lib.terrain.spec(), terrain.spec()));
             }
             if terrain == Terrain::Unknown {
                 terrain = lib.terrain.clone();
@@ -62,7 +69,11 @@ pub fn merge(inputs: &[Input]) -> Result<GaitLibrary, String> {
             let v: Vec<f64> = names.iter().map(|n| coord(n)).collect();
             if let Some((_, other)) = owner.iter().find(|(w, _)| w.iter().zip(&v).all(|(a, b)| (a - b).abs() < TOL)) {
                 let at = names.iter().zip(&v).map(|(n, x)| format!("{n} = {}", fmt(*x))).collect::<Vec<_>>().join(", ");
-                let who = if *other == inp.name { format!("{other} has two gaits") } else { format!("{other} and {} both have a gait", inp.name) };
+                let who = if *other == inp.name {
+                    format!("{other} has two gaits")
+                } else {
+                    format!("{other} and {} both have a gait", inp.name)
+                };
                 return Err(format!("{who} at {at}"));
             }
             owner.push((v.clone(), &inp.name));

@@ -43,11 +43,17 @@ pub fn inflate(d: &[u8], be: bool) -> Result<Inflated, String> {
     let declared = declared_len(&out, be);
     match declared {
         Some(n) if out.len() == n || out.len() == (n + 7) & !7 => Ok(Inflated { data: out, complete }),
-        Some(n) => Err(format!(
-            "{E}: the zlib stream ends early (no end marker or checksum) and inflates to {} bytes, the element declares {n}",
+        Some(n) if out.len() < n => Err(format!(
+            "{E}: the zlib stream ends early (no end marker or checksum) after {} of the {n} bytes the element declares",
             out.len()
         )),
-        None => Err(format!("{E}: the zlib stream ends early and inflates to {} bytes, not even an element tag", out.len())),
+        Some(n) => Err(format!(
+            "{E}: the zlib stream has no end marker or checksum and inflates to {} bytes, not the {n} the element declares",
+            out.len()
+        )),
+        None => {
+            Err(format!("{E}: the zlib stream ends early (no end marker or checksum) after {} bytes, not even an element tag", out.len()))
+        }
     }
 }
 

@@ -77,6 +77,8 @@ pub fn points(pts: Vec<Point>, origin: &str) -> Result<Points, String> {
             }
         }
     }
+    let names = ["vx".to_string(), "vy".to_string()];
+    super::grid::check_points(&names, &pts.iter().map(|p| p.v.to_vec()).collect::<Vec<_>>()).map_err(|e| format!("{origin}: {e}"))?;
     let mirror = |v: [f64; 2], right: bool| -> Option<Domain> {
         pts.iter()
             .find(|p| (p.v[0] - v[0]).abs() < 1e-9 && (p.v[1] + v[1]).abs() < 1e-9)

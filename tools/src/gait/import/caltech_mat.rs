@@ -89,13 +89,14 @@ pub fn import_lib(m: &MatFile) -> Result<Points, String> {
             }
             let v = [ar[0], ar[1]];
             if (pr[0] - v[0]).abs() > 1e-9 || (pr[1] - v[1]).abs() > 1e-9 {
+                let f = |x: f64| format!("{}", (x * 1e9).round() / 1e9 + 0.0);
                 return Err(format!(
                     "{}: velocity ({}, {}) differs from aposition's ({}, {})",
                     at(&p),
-                    pr[0],
-                    pr[1],
-                    v[0],
-                    v[1]
+                    f(pr[0]),
+                    f(pr[1]),
+                    f(v[0]),
+                    f(v[1])
                 ));
             }
             let name = at(&a);

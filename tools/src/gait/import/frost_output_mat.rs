@@ -74,14 +74,22 @@ fn dims_str(d: &[usize]) -> String {
 pub fn import(m: &MatFile) -> Result<Points, String> {
     let lib = m.var("GaitLibrary_output").ok_or("no variable GaitLibrary_output")?;
     let velocity = Arr::of(&lib.field("Velocity")?)?;
-    let side = |name: &str| -> Result<Option<Node>, String> { if lib.has_field(name) { Ok(Some(lib.field(name)?)) } else { Ok(None) } };
+    let side = |name: &str| -> Result<Option<Node>, String> {
+        if lib.has_field(name) {
+            Ok(Some(lib.field(name)?))
+        } else {
+            Ok(None)
+        }
+    };
     let (rs, ls) = (side("RightStance")?, side("LeftStance")?);
     let ct = if lib.has_field("ct") {
         vec![Arr::of(&lib.field("ct")?)?]
     } else {
         let per: Vec<&Node> = [&rs, &ls].into_iter().flatten().filter(|s| s.has_field("ct")).collect();
         if per.is_empty() {
-            return Err("GaitLibrary_output: no field \"ct\" (1/step time), neither at the top nor as RightStance.ct / LeftStance.ct".into());
+            return Err(
+                "GaitLibrary_output: no field \"ct\" (1/step time), neither at the top nor as RightStance.ct / LeftStance.ct".into()
+            );
         }
         per.iter().map(|s| Arr::of(&s.field("ct")?)).collect::<Result<_, _>>()?
     };
@@ -98,7 +106,7 @@ pub fn import(m: &MatFile) -> Result<Points, String> {
 /// Gaits from the arrays (see the module docs for their shapes).
 pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
     let vd = a.velocity.dims;
-    if vd.len() < 2 || !(vd[0] == 2 || vd[0] == 3) || vd[1..].iter().any(|d| *d == 0) {
+    if vd.len() < 2 || !(vd[0] == 2 || vd[0] == 3) || vd[1..].contains(&0) {
         return Err(format!(
             "{}: expected 2xG, 2 x n1 x n2 ... ([vx; vy] per gait) or 3 x ... ([vx; vy; height]), found dims {vd:?}",
             a.velocity.path
@@ -108,10 +116,23 @@ pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
     let grid = &vd[1..];
     let g: usize = grid.iter().product();
     let names: &[&str] = if rows == 2 { &["vx", "vy"] } else { &["vx", "vy", "height"] };
+    if grid.iter().filter(|d| **d > 1).count() > rows {
+        return Err(format!(
+            "{}: {rows} rows ([vx; vy]) for a {} grid: a 3-D grid needs a third row ([vx; vy; height] per gait)",
+            a.velocity.path,
+            dims_str(grid)
+        ));
+    }
     // step time per gait, from ct (one per gait)
     for c in &a.ct {
         if c.data.len() != g {
-            return Err(format!("{}: expected {g} values (one per gait, {}), found {} ({})", c.path, dims_str(grid), c.data.len(), dims_str(c.dims)));
+            return Err(format!(
+                "{}: expected {g} values (one per gait, {}), found {} ({})",
+                c.path,
+                dims_str(grid),
+                c.data.len(),
+                dims_str(c.dims)
+            ));
         }
         if let Some(k) = c.data.iter().position(|x| *x <= 0.0) {
             return Err(format!("{}: element {} is {} (1/step time must be > 0)", c.path, k + 1, c.data[k]));
@@ -119,7 +140,14 @@ pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
     }
     if let [r, l] = &a.ct[..] {
         if let Some(k) = (0..g).find(|&k| (r.data[k] - l.data[k]).abs() > 1e-9 * r.data[k].abs().max(1.0)) {
-            return Err(format!("{}: element {k1} is {}, but {} element {k1} is {} (both stances need the same step time)", l.path, l.data[k], r.path, r.data[k], k1 = k + 1));
+            return Err(format!(
+                "{}: element {k1} is {}, but {} element {k1} is {} (both stances need the same step time)",
+                l.path,
+                l.data[k],
+                r.path,
+                r.data[k],
+                k1 = k + 1
+            ));
         }
     }
     let ct = a.ct[0].data;
@@ -140,7 +168,12 @@ pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
     let (nc_r, nc_l) = (a.right.as_ref().map(coef).transpose()?, a.left.as_ref().map(coef).transpose()?);
     if let (Some(r), Some(l), Some(lp)) = (nc_r, nc_l, a.left.as_ref()) {
         if r != l {
-            return Err(format!("{}: dims {:?} differ from RightStance's {:?}", lp.path, lp.dims, a.right.as_ref().map(|x| x.dims).unwrap_or(&[])));
+            return Err(format!(
+                "{}: dims {:?} differ from RightStance's {:?}",
+                lp.path,
+                lp.dims,
+                a.right.as_ref().map(|x| x.dims).unwrap_or(&[])
+            ));
         }
     }
     let domain = |h: &Option<Arr>, stance: Stance, k: usize| -> Option<Domain> {
@@ -151,6 +184,8 @@ pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
         })
     };
     let v = |k: usize| -> Vec<f64> { a.velocity.data[rows * k..rows * (k + 1)].to_vec() };
+    let names_s: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    super::grid::check_points(&names_s, &(0..g).map(v).collect::<Vec<_>>()).map_err(|e| format!("{}: {e}", a.velocity.path))?;
     // the mirrored point (vx, -vy, same height), for a missing stance
     let mirror = |k: usize| -> Option<usize> {
         let p = v(k);
@@ -160,7 +195,7 @@ pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
         })
     };
     let mut gaits = Vec::with_capacity(g);
-    for k in 0..g {
+    for (k, ck) in ct.iter().enumerate() {
         let (right, left) = match (domain(&a.right, Stance::Right, k), domain(&a.left, Stance::Left, k)) {
             (Some(r), Some(l)) => (r, l),
             (r, l) => {
@@ -182,7 +217,7 @@ pub fn points(a: &Arrays, origin: &str) -> Result<Points, String> {
                 }
             }
         };
-        let step = 1.0 / ct[k];
+        let step = 1.0 / ck;
         gaits.push(gait(v(k), Phase { variable: "time".into(), t0: 0.0, tf: step }, right, left));
     }
     Ok(Points::new(names, gaits, &a.velocity.path))

@@ -78,15 +78,10 @@ pub fn import(files: &[(String, &Path, MatFile)]) -> Result<Points, String> {
         let Some(k) = find(p) else { return Ok(None) };
         let (name, _, m) = &files[k];
         let s = suffix(p);
-        let var = m
-            .vars
-            .iter()
-            .find(|(n, _)| ends(n, s))
-            .or(if m.vars.len() == 1 { m.vars.first() } else { None })
-            .ok_or_else(|| {
-                let vs = m.vars.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ");
-                format!("{name}: no variable ending in {s} and not exactly one variable (variables: {vs})")
-            })?;
+        let var = m.vars.iter().find(|(n, _)| ends(n, s)).or(if m.vars.len() == 1 { m.vars.first() } else { None }).ok_or_else(|| {
+            let vs = m.vars.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ");
+            format!("{name}: no variable ending in {s} and not exactly one variable (variables: {vs})")
+        })?;
         let node = m.var(&var.0).ok_or_else(|| format!("{name}: no variable {}", var.0))?;
         let mut a = Arr::of(&node).map_err(|e| format!("{name}: {e}"))?;
         a.path = format!("{name}: {}", a.path);

@@ -46,6 +46,30 @@ fn find(axis: &[f64], x: f64) -> Option<usize> {
     axis.iter().position(|v| (v - x).abs() < TOL)
 }
 
+/// Checks that `pts` (one coordinate per entry of `names` each) are a complete grid, each
+/// point once: the checks of [`grid`] without the gaits (for importers that need the grid
+/// before building gaits, e.g. to find mirrored points).
+pub fn check_points(names: &[String], pts: &[Vec<f64>]) -> Result<(), String> {
+    let gaits = pts
+        .iter()
+        .map(|v| Gait {
+            velocity: v.clone(),
+            step_time: 1.0,
+            phase: Phase { variable: "time".into(), t0: 0.0, tf: 1.0 },
+            bezier_degree: 0,
+            step_width: None,
+            right: empty(crate::gait::Stance::Right),
+            left: empty(crate::gait::Stance::Left),
+            orbit: None,
+        })
+        .collect();
+    grid(names, gaits).map(|_| ())
+}
+
+fn empty(stance: crate::gait::Stance) -> Domain {
+    Domain { stance, outputs: vec![], coefficients: vec![], phase: None, relabeled_from: None, fit_residual: None, samples: None }
+}
+
 /// Puts `gaits` (coordinates in `velocity`, one per entry of `names`) on a complete grid.
 /// Errors: a non-finite coordinate, two gaits at one point, or points that are not a grid
 /// (the message says what shape they are instead, see [`describe_points`]).
@@ -205,7 +229,8 @@ fn blend(a: &Gait, b: &Gait, t: f64) -> Result<Gait, String> {
         if x.outputs != y.outputs || x.coefficients.len() != y.coefficients.len() {
             return Err(format!("gaits at {:?} and {:?} have different outputs", a.velocity, b.velocity));
         }
-        let coefficients = x.coefficients.iter().zip(&y.coefficients).map(|(r, s)| r.iter().zip(s).map(|(u, v)| mix(*u, *v)).collect()).collect();
+        let coefficients =
+            x.coefficients.iter().zip(&y.coefficients).map(|(r, s)| r.iter().zip(s).map(|(u, v)| mix(*u, *v)).collect()).collect();
         let own = match (&x.phase, &y.phase) {
             (None, None) => None,
             (p, q) => Some(phase(p.as_ref().unwrap_or(pa), q.as_ref().unwrap_or(pb))),
@@ -255,7 +280,11 @@ pub fn drop_constant(mut g: Gridded) -> Gridded {
 pub fn check_velocity_axes(g: &Gridded) -> Result<(), String> {
     let extra: Vec<&Axis> = g.axes.iter().filter(|a| !VELOCITY_AXES.contains(&a.name.as_str())).collect();
     if let Some(a) = extra.first() {
-        let all = g.axes.iter().map(|a| format!("{} {}..{} ({})", a.name, fmt(a.values[0]), fmt(a.values[a.values.len() - 1]), a.values.len())).collect::<Vec<_>>();
+        let all = g
+            .axes
+            .iter()
+            .map(|a| format!("{} {}..{} ({})", a.name, fmt(a.values[0]), fmt(a.values[a.values.len() - 1]), a.values.len()))
+            .collect::<Vec<_>>();
         return Err(format!(
             "{}-D grid ({}); mtc-gait/1 holds a grid over vx and vy only: import a slice with --slice {}=VALUE",
             g.axes.len(),

@@ -270,7 +270,14 @@ fn import_split(paths: &[PathBuf], o: &Options) -> Result<GaitLibrary> {
         common = common.chars().take(n).collect();
     }
     let common = common.trim_end_matches(['_', '-', '.']).to_string();
-    finish(points, o, Format::FrostOutputSplit, common, hashes, vec![]).map_err(|e| Error::bad(format!("{names}: {e}")))
+    finish(points, o, Format::FrostOutputSplit, common, hashes, vec![]).map_err(|e| {
+        // errors that already start with the file they concern keep just that file
+        if paths.iter().any(|p| e.starts_with(&format!("{}: ", p.display()))) {
+            Error::bad(e)
+        } else {
+            Error::bad(format!("{names}: {e}"))
+        }
+    })
 }
 
 /// Grid, slice, validate; name, terrain and provenance.
@@ -335,9 +342,7 @@ pub fn library(grid: Grid, gaits: Vec<Gait>) -> GaitLibrary {
 /// value is tf. Errors when the two are equal or not finite.
 pub fn phase_from_range(p: &[f64]) -> std::result::Result<Phase, String> {
     match p {
-        [a, b] if a.is_finite() && b.is_finite() && a != b => {
-            Ok(Phase { variable: "time".into(), t0: a.min(*b), tf: a.max(*b) })
-        }
+        [a, b] if a.is_finite() && b.is_finite() && a != b => Ok(Phase { variable: "time".into(), t0: a.min(*b), tf: a.max(*b) }),
         _ => Err(format!("expected a phase range of 2 distinct finite values, found {p:?}")),
     }
 }
@@ -389,4 +394,3 @@ pub fn complete_pair(right: Option<Domain>, left: Option<Domain>) -> std::result
         (None, None) => Err("neither right nor left stance given".into()),
     }
 }
-
