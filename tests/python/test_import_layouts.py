@@ -409,6 +409,24 @@ def test_single_solution_velocity_option_and_refusals(tmp_path, umich):
                     "states": cell(opt["states"][0, 0], opt["states"][1, 0]),
                     "tspan": cell(opt["tspan"][0, 0][:, :20], opt["tspan"][1, 0])})
     fails(tmp_path, ["gait", "import", g, "--velocity", "0", "-o", "{out}"], "nostates.mat", "states{1}.x", "expected 20 columns")
+    # a missing field and a NaN in the coefficients
+    p0 = opt["params"][0, 0]
+    noatime = np.zeros((1, 1), dtype=[("ptime", object)])
+    noatime[0, 0] = (p0["ptime"][0, 0],)
+    sio.savemat(g, {"params": cell(noatime, np.zeros((0, 0))), "states": cell(opt["states"][0, 0], opt["states"][1, 0]),
+                    "tspan": cell(opt["tspan"][0, 0], opt["tspan"][1, 0])})
+    fails(tmp_path, ["gait", "import", g, "--velocity", "0", "-o", "{out}"], "nostates.mat", 'params{1}: no field "atime"')
+    nan = p0.copy()
+    nan["atime"][0, 0] = nan["atime"][0, 0].copy()
+    nan["atime"][0, 0][7, 0] = np.nan
+    sio.savemat(g, {"params": cell(nan, np.zeros((0, 0))), "states": cell(opt["states"][0, 0], opt["states"][1, 0]),
+                    "tspan": cell(opt["tspan"][0, 0], opt["tspan"][1, 0])})
+    fails(tmp_path, ["gait", "import", g, "--velocity", "0", "-o", "{out}"], "nostates.mat", "params{1}.atime: element 8 is NaN")
+    # without tspan it is no known layout; forcing the layout names the variable
+    sio.savemat(g, {"params": cell(p0, np.zeros((0, 0))), "states": cell(opt["states"][0, 0], opt["states"][1, 0])})
+    fails(tmp_path, ["gait", "import", g, "--velocity", "0", "-o", "{out}"], "nostates.mat", "unknown format", "variables: params, states")
+    fails(tmp_path, ["gait", "import", g, "--format", "frost-solution-mat", "--velocity", "0", "-o", "{out}"],
+          "nostates.mat", "no variable tspan")
 
 
 def test_merge_refuses_duplicates_holes_and_mismatches(tmp_path, umich, caltech):

@@ -155,12 +155,14 @@ pub fn describe_points(names: &[String], pts: &[Vec<f64>]) -> String {
     if total > 1_000_000 {
         return format!("{n} points scattered over {shape} distinct values");
     }
+    // which grid points are taken (by their index tuples), then the ones that are not
+    let taken: std::collections::HashSet<Vec<usize>> =
+        pts.iter().map(|q| q.iter().zip(&axes).map(|(x, a)| find(a, *x).unwrap_or(0)).collect()).collect();
     let mut missing = Vec::new();
     let mut idx = vec![0usize; names.len()];
     'all: loop {
-        let p: Vec<f64> = idx.iter().zip(&axes).map(|(i, a)| a[*i]).collect();
-        if !pts.iter().any(|q| q.iter().zip(&p).all(|(x, y)| (x - y).abs() < TOL)) {
-            missing.push(p);
+        if !taken.contains(&idx) {
+            missing.push(idx.iter().zip(&axes).map(|(i, a)| a[*i]).collect::<Vec<f64>>());
         }
         for k in (0..idx.len()).rev() {
             idx[k] += 1;
