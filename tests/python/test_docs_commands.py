@@ -135,6 +135,10 @@ def check_output(args, out, err, tmp):
         f = _file(args, tmp, "-o")
         _gait_file(f)
         assert os.path.basename(f) in err, "the progress line names the file written: %s" % err
+    elif sub == "gait merge":
+        inputs = [a for a in args[2:] if a.endswith(".json") and a != _opt(args, "-o")]
+        merged = _gait_file(_file(args, tmp, "-o"))
+        assert len(merged["gaits"]) == sum(len(_gait_file(f)["gaits"]) for f in inputs), "one gait per input gait"
     elif sub == "gait regenerate-all":
         d = _file(args, tmp, "--dir")
         libs = sorted(glob.glob(os.path.join(d, "*.json")))

@@ -115,3 +115,32 @@ def test_model_torques_are_encoded_in_the_robots_sign_and_clamped():
     for k, w in enumerate(wire):
         leg, j = divmod(k, 5)
         assert abs(w) == f32(rb.torque_limit[k]), k
+
+
+def test_the_simulators_standing_robot_decoded_by_the_runtime_is_the_keyframe():
+    """Issue 10's check across the wire: the simulator's first packet (the robot standing, in the
+    robot's convention), decoded by the Rust runtime, is the `stand` keyframe in model (SDF)
+    coordinates, to encoder resolution, and within the robot's ranges."""
+    import mujoco
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from simutil import MODEL, Server
+
+    rb = robot.load()
+    m = mujoco.MjModel.from_xml_path(MODEL)
+    key = m.key_qpos[m.key("stand").id]
+    names = ["hip_roll", "hip_yaw", "hip_pitch", "knee", "shin", "tarsus", "toe"]
+    with Server("--scene", "flat") as s:
+        first = s.send(np.zeros(10))
+        s.stop()
+    assert first is not None and len(first) == 699
+    d = decode(first)
+    assert d["out_of_range"] is None, d["out_of_range"]
+    for leg, side in enumerate(("left", "right")):
+        for j, n in enumerate(names):
+            want = float(key[m.jnt_qposadr[m.joint("%s_%s" % (side, n)).id]])
+            # motor encoders (through the gear) or the joint encoders, plus the f32 of the wire
+            bits = rb.motor_encoder_bits[5 * leg + MOTOR_JOINT.index(j)] if j in MOTOR_JOINT else rb.joint_encoder_bits[j - 4]
+            gear = rb.gear[5 * leg + MOTOR_JOINT.index(j)] if j in MOTOR_JOINT else 1.0
+            res = 2 * math.pi / (2 ** bits * gear)
+            assert abs(d["q"][leg][j] - want) <= res + 1e-6, (side, n, d["q"][leg][j], want, res)
