@@ -18,7 +18,8 @@ to; see :mod:`mtc_sim.sim`). World frame W (z up), pelvis frame P (the pelvis bo
 * ``qpos`` (N, nq_robot), ``qvel`` (N, nv_robot): the robot's MuJoCo coordinates (names in ``qpos_names``);
 * ``joint_q``, ``joint_v`` (N, 16): the 10 motor joints then L shin, tarsus, toe, R shin, tarsus, toe
   (true, model convention);
-* ``torque_cmd`` (N, 10) the received command, ``torque`` (N, 10) applied after delay, limits, strength
+* ``torque_cmd`` (N, 10) the received command in the model's joints (the wire's torques carry the robot's joint
+  convention, see :mod:`mtc_sim.wire`), ``torque`` (N, 10) applied after delay, limits, strength
   and STO (N m); ``sto`` (N,) bool;
 * header: ``scene``, ``seed``, ``dt``, ``options`` (JSON: delay, noise, bias, payload, friction, gantry),
   ``perturb`` (JSON: the hidden perturbations as realized, ``{}`` when none), ``coords``,

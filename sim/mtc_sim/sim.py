@@ -20,6 +20,7 @@ from . import perturb as PT
 from . import protocol as P
 from . import robot as R
 from . import robot_io as IO
+from . import wire
 from .log import Log
 
 
@@ -77,7 +78,8 @@ class Sim:
             self.out.radio[int(ch)] = v
         self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if self.sto(0.0) else 1.0
         self.applied = np.zeros(P.NUM_MOTORS)
-        self.cmd = np.zeros(P.NUM_MOTORS)
+        self.cmd = np.zeros(P.NUM_MOTORS)  # the received command in the model's joints
+        self._cmd_model = np.zeros(P.NUM_MOTORS)
         self.steps = 0
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
@@ -113,13 +115,14 @@ class Sim:
 
     # ---------------------------------------------------------------- one 0.5 ms step
     def step(self, cmd: np.ndarray):
-        """Advances one physics step with the (already finite, clamped) joint-side torque command."""
+        """Advances one physics step with the (already finite, clamped) joint-side torque command of
+        the wire (the robot's joint convention; converted to the model's joints here)."""
         d = self.d
         t = d.time
-        self.cmd = cmd
+        self.cmd = wire.torque_to_model(cmd, out=self._cmd_model)
         sto = self.sto(t)
         q16 = d.qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
-        self.applied = self.motors.apply(cmd, d.qvel[self._dm], sto)
+        self.applied = self.motors.apply(self.cmd, d.qvel[self._dm], sto)
         d.qfrc_applied[self._dm] = self.applied
         if self.o.pushes:
             self._pushes(t)
@@ -139,7 +142,7 @@ class Sim:
         p, v = self.enc.read(q16)
         self._v_pos[...] = p[:10].reshape(2, 5)
         self._v_vel[...] = v[:10].reshape(2, 5)
-        self._v_tau[...] = self.motors.reported.reshape(2, 5)
+        self._v_tau[...] = wire.torque_to_wire(self.motors.reported).reshape(2, 5)
         self._v_jpos[...] = p[10:].reshape(2, 3)
         self._v_jvel[...] = v[10:].reshape(2, 3)
         out.imu[:] = self.imu.read(self.d.sensordata[self._imu])

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from mtc_codegen.model import cassie, names
+from mtc_sim import wire
 from mtc_sim.sim import Options, Push, Sim
 from simutil import MODEL
 
@@ -14,7 +15,8 @@ from simutil import MODEL
 def hold(s, kp=400.0, kd=8.0):
     k = s.m.key("stand").id
     q0 = s.m.key_qpos[k][s.rob.motor_qadr]
-    return s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr]
+    # in the model's joints, sent as the wire's torques (the robot's joint convention)
+    return wire.torque_to_wire(s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr])
 
 
 def R_of_rpy(r, p, y):

@@ -67,7 +67,8 @@ def hold(s, kp=400.0, kd=8.0):
     """Motor torques keeping the stand keyframe's motor angles: its ctrl (holding torques) plus PD."""
     k = s.m.key("stand").id
     q0 = s.m.key_qpos[k][s.rob.motor_qadr]
-    return s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr]
+    # in the model's joints, sent as the wire's torques (the robot's joint convention)
+    return wire.torque_to_wire(s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr])
 
 
 # ------------------------------------------------------------------------------ the standing robot
@@ -368,3 +369,21 @@ def test_leg_geoms_do_not_collide_within_a_leg():
             assert not can(a, b)
     pelvis = m.geom("pelvis_collision").id
     assert not any(can(pelvis, g) for g in by_leg["left"] + by_leg["right"])
+
+
+def test_a_positive_wire_torque_drives_the_wire_angle_positive():
+    """Torques on the wire carry the robot's joint convention, like the angles: for every motor, a
+    positive torque on the wire (the robot on the gantry, legs free) moves that motor's wire angle
+    further up than the same negative torque does, including the left hip yaw whose SDF axis is the
+    opposite one. The drives report the command in the wire's sign."""
+    def end_angle(k, tau):
+        s = Sim(Options(scene="flat", model=MODEL, delay_ms=0, noise=0, gantry=True))
+        cmd = np.zeros(10)
+        cmd[k] = tau
+        for _ in range(100):  # 50 ms
+            s.step(cmd.copy())
+        assert s.out.drives[k // 5, k % 5, 2] == pytest.approx(tau, rel=1e-6)
+        return wire.to_wire(s.d.qpos[s._q16])[0][k]
+    for k in range(10):
+        tau = 8.0 if k % 5 != 4 else 1.0
+        assert end_angle(k, tau) - end_angle(k, -tau) > 2e-3, k

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from mtc_sim import drop, model, scenes
+from mtc_sim import wire
 from mtc_sim.sim import Options, Push, Sim
 from biped_fixture import write_biped
 from simutil import ENV, MODEL
@@ -82,7 +83,8 @@ def hold(s, kp=400.0, kd=8.0):
     """Joint-side torques that keep the motors at the stand keyframe (its ctrl: the holding torques, plus PD)."""
     k = mujoco.mj_name2id(s.m, mujoco.mjtObj.mjOBJ_KEY, "stand")
     q0 = s.m.key_qpos[k][s.rob.motor_qadr]
-    return s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr]
+    # in the model's joints, sent as the wire's torques (the robot's joint convention)
+    return wire.torque_to_wire(s.m.key_ctrl[k] + kp * (q0 - s.d.qpos[s.rob.motor_qadr]) - kd * s.d.qvel[s.rob.motor_dadr])
 
 
 def test_belt_carries_a_standing_robot():
