@@ -192,9 +192,11 @@ def test_bad_datagrams_are_counted_and_survived(tmp_path):
     assert stats["bad_size"] == 3 and stats["bad_value"] >= 2 and stats["steps"] == 5
     L = np.load(log)
     assert L["t"].size == 5
-    assert np.all(L["torque"][1] == 2.0) and np.all(L["torque"][2] == 2.0)  # NaN and inf: held
+    # the log holds model-convention torques: the wire's left hip yaw is negated (DESIGN.md)
+    sign = np.array([1, -1, 1, 1, 1, 1, 1, 1, 1, 1])
+    assert np.all(L["torque"][1] == 2.0 * sign) and np.all(L["torque"][2] == 2.0 * sign)  # NaN and inf: held
     assert np.all(np.isfinite(L["torque"])) and np.all(np.abs(L["torque"][3]) <= np.array(LIMIT))
-    assert np.all(L["torque"][4] == 4.0)
+    assert np.all(L["torque"][4] == 4.0 * sign)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
