@@ -123,9 +123,34 @@ Example:
     /// Optimize a full-order periodic gait (direct collocation, CasADi + IPOPT).
     #[command(after_help = "Example:\n  mtc gait optimize --terrain flat --speed 0.5 -o /tmp/flat-opt.json --plot /tmp/flat-opt.png")]
     Optimize(crate::gait_design::OptimizeArgs),
-    /// Rebuild every shipped library in trajectories/ (the template gaits).
-    #[command(after_help = "Example:\n  mtc gait regenerate-all")]
+    /// Rebuild every shipped library in trajectories/: optimized over the velocity grids (parallel, warm-started), or the template gaits.
+    #[command(
+        after_help = "Grid: flat vx -0.5..1.0 x vy -0.3..0.3 (march = (0, 0)), inclines 4/8/15/20 deg at vx 0.2/0.35/0.5,
+stairs at step times 0.4/0.45/0.5 s; the 22 deg wet slope (mu 0.35) is solved once and reported infeasible.
+Progress: a bar with ETA and each solve's constraint violation on stderr; the summary on stdout.
+
+Examples:
+  mtc gait regenerate-all
+  mtc gait regenerate-all --coarse --dir /tmp/coarse
+  mtc gait regenerate-all --template"
+    )]
     RegenerateAll(crate::gait_design::RegenerateArgs),
+    /// Figures a controller must track: pelvis height, stance knee, speeds and torques against the motor envelope, toe torque, clearance, step, CoT.
+    #[command(after_help = "Works on optimized mtc-gait/1 files (samples with torques) and on raw FROST libraries (.mat with states).
+
+Examples:
+  mtc gait stats trajectories/flat.json --gait 17
+  mtc gait stats ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --json")]
+    Stats {
+        /// An optimized gait library (mtc-gait/1 JSON) or a raw FROST GaitLibrary .mat.
+        file: PathBuf,
+        /// Only gait INDEX (row-major grid index).
+        #[arg(long)]
+        gait: Option<usize>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -141,6 +166,36 @@ pub fn run(a: Args) -> Result<()> {
         Cmd::Template(a) => crate::gait_design::template(a),
         Cmd::Optimize(a) => crate::gait_design::optimize(a),
         Cmd::RegenerateAll(a) => crate::gait_design::regenerate_all(a),
+        Cmd::Stats { file, gait, json } => stats_cmd(&file, gait, json),
+    }
+}
+
+/// `mtc gait stats`: `python -m mtc_codegen.gaitopt stats` (codegen/mtc_codegen/gaitopt/stats.py).
+fn stats_cmd(file: &Path, gait: Option<usize>, json: bool) -> Result<()> {
+    if !file.is_file() {
+        return Err(Error::bad(format!("{}: no such file", file.display())));
+    }
+    let mut cmd = mtc_tools::project::python_module("mtc_codegen.gaitopt");
+    cmd.arg("stats").arg(file);
+    if let Some(k) = gait {
+        cmd.args(["--gait", &k.to_string()]);
+    }
+    if json {
+        cmd.arg("--json");
+    }
+    let out = cmd
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", mtc_tools::project::python().display())))?;
+    print!("{}", String::from_utf8_lossy(&out.stdout));
+    let err = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => Ok(()),
+        Some(2) => {
+            let line = err.lines().rev().find(|l| l.starts_with("mtc: error: ")).unwrap_or("mtc: error: stats failed");
+            Err(Error::bad(line.trim_start_matches("mtc: error: ").to_string()))
+        }
+        _ => Err(Error::failed(format!("stats failed: {}", err.trim()))),
     }
 }
 

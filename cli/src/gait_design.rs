@@ -33,6 +33,9 @@ pub struct TemplateArgs {
     /// Swing-foot clearance at mid-step in m.
     #[arg(long, value_name = "C", default_value_t = 0.10)]
     clearance: f64,
+    /// Clearance kept above stair edges in m.
+    #[arg(long, value_name = "E", default_value_t = 0.04)]
+    edge_margin: f64,
     /// Output gait library (mtc-gait/1 JSON); its stem is the library name.
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
@@ -47,6 +50,15 @@ pub struct RegenerateArgs {
     /// Rebuild the template gaits (`mtc gait template`) instead of optimizing.
     #[arg(long)]
     template: bool,
+    /// Optimizations run at once (processes).
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Collocation intervals per step.
+    #[arg(long, default_value_t = 16)]
+    nodes: usize,
+    /// Two small solves only (flat 0.5 and 0.25 m/s), written to --dir: checks determinism quickly.
+    #[arg(long, conflicts_with = "template")]
+    coarse: bool,
 }
 
 /// The shipped libraries: file stem and the `mtc gait template` arguments that make it.
@@ -70,6 +82,7 @@ fn spec_of(a: &TemplateArgs) -> Result<TemplateSpec> {
     s.degree = a.degree;
     s.com_height = a.com_height;
     s.clearance = a.clearance;
+    s.edge_margin = a.edge_margin;
     match (t, a.speed.is_empty(), a.step_time) {
         (Terrain::Stairs { run, .. }, false, None) => {
             if a.speed.len() != 1 || a.speed[0] <= 0.0 {
@@ -115,6 +128,9 @@ pub fn template(a: TemplateArgs) -> Result<()> {
         " --step-time {} --step-width {} --degree {} --com-height {} --clearance {}",
         spec.step_time, spec.step_width, spec.degree, spec.com_height, spec.clearance
     );
+    if spec.edge_margin != 0.04 {
+        cmd += &format!(" --edge-margin {}", spec.edge_margin);
+    }
     let (lib, res) = template::design_library(&spec, &name, &cmd)?;
     let json = serde_json::to_string_pretty(&lib).map_err(|e| Error::failed(e.to_string()))? + "\n";
     project::write_atomic(&a.output, json.as_bytes())?;
@@ -129,9 +145,8 @@ pub fn template(a: TemplateArgs) -> Result<()> {
     Ok(())
 }
 
-/// `mtc gait regenerate-all`: rebuilds every shipped library in `--dir`, optimized
-/// (`mtc gait optimize`, one solve per speed, several speeds combined into a `vx` grid library)
-/// or, with `--template`, as template gaits.
+/// `mtc gait regenerate-all`: rebuilds every shipped library in `--dir`, optimized over the
+/// velocity grids (`regenerate_grid`) or, with `--template`, as template gaits.
 pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
     use clap::Parser;
     #[derive(Parser)]
@@ -139,103 +154,48 @@ pub fn regenerate_all(a: RegenerateArgs) -> Result<()> {
         #[command(flatten)]
         t: TemplateArgs,
     }
-    #[derive(Parser)]
-    struct O {
-        #[command(flatten)]
-        o: OptimizeArgs,
-    }
     let t0 = Instant::now();
     std::fs::create_dir_all(&a.dir).map_err(|e| Error::failed(format!("{}: {e}", a.dir.display())))?;
-    let mut summary = Vec::new();
+    if !a.template {
+        return regenerate_grid(&a);
+    }
     for (name, args) in SHIPPED {
         let out = a.dir.join(format!("{name}.json"));
         let mut argv = vec!["template".to_string()];
         argv.extend(args.iter().map(|s| s.to_string()));
         argv.extend(["-o".to_string(), out.display().to_string()]);
-        if a.template {
-            let p = P::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
-            template(p.t)?;
-            continue;
-        }
-        // One optimization per speed of the shipped spec, same speed and step time as the template.
         let p = P::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
-        let spec = spec_of(&p.t)?;
-        let tmp = project::root().join("target").join(format!("mtc-regenerate-{}", std::process::id()));
-        std::fs::create_dir_all(&tmp).map_err(|e| Error::failed(format!("{}: {e}", tmp.display())))?;
-        let mut libs = Vec::new();
-        for v in &spec.speeds {
-            let t1 = Instant::now();
-            let file = tmp.join(format!("{name}.json"));
-            let argv = vec![
-                "optimize".to_string(),
-                "--terrain".into(),
-                spec.terrain.spec(),
-                "--speed".into(),
-                v.to_string(),
-                "--step-time".into(),
-                spec.step_time.to_string(),
-                "-o".into(),
-                file.display().to_string(),
-            ];
-            eprintln!("regenerate-all: {name} v={v} m/s T={} s: {}", spec.step_time, argv[1..argv.len() - 2].join(" "));
-            let o = O::try_parse_from(argv).map_err(|e| Error::failed(format!("shipped gait {name}: {e}")))?;
-            let solved = optimize_run(o.o, true)?.unwrap_or_else(|| "solved: (no figures printed)".into());
-            summary.push(format!("{name} v={v}: {solved} (wall {:.1} s)", t1.elapsed().as_secs_f64()));
-            let lib: mtc_tools::gait::GaitLibrary = mtc_tools::gait::validate::load(&file)?;
-            libs.push((*v, lib));
-        }
-        let _ = std::fs::remove_dir_all(&tmp);
-        let lib = combine(name, libs)?;
-        let json = serde_json::to_string_pretty(&lib).map_err(|e| Error::failed(e.to_string()))? + "\n";
-        project::write_atomic(&out, json.as_bytes())?;
-        eprintln!("regenerate-all: wrote {} ({} gait(s))", out.display(), lib.gaits.len());
+        template(p.t)?;
     }
-    for l in &summary {
-        println!("{l}");
-    }
-    println!(
-        "regenerated {} libraries ({}) in {:.1} s",
-        SHIPPED.len(),
-        if a.template { "template" } else { "optimized" },
-        t0.elapsed().as_secs_f64()
-    );
+    println!("regenerated {} libraries (template) in {:.1} s", SHIPPED.len(), t0.elapsed().as_secs_f64());
     Ok(())
 }
 
-/// One library from per-speed optimized libraries: a single gait as is, several as a 1-D `vx`
-/// grid (speeds strictly increasing, as `spec_of` checks), each gait's `velocity` its grid value.
-fn combine(name: &str, mut libs: Vec<(f64, mtc_tools::gait::GaitLibrary)>) -> Result<mtc_tools::gait::GaitLibrary> {
-    use mtc_tools::gait::format::{Axis, Grid};
-    if libs.len() == 1 {
-        let (_, mut lib) = libs.pop().expect("one library");
-        lib.name = name.to_string();
-        return Ok(lib);
+/// The optimized libraries over their velocity grids: `python -m mtc_codegen.gaitopt regenerate`
+/// (grid, warm starts, parallel solves, progress bar; `codegen/mtc_codegen/gaitopt/regenerate.py`).
+fn regenerate_grid(a: &RegenerateArgs) -> Result<()> {
+    if !(1..=8).contains(&a.jobs) {
+        return Err(Error::bad(format!("--jobs {}: must be within 1..=8", a.jobs)));
     }
-    let speeds: Vec<f64> = libs.iter().map(|(v, _)| *v).collect();
-    let sources: Vec<String> = libs.iter().map(|(_, l)| l.provenance.source.clone()).collect();
-    let mut gaits = Vec::new();
-    let mut first = None;
-    for (v, lib) in libs {
-        if lib.gaits.len() != 1 {
-            return Err(Error::failed(format!("{name} v={v}: optimizer wrote {} gaits, expected 1", lib.gaits.len())));
-        }
-        let mut g = lib.gaits.into_iter().next().expect("one gait");
-        g.velocity = vec![v];
-        gaits.push(g);
-        first.get_or_insert((lib.terrain, lib.provenance));
+    let exe = std::env::current_exe().map_err(|e| Error::failed(format!("cannot locate the mtc binary: {e}")))?;
+    let work = project::root().join("target").join(if a.coarse { "mtc-regenerate-coarse" } else { "mtc-regenerate" });
+    let mut cmd = project::python_module("mtc_codegen.gaitopt");
+    cmd.arg("regenerate")
+        .arg("--dir")
+        .arg(&a.dir)
+        .arg("--mtc")
+        .arg(&exe)
+        .args(["--jobs", &a.jobs.to_string(), "--nodes", &a.nodes.to_string()])
+        .arg("--work")
+        .arg(&work);
+    if a.coarse {
+        cmd.arg("--coarse");
     }
-    let (terrain, mut provenance) = first.expect("at least one library");
-    use sha2::Digest;
-    provenance.source = sources.join(" && ");
-    provenance.sha256 = sha2::Sha256::digest(provenance.source.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
-    Ok(mtc_tools::gait::GaitLibrary {
-        format: mtc_tools::gait::format::FORMAT.to_string(),
-        name: name.to_string(),
-        terrain,
-        grid: Grid { axes: vec![Axis { name: "vx".into(), values: speeds }] },
-        gaits,
-        provenance,
-    })
+    let status = cmd.status().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
+    match status.code() {
+        Some(0) => Ok(()),
+        _ => Err(Error::failed(format!("regenerate-all: some solves failed ({status}; listed above)"))),
+    }
 }
 
 /// Options of `mtc gait optimize`.

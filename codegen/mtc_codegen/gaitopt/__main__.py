@@ -66,11 +66,16 @@ def _optimize(args):
     terrain = parse_terrain(args.terrain)
     if terrain["kind"] == "incline" and terrain["deg"] == int(terrain["deg"]):
         terrain["deg"] = float(terrain["deg"])
-    spec = Spec(terrain, args.speed, args.step_time, nodes=args.nodes, degree=args.degree, max_iter=args.max_iter)
+    spec = Spec(terrain, args.speed, args.step_time, nodes=args.nodes, degree=args.degree, max_iter=args.max_iter,
+                lateral=args.lateral, mu=args.mu)
+    pre = ""
     try:
         precheck(spec)
     except Infeasible as e:
-        return fail(args, str(e)), None
+        if not args.no_precheck:
+            return fail(args, str(e)), None
+        log("optimize: %s; solving anyway (--no-precheck)" % e)
+        pre = "%s; " % e
     if not args.guess:
         return fail(args, "%s: outside what the template initial guess covers (see the line above)" % args.terrain), None
     with open(args.guess) as f:
@@ -86,8 +91,15 @@ def _optimize(args):
     log("optimize: building the NLP (%d intervals, trapezoidal)" % spec.nodes)
     prob = Problem(robot, spec, envelope)
     log("optimize: %d variables, %d constraints (%.1f s)" % (prob.wv.numel(), prob.gv.numel(), time.time() - t0))
-    from .guess import initial_guess
-    x0 = initial_guess(prob, template, log)
+    from .guess import initial_guess, lateral_split
+    if args.warm_start:
+        import numpy as np
+        with np.load(args.warm_start) as z:
+            w = {k: z[k] for k in z.files}
+        x0 = warm_start(prob, w, lateral_split)
+        log("optimize: warm start from %s" % os.path.basename(args.warm_start))
+    else:
+        x0 = initial_guess(prob, template, log)
     log("optimize: initial guess (%.1f s), violation %.2e" % (time.time() - t0, prob.violation(x0)[0]))
     x, obj, stats = prob.solve(x0)
     viol, worst = prob.violation(x)
@@ -98,10 +110,23 @@ def _optimize(args):
                                               if k.startswith("t_wall_") and isinstance(v, float)))
     log("optimize: IPOPT %s after %d iterations, violation %.2e (worst: %s)" % (status, iters, viol, worst))
     if not stats.get("success", False) or viol > 1e-6:
-        return fail(args, "%s: IPOPT %s after %d iterations, constraint violation %.2e (worst: %s)"
-                    % (args.terrain, status, iters, viol, worst)), None
+        return fail(args, "%s%s: IPOPT %s after %d iterations, constraint violation %.2e (worst: %s)"
+                    % (pre, args.terrain, status, iters, viol, worst)), None
     sol = prob.unpack(x)
-    lib = export.library(prob, sol, args.name, args.command, args.sha256, args.degree)
+    if args.save_solution:
+        import numpy as np
+        flat = {k: v for k, v in sol.items() if k != "B"}
+        flat.update({"B_" + k: v for k, v in sol.get("B", {}).items()})
+        tmp = args.save_solution + ".tmp%d.npz" % os.getpid()
+        np.savez(tmp, **flat)
+        os.replace(tmp, args.save_solution)
+    velocity = [] if spec.lateral == 0.0 else [spec.speed, spec.lateral]
+    lib = export.library(prob, sol, args.name, args.command, args.sha256, args.degree, velocity)
+    if spec.lateral != 0.0:
+        # two gaits, (vx, vy) and its mirror image (vx, -vy): a 1 x 2 grid
+        lib["grid"] = {"axes": [{"name": "vx", "values": [spec.speed]}, {"name": "vy", "values": [-abs(spec.lateral), abs(spec.lateral)]}]}
+        if spec.lateral > 0:
+            lib["gaits"].reverse()
     write_atomic(args.output, (json.dumps(lib, indent=2) + "\n").encode())
     if args.export_frost:
         tmp = args.export_frost + ".tmp%d.mat" % os.getpid()
@@ -110,6 +135,44 @@ def _optimize(args):
     if args.plot:
         export.plot(prob, sol, args.plot)
     return 0, "solved: violation=%.3e objective=%.6g iterations=%d seconds=%.1f" % (viol, obj, iters, seconds)
+
+
+def warm_start(prob, w, lateral_split):
+    """Initial point from a neighbour's solution (`--save-solution` file of the same node count):
+    domain B's arrays are stored with a `B_` prefix; a period-one neighbour seeds both domains."""
+    d = {k: w[k] for k in w if not k.startswith("B_")}
+    d["width"] = float(d["width"])
+    if any(k.startswith("B_") for k in w):
+        d["B"] = {k[2:]: w[k] for k in w if k.startswith("B_")}
+        d["B"]["width"] = float(d["B"]["width"])
+        if "B" not in prob.spec.domains:
+            d.pop("B")
+    elif "B" in prob.spec.domains:
+        d = lateral_split(prob, d)
+    if "B" in prob.spec.domains and "B" in d:
+        # keep the widths consistent with this spec's vy: centre +- vy T
+        c = (d["width"] + d["B"]["width"]) / 2
+        d["width"], d["B"]["width"] = c + prob.spec.lateral * prob.spec.step_time, c - prob.spec.lateral * prob.spec.step_time
+    return prob.pack(d)
+
+
+def cmd_stats(args):
+    from . import stats
+    try:
+        rows = stats.stats(args.file)
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
+        print("mtc: error: %s: %s" % (args.file, e), file=sys.stderr)
+        return 2
+    if args.gait is not None:
+        if not 0 <= args.gait < len(rows):
+            print("mtc: error: %s: --gait %d: the file has %d gait(s)" % (args.file, args.gait, len(rows)), file=sys.stderr)
+            return 2
+        rows = [rows[args.gait]]
+    if args.json:
+        print(json.dumps([dict(velocity=v, **f) for v, f in rows], indent=1))
+    else:
+        print(stats.table(rows, os.path.basename(args.file)))
+    return 0
 
 
 def main(argv=None):
@@ -130,9 +193,30 @@ def main(argv=None):
     o.add_argument("--export-frost")
     o.add_argument("--plot")
     o.add_argument("--error-file")
+    o.add_argument("--lateral", type=float, default=0.0, help="lateral velocity vy (m/s); nonzero: period-two gait")
+    o.add_argument("--mu", type=float, default=0.6, help="friction coefficient")
+    o.add_argument("--warm-start", help="initial point: a --save-solution file of a neighbouring solve")
+    o.add_argument("--save-solution", help="write the solution (npz) for warm starts")
+    o.add_argument("--no-precheck", action="store_true", help="solve even when the pre-check finds the spec infeasible")
+    st = sub.add_parser("stats")
+    st.add_argument("file")
+    st.add_argument("--gait", type=int)
+    st.add_argument("--json", action="store_true")
+    rg = sub.add_parser("regenerate")
+    rg.add_argument("--dir", required=True)
+    rg.add_argument("--mtc", required=True, help="the mtc binary (for `mtc gait template`)")
+    rg.add_argument("--jobs", type=int, default=2)
+    rg.add_argument("--nodes", type=int, default=16)
+    rg.add_argument("--coarse", action="store_true", help="two small solves only (determinism test)")
+    rg.add_argument("--work", help="folder of the per-solve files (default target/mtc-regenerate)")
     args = ap.parse_args(argv)
+    if args.cmd == "regenerate":
+        from . import regenerate
+        return regenerate.main(args)
     if args.cmd == "optimize":
         return cmd_optimize(args)
+    if args.cmd == "stats":
+        return cmd_stats(args)
     return 2
 
 

@@ -54,28 +54,65 @@ def outputs_table(problem, sol, degree):
     return rows, res, H
 
 
-def library(problem, sol, name, command, sha, degree):
+def motor_mirror(r):
+    """10x10 map of motor torques (protocol order L then R) to those of the mirror-image gait: legs
+    swapped, roll and yaw-type joints negated (the model's mirror signs)."""
+    from .robot import MOTOR_JOINT
+    M = np.zeros((10, 10))
+    for i, j in enumerate(MOTOR_JOINT):
+        M[i, 5 + i] = M[5 + i, i] = r.mirror_sign[j]
+    return M
+
+
+def _samples(r, sol, t, mirror):
+    S, Mu = r.mirror_matrix(), motor_mirror(r)
+    if mirror:
+        return {"coordinates": r.coords, "t": t, "q": [_f(S @ c) for c in sol["q"].T], "dq": [_f(S @ c) for c in sol["v"].T],
+                "u": [_f(Mu @ c) for c in sol["u"].T]}
+    return {"coordinates": r.coords, "t": t, "q": [_f(c) for c in sol["q"].T], "dq": [_f(c) for c in sol["v"].T],
+            "u": [_f(c) for c in sol["u"].T]}
+
+
+def gait(problem, right, left, degree, velocity):
+    """One mtc-gait/1 gait: right stance from the right-stance solution `right`, left stance the
+    mirror image of the right-stance solution `left` (the same one for a period-one gait).
+    Samples carry the motor torques `u` (N m, joint side, protocol order) besides q, dq."""
     sp, r = problem.spec, problem.r
-    rows, res, _ = outputs_table(problem, sol, degree)
-    left = [[-v if n in MIRRORED else v for v in row] for n, row in zip(OUTPUTS, rows)]
-    S = r.mirror_matrix()
+    rows, res, _ = outputs_table(problem, right, degree)
+    lrows, lres, _ = outputs_table(problem, left, degree)
+    mirrored = [[-v if n in MIRRORED else v for v in row] for n, row in zip(OUTPUTS, lrows)]
     T = sp.step_time
     t = _f(np.linspace(0, T, problem.N + 1))
-    samples_r = {"coordinates": r.coords, "t": t, "q": [_f(c) for c in sol["q"].T], "dq": [_f(c) for c in sol["v"].T]}
-    samples_l = {"coordinates": r.coords, "t": t, "q": [_f(S @ c) for c in sol["q"].T], "dq": [_f(S @ c) for c in sol["v"].T]}
-    gait = {
-        "velocity": [],  # one entry per grid axis; a one-gait library has none (speed in provenance)
+    ld = {"stance": "left", "outputs": OUTPUTS, "coefficients": mirrored}
+    if left is right:
+        ld["relabeled_from"] = "right"
+    ld.update({"fit_residual": _f(lres), "samples": _samples(r, left, t, True)})
+    return {
+        "velocity": list(velocity),
         "step_time": T,
         "phase": {"variable": "time", "t0": 0.0, "tf": T},
         "bezier_degree": degree,
-        "step_width": sol["width"],
-        "right": {"stance": "right", "outputs": OUTPUTS, "coefficients": rows, "fit_residual": _f(res), "samples": samples_r},
-        "left": {"stance": "left", "outputs": OUTPUTS, "coefficients": left, "relabeled_from": "right",
-                 "fit_residual": _f(res), "samples": samples_l},
-        "orbit": reduced_orbit(problem, sol),
+        "step_width": right["width"],
+        "right": {"stance": "right", "outputs": OUTPUTS, "coefficients": rows, "fit_residual": _f(res),
+                  "samples": _samples(r, right, t, False)},
+        "left": ld,
+        "orbit": reduced_orbit(problem, right),
     }
-    return {"format": "mtc-gait/1", "name": name, "terrain": sp.terrain, "grid": {"axes": []}, "gaits": [gait],
-            "provenance": {"source": command, "sha256": sha, "tool": "mtc-gait-optimize 0.1.0 (casadi %s, ipopt)" % _casadi_version(),
+
+
+def library(problem, sol, name, command, sha, degree, velocity=()):
+    """The library of one solve: one gait (period one), or two (period two: (vx, vy) and its mirror
+    image (vx, -vy), domains A and B swapped), each with `velocity` (vy negated for the second)."""
+    sp = problem.spec
+    if "B" in sol:
+        v2 = list(velocity)
+        if len(v2) > 1:
+            v2[1] = -v2[1]
+        gaits = [gait(problem, sol, sol["B"], degree, velocity), gait(problem, sol["B"], sol, degree, v2)]
+    else:
+        gaits = [gait(problem, sol, sol, degree, velocity)]
+    return {"format": "mtc-gait/1", "name": name, "terrain": sp.terrain, "grid": {"axes": []}, "gaits": gaits,
+            "provenance": {"source": command, "sha256": sha, "tool": "mtc-gait-optimize 0.2.0 (casadi %s, ipopt)" % _casadi_version(),
                            "source_format": "mtc-optimize"}}
 
 
@@ -112,7 +149,7 @@ def frost_mat(problem, sol, degree, path):
 
     stR = stance(q, v, a, sol["u"], sol["lam"], "fRightToeBottom", A)
     U = sol["u"]
-    Ul = np.vstack([U[5:10], U[0:5]])  # motors: left block then right block, swapped by relabeling
+    Ul = motor_mirror(problem.r) @ U  # motors: left block then right block, swapped by relabeling
     ql = S @ q + shift
     stL = stance(ql, S @ v, S @ a, Ul, sol["lam"], "fLeftToeBottom", Al)
     vp = sol["vplus"].reshape(-1, 1)

@@ -29,7 +29,7 @@ def template_targets(gait, s):
     return hd, rc * np.sin(th)
 
 
-def inverse_kinematics(robot, gait, nodes, log=print):
+def inverse_kinematics(robot, gait, nodes, log=print, bounds=None):
     qm = ca.MX.sym("q", 20)
     tR, hR = robot.feet_W(qm)["right"]
     kin = ca.Function("kin", [qm], [robot.outputs(qm, "right"), robot.com(qm), tR, hR, robot.springs(qm)]).expand()
@@ -45,7 +45,7 @@ def inverse_kinematics(robot, gait, nodes, log=print):
     g = ca.vertcat(tS[2], hS[2], midR[0], midR[1], toeR[1] - heelR[1], springs)
     solver = ca.nlpsol("ik", "ipopt", {"x": q, "f": cost, "g": g, "p": ca.vertcat(hd, xc, qprev)},
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-10, "ipopt.max_iter": 200})
-    lo, hi = robot.lower.copy(), robot.upper.copy()
+    lo, hi = (robot.lower.copy(), robot.upper.copy()) if bounds is None else bounds
     Q = []
     qk = nominal_pose(robot)
     for k in range(nodes + 1):
@@ -61,7 +61,10 @@ def inverse_kinematics(robot, gait, nodes, log=print):
 
 def initial_guess(problem, gait, log=print):
     r, N, h = problem.r, problem.N, problem.h
-    Q = inverse_kinematics(r, gait, N, log)
+    a = problem._offset["q0"]
+    bounds = (problem.lbw[a:a + 20].copy(), problem.ubw[a:a + 20].copy())
+    bounds[0][0:3], bounds[1][0:3] = -5.0, 5.0   # the pelvis band is left to the NLP: IK matches the template
+    Q = inverse_kinematics(r, gait, N, log, bounds)
     V = np.gradient(Q, h, axis=1)
     A = np.gradient(V, h, axis=1)
     U = np.zeros((10, N + 1))
@@ -78,5 +81,18 @@ def initial_guess(problem, gait, log=print):
     toeL, heelL, _, _ = problem.f_feet(Q[:, N])
     width = float((np.asarray(toeL).ravel()[1] + np.asarray(heelL).ravel()[1]) / 2)
     lo, hi = problem.spec.step_width
-    return problem.pack({"q": Q, "v": V, "a": A, "u": U, "lam": Lm, "gamma": np.zeros((9, N)),
-                         "vplus": S @ V[:, 0], "Lambda": np.zeros(9), "width": float(np.clip(width, lo, hi))})
+    d = {"q": Q, "v": V, "a": A, "u": U, "lam": Lm, "gamma": np.zeros((9, N)),
+         "vplus": S @ V[:, 0], "Lambda": np.zeros(9), "width": float(np.clip(width, lo, hi))}
+    return problem.pack(lateral_split(problem, d))
+
+
+def lateral_split(problem, d):
+    """A period-one guess d made into a period-two one (domain B a copy, widths w +- vy T)."""
+    sp = problem.spec
+    if "B" not in sp.domains:
+        return d
+    lo, hi = sp.step_width
+    w = float(np.clip(d["width"], lo + abs(sp.lateral) * sp.step_time, hi - abs(sp.lateral) * sp.step_time))
+    a = dict(d, width=w + sp.lateral * sp.step_time)
+    a["B"] = dict(d, width=w - sp.lateral * sp.step_time)
+    return a

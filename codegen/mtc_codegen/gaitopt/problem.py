@@ -37,20 +37,46 @@ import casadi as ca
 import numpy as np
 
 from .inverse_dynamics import inverse_dynamics
+from .robot import LEG, VELOCITY_LIMIT
+
+LEG_KNEE = LEG.index("knee")
+# The nominal uses at most this fraction of the motor envelope (torque at every speed), leaving the
+# rest to the feedback controller; and no motor joint turns faster than SPEED_FRACTION of its
+# zero-torque speed (so at least half the torque is left at the peak speed).
+ENVELOPE_FRACTION = 0.8
+SPEED_FRACTION = 0.75
+# Step width regularisation (m, 1/m^2): the minimum-torque gait otherwise sits on the narrow end
+# of the range; W_WIDTH (w - WIDTH_NOMINAL)^2 per step (about the hip spacing, UMich's 0.26-0.28 m).
+WIDTH_NOMINAL = 0.25
+W_WIDTH = 2e3
 
 
 class Spec:
-    """Options of one optimization (SI units). terrain: dict as in mtc-gait/1 (`kind`, `deg`, ...)."""
+    """Options of one optimization (SI units). terrain: dict as in mtc-gait/1 (`kind`, `deg`, ...).
 
-    def __init__(self, terrain, speed, step_time, nodes=16, degree=5, mu=0.6, clearance=0.06,
-                 step_width=(0.18, 0.40), max_iter=1000, tol=1e-6, hessian="exact"):
+    speed: forward vx (m/s); lateral: vy (m/s, y to the left). vy = 0 is a period-one gait (left
+    stance the mirror image of right stance); vy != 0 a period-two gait (two right-stance domains,
+    the second the mirror image of the left step, widths w_A - w_B = 2 vy T).
+    clearance: swing foot (toe and heel) height band at mid-swing on flat ground and inclines (m);
+    edge_clearance: over stair edges, along the whole foot (m); pelvis: pelvis height band above the
+    stance foot (m); step_width: range of the lateral step width (m); weights: see `Problem`."""
+
+    def __init__(self, terrain, speed, step_time, nodes=16, degree=5, mu=0.6, clearance=(0.06, 0.15),
+                 step_width=(0.12, 0.40), max_iter=1000, tol=1e-6, hessian="exact", lateral=0.0,
+                 pelvis=(0.85, 1.05), edge_clearance=0.05, toe_torque=10.0):
         self.terrain, self.speed, self.step_time = terrain, speed, step_time
         self.nodes, self.degree, self.mu, self.clearance = nodes, degree, mu, clearance
         self.step_width, self.max_iter, self.tol, self.hessian = step_width, max_iter, tol, hessian
+        self.lateral, self.pelvis, self.edge_clearance, self.toe_torque = lateral, pelvis, edge_clearance, toe_torque
 
     @property
     def alpha(self):
         return math.radians(self.terrain.get("deg", 0.0)) if self.terrain["kind"] == "incline" else 0.0
+
+    @property
+    def domains(self):
+        """Right-stance domains solved: ["A"] (period one) or ["A", "B"] (period two, vy != 0)."""
+        return ["A", "B"] if self.lateral != 0.0 else ["A"]
 
     def step(self):
         """Landing point of the swing foot-line midpoint relative to the stance one, [x, z] (m, W)."""
@@ -178,50 +204,123 @@ class Problem:
         self.f_swing = ca.Function("swing", [z[0:20]], [ca.vertcat(r.to_S(fq[0])[2], r.to_S(fq[1])[2])])
         self.f_swing_stairs = ca.Function("swing_stairs", [z[0:20]], [ca.vertcat(fq[0][2], fq[0][0], fq[1][2], fq[1][0])])
         B = ca.DM(r.B)
+        S = ca.DM(r.mirror_matrix())
 
-        lo, hi = r.lower, r.upper
-        vmax = np.r_[np.full(6, 10.0), np.full(14, 15.0)]
-        umax = r.torque_limit
         px, pz = sp.step()
-        self.Q, self.V, self.A, self.U, self.L, self.Gm = [], [], [], [], [], []
-        for k in range(N + 1):
-            self.Q.append(self._var("q%d" % k, (20, 1), lo, hi))
-            self.V.append(self._var("v%d" % k, (20, 1), -vmax, vmax))
-            self.A.append(self._var("a%d" % k, (20, 1), -200.0, 200.0))
-            self.U.append(self._var("u%d" % k, (10, 1), -umax, umax))
-            self.L.append(self._var("lam%d" % k, (9, 1), -5000.0, 5000.0))
-            if k < N:
-                self.Gm.append(self._var("gam%d" % k, (9, 1), -1.0, 1.0))
-        self.vplus = self._var("vplus", (20, 1), -3 * vmax, 3 * vmax)
-        self.Lam = self._var("Lambda", (9, 1), -1000.0, 1000.0)
-        self.width = self._var("width", (1, 1), sp.step_width[0], sp.step_width[1])
+        T = sp.step_time
+        doms = sp.domains
+        self.D = {}
+        for d in doms:
+            self.D[d] = self._domain_vars("" if d == "A" else d)
+        if len(doms) == 1:
+            self.D["A"]["width"] = self._var("width", (1, 1), sp.step_width[0], sp.step_width[1])
+        else:
+            # Period two: w_A - w_B = 2 vy T (two steps move the feet, and so the pelvis, 2 vy T left).
+            for d in doms:
+                self.D[d]["width"] = self._var(("" if d == "A" else d) + "width", (1, 1), sp.step_width[0], sp.step_width[1])
+            self._eq(self.D["A"]["width"] - self.D["B"]["width"] - 2 * sp.lateral * T, "lateral: w_A - w_B = 2 vy T")
+        obj = 0
+        for i, d in enumerate(doms):
+            obj += self._domain(self.D[d], px, pz)
+        # Relabeling: the post-impact state of one domain, seen from the new stance foot and
+        # mirrored, is node 0 of the next (of itself when period one).
+        for i, d in enumerate(doms):
+            nxt = self.D[doms[(i + 1) % len(doms)]]
+            cur = self.D[d]
+            shift = ca.vertcat(cur["midL"][0], cur["midL"][1], cur["midL"][2], ca.DM.zeros(17))
+            self._eq(nxt["Q"][0] - ca.mtimes(S, cur["Q"][N] - shift), "periodic q")
+            self._eq(nxt["V"][0] - ca.mtimes(S, cur["vplus"]), "periodic v")
+        A = self.D["A"]
+        self.Q, self.V, self.A, self.U, self.L, self.Gm = A["Q"], A["V"], A["A"], A["U"], A["L"], A["Gm"]
+        self.vplus, self.Lam, self.width = A["vplus"], A["Lambda"], A["width"]
+        self.obj = obj / (T * len(doms))
+        self.wv = ca.vertcat(*self.w)
+        self.gv = ca.vertcat(*self.g)
+        self.lbw, self.ubw = np.concatenate(self.lbw), np.concatenate(self.ubw)
+        self.lbg, self.ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
+        self.g_fun = ca.Function("g", [self.wv], [self.gv])
 
+    # Weights of the objective (documented in docs/gait-optimization.md): integral of |u|^2 dt
+    # (N^2 m^2 s), plus W_DU x the integral of |du/dt|^2 dt (torque rates, smoothing; s^2), plus
+    # W_LAM x the node-to-node change of the stance forces squared (removes the trapezoid's
+    # alternating multipliers), all divided by the gait's duration.
+    W_DU = 1e-4
+    W_LAM = 1e-3
+
+    def _domain_vars(self, p):
+        """Decision variables of one right-stance domain (names prefixed by `p`), with their bounds:
+        the joint ranges with margins (`Robot.range_lo/hi`, the stance (right) knee STANCE_KNEE_MARGIN
+        inside its extension stop), the pelvis height band, the stance toe torque band, the motor
+        torque limits; joint speeds within the envelope's zero-torque speed."""
+        r, sp, N = self.r, self.spec, self.N
+        lo, hi = r.range_lo.copy(), r.range_hi.copy()
+        knee_r = 6 + 7 + LEG_KNEE
+        hi[knee_r] = min(hi[knee_r], r.stance_knee_hi)
+        lo[2], hi[2] = sp.pelvis
+        vmax = np.full(20, VELOCITY_LIMIT)
+        vmax[r.motor_coord] = SPEED_FRACTION * r.no_load
+        umax = ENVELOPE_FRACTION * r.torque_limit
+        ulo = -umax.copy()
+        umax[9], ulo[9] = sp.toe_torque, -sp.toe_torque   # right (stance) toe
+        D = {k: [] for k in ("Q", "V", "A", "U", "L", "Gm")}
+        for k in range(N + 1):
+            D["Q"].append(self._var(p + "q%d" % k, (20, 1), lo, hi))
+            D["V"].append(self._var(p + "v%d" % k, (20, 1), -vmax, vmax))
+            D["A"].append(self._var(p + "a%d" % k, (20, 1), -200.0, 200.0))
+            D["U"].append(self._var(p + "u%d" % k, (10, 1), ulo, umax))
+            D["L"].append(self._var(p + "lam%d" % k, (9, 1), -5000.0, 5000.0))
+            if k < N:
+                D["Gm"].append(self._var(p + "gam%d" % k, (9, 1), -1.0, 1.0))
+        D["vplus"] = self._var(p + "vplus", (20, 1), -3 * vmax, 3 * vmax)
+        D["Lambda"] = self._var(p + "Lambda", (9, 1), -1000.0, 1000.0)
+        D["prefix"] = p
+        return D
+
+    def _envelope(self, u, v):
+        """|u_i| / f + 2 u_max,i |w_i| / w_max,i <= 2 u_max,i for each motor i (with |u_i| <= f u_max,i,
+        the variable bound; f = ENVELOPE_FRACTION): f times DESIGN.md's speed-dependent limit,
+        linear in (u, w), 40 inequalities."""
+        r = self.r
+        w = v[list(r.motor_coord)]
+        c = ca.DM(2 * r.torque_limit / r.no_load * ENVELOPE_FRACTION)
+        lim = ca.DM(2 * r.torque_limit * ENVELOPE_FRACTION)
+        return ca.vertcat(lim - u - c * w, lim - u + c * w, lim + u - c * w, lim + u + c * w)
+
+    def _domain(self, D, px, pz):
+        """Constraints of one right-stance domain; returns its objective term (integral over the step)."""
+        r, sp, N, h = self.r, self.spec, self.N, self.h
+        mu = sp.mu
+        Q, V, Acc, U, L, Gm = D["Q"], D["V"], D["A"], D["U"], D["L"], D["Gm"]
         # Node 0 is the relabeled post-impact state: its stance constraints follow from the landing,
         # impact and periodicity constraints. Imposing them again would be redundant, and inconsistent
         # at the mm level because the SDF's legs are not exact mirror images; so the stance foot is
         # pinned from node 1 on, and gamma_0 absorbs the difference.
         obj = 0
-        mu = sp.mu
+        cl_lo, cl_hi = sp.clearance
         for k in range(N + 1):
-            q, v, a, u, lam = self.Q[k], self.V[k], self.A[k], self.U[k], self.L[k]
+            q, v, a, u, lam = Q[k], V[k], Acc[k], U[k], L[k]
             self._stage(self.f_res, [q, v, a, u, lam], 0.0, 0.0, "dynamics")
             # Stance foot flat on the terrain, fixed where it is at node 0; springs rigid.
             if k > 0:
                 self._stage(self.f_stance, [q, v], 0.0, 0.0, "stance foot height, springs; constraint velocity")
             if k > 1:
-                self._stage(self.f_fixed, [q, self.Q[1]], 0.0, 0.0, "stance foot fixed")
-            # Ground force on the stance foot (S frame): toe (x, y, z) + heel (y, z).
+                self._stage(self.f_fixed, [q, Q[1]], 0.0, 0.0, "stance foot fixed")
+            # Ground force on the stance foot (S frame): toe (x, y, z) + heel (y, z). Unilateral, with
+            # the centre of pressure in the middle half of the foot line: toe and heel each carry at
+            # least a quarter of the normal force (CoP = heel + F_toe / F_z x foot length).
             Fx, Fy, Fz = lam[0], lam[1] + lam[3], lam[2] + lam[4]
-            self._con(ca.vertcat(lam[2], lam[4]), 0.0, np.inf, "unilateral")
+            self._con(ca.vertcat(lam[2] - 0.25 * Fz, lam[4] - 0.25 * Fz), 0.0, np.inf, "unilateral, CoP in the middle half")
             self._con(ca.vertcat(mu * Fz - Fx, mu * Fz + Fx, mu * Fz - Fy, mu * Fz + Fy), 0.0, np.inf, "friction")
+            self._con(self._envelope(u, v), 0.0, np.inf, "motor torque-speed envelope")
             wk = 0.5 if k in (0, N) else 1.0
             obj += wk * h * ca.sumsqr(u)
             if k < N:
                 # Trapezoidal collocation of a constrained system lets the multipliers alternate
                 # from node to node; a small penalty on their differences removes that.
-                obj += 1e-3 * h * ca.sumsqr(self.L[k + 1][0:5] - lam[0:5])
-                q1, v1, a1 = self.Q[k + 1], self.V[k + 1], self.A[k + 1]
-                self._stage(self.f_colq, [q, v, q1, v1, self.Gm[k]], 0.0, 0.0, "collocation q")
+                obj += self.W_LAM * h * ca.sumsqr(L[k + 1][0:5] - lam[0:5])
+                obj += self.W_DU * ca.sumsqr(U[k + 1] - u) / h
+                q1, v1, a1 = Q[k + 1], V[k + 1], Acc[k + 1]
+                self._stage(self.f_colq, [q, v, q1, v1, Gm[k]], 0.0, 0.0, "collocation q")
                 self._eq(v1 - v - h / 2 * (a + a1), "collocation v")
             # Posture: torso within 0.1 rad of upright (of the slope's quarter lean on inclines),
             # hip yaws within 0.1 rad; minimum-torque gaits otherwise lean back and twist.
@@ -231,41 +330,37 @@ class Problem:
             if 0 < k < N:
                 s = k / N
                 if sp.terrain["kind"] == "stairs" and self.envelope is not None:
-                    # above the envelope (z_W >= ze - 0.03) and behind it (x_W <= xe + 0.03)
+                    # toe and heel above the template's swing curve less 0.02 m (z_W >= ze - 0.02; the
+                    # template keeps 0.09 m over the edges, regenerate.STAIR_EDGE) and behind it
+                    # (x_W <= xe + 0.03); tests/python/test_shipped_gaits.py checks >= 0.05 m over
+                    # every edge along the whole foot line
                     xe, ze = self.envelope(s)
-                    self._stage(self.f_swing_stairs, [q], [ze - 0.03, -np.inf] * 2, [np.inf, xe + 0.03] * 2,
+                    self._stage(self.f_swing_stairs, [q], [ze - 0.02, -np.inf] * 2, [np.inf, xe + 0.03] * 2,
                                 "swing clearance (stairs envelope), behind the envelope")
                 else:
-                    c = sp.clearance * 4 * s * (1 - s)
-                    self._stage(self.f_swing, [q], c, np.inf, "swing clearance")
+                    # toe and heel above cl_lo 4 s (1 - s) (cl_lo at mid-swing) and below cl_hi
+                    c = cl_lo * 4 * s * (1 - s)
+                    self._stage(self.f_swing, [q], c, cl_hi, "swing clearance band")
         # Gauge: stance foot-line midpoint at the origin, foot along x (from node 1 on, see above).
-        _, _, toeR1, heelR1 = self.f_feet(self.Q[1])
+        _, _, toeR1, heelR1 = self.f_feet(Q[1])
         midR1 = (toeR1 + heelR1) / 2
         self._eq(ca.vertcat(midR1[0], midR1[1], toeR1[1] - heelR1[1]), "gauge")
         # Landing: left foot-line midpoint at (px, width, pz), flat on the terrain, along x.
-        qN, vN = self.Q[N], self.V[N]
+        qN, vN = Q[N], V[N]
         toeL, heelL, toeR, heelR = self.f_feet(qN)
         midL = (toeL + heelL) / 2
-        self._eq(ca.vertcat(midL[0] - px, midL[1] - self.width, midL[2] - pz, toeL[1] - heelL[1]), "landing point")
+        D["midL"] = midL
+        self._eq(ca.vertcat(midL[0] - px, midL[1] - D["width"], midL[2] - pz, toeL[1] - heelL[1]), "landing point")
         tS, hS = r.to_S(toeL), r.to_S(heelL)
         self._eq(ca.vertcat(tS[2] - hS[2]), "landing foot flat")
         # Rigid impact (left contact + springs), and the impulse is unilateral.
-        self._stage(self.f_impact, [qN, vN, self.vplus, self.Lam], 0.0, 0.0, "impact")
-        self._stage(self.f_rest, [qN, self.vplus], 0.0, 0.0, "impact: new contact at rest")
-        self._con(ca.vertcat(self.Lam[2], self.Lam[4]), 0.0, np.inf, "impact unilateral")
-        vt, vh = self.f_vfeetR(qN, self.vplus)
+        self._stage(self.f_impact, [qN, vN, D["vplus"], D["Lambda"]], 0.0, 0.0, "impact")
+        self._stage(self.f_rest, [qN, D["vplus"]], 0.0, 0.0, "impact: new contact at rest")
+        self._con(ca.vertcat(D["Lambda"][2], D["Lambda"][4]), 0.0, np.inf, "impact unilateral")
+        vt, vh = self.f_vfeetR(qN, D["vplus"])
         self._con(ca.vertcat(vt[2], vh[2]), 0.0, np.inf, "old stance foot lifts")
-        # Relabeling: the post-impact state, seen from the new stance foot and mirrored, is node 0.
-        S = ca.DM(r.mirror_matrix())
-        shift = ca.vertcat(midL[0], midL[1], midL[2], ca.DM.zeros(17))
-        self._eq(self.Q[0] - ca.mtimes(S, qN - shift), "periodic q")
-        self._eq(self.V[0] - ca.mtimes(S, self.vplus), "periodic v")
-        self.obj = obj / sp.step_time
-        self.wv = ca.vertcat(*self.w)
-        self.gv = ca.vertcat(*self.g)
-        self.lbw, self.ubw = np.concatenate(self.lbw), np.concatenate(self.ubw)
-        self.lbg, self.ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
-        self.g_fun = ca.Function("g", [self.wv], [self.gv])
+        obj += W_WIDTH * (D["width"] - WIDTH_NOMINAL) ** 2 * sp.step_time
+        return obj
 
     def _rest(self):
         """The constraints outside the stage blocks: [(expression, first index)]."""
@@ -310,29 +405,38 @@ class Problem:
 
     # ---- layout -----------------------------------------------------------------------------
     def unpack(self, x):
+        """The solution per domain: a dict of arrays for domain A (q, v, a, u: one column per node,
+        lam, gamma, vplus, Lambda, width), with domain B's the same under "B" (period two)."""
         x = np.asarray(x).ravel()
         out = {}
         for name, shape, a, b in self.names:
             out[name] = x[a:b].reshape(shape, order="F")
         N = self.N
-        st = lambda p, n: np.hstack([out["%s%d" % (p, k)] for k in range(n)])
-        return {"q": st("q", N + 1), "v": st("v", N + 1), "a": st("a", N + 1), "u": st("u", N + 1),
-                "lam": st("lam", N + 1), "gamma": st("gam", N), "vplus": out["vplus"].ravel(),
-                "Lambda": out["Lambda"].ravel(), "width": float(out["width"][0, 0])}
+
+        def dom(p):
+            st = lambda k_, n: np.hstack([out["%s%s%d" % (p, k_, k)] for k in range(n)])
+            return {"q": st("q", N + 1), "v": st("v", N + 1), "a": st("a", N + 1), "u": st("u", N + 1),
+                    "lam": st("lam", N + 1), "gamma": st("gam", N), "vplus": out[p + "vplus"].ravel(),
+                    "Lambda": out[p + "Lambda"].ravel(), "width": float(out[p + "width"][0, 0])}
+        sol = dom("")
+        if "B" in self.spec.domains:
+            sol["B"] = dom("B")
+        return sol
 
     def pack(self, d):
+        """Inverse of `unpack`; a period-two problem takes domain B from d["B"] (default: d itself)."""
         x = np.zeros(self._nw)
-        N = self.N
+        keys = {"q": "q", "v": "v", "a": "a", "u": "u", "lam": "lam", "gam": "gamma"}
         for name, shape, a, b in self.names:
-            if name in ("vplus", "Lambda"):
-                val = d[name]
-            elif name == "width":
-                val = d["width"]
+            src = d
+            if name.startswith("B"):
+                src, name = d.get("B", d), name[1:]
+            if name in ("vplus", "Lambda", "width"):
+                val = src[name]
             else:
                 p = name.rstrip("0123456789")
                 k = int(name[len(p):])
-                key = {"q": "q", "v": "v", "a": "a", "u": "u", "lam": "lam", "gam": "gamma"}[p]
-                val = d[key][:, k]
+                val = src[keys[p]][:, k]
             x[a:b] = np.asarray(val, float).ravel(order="F")
         return x
 

@@ -10,8 +10,15 @@ import casadi as ca
 import numpy as np
 
 LEG = ["hip_roll", "hip_yaw", "hip_pitch", "knee", "shin", "tarsus", "toe"]
-# Joint-space velocity bound (rad/s) used for every leg joint: an assumption of ours (the SDF has none).
+# Joint-space velocity bound (rad/s) of the joints without a motor (springs, tarsus) and of the
+# floating base: an assumption of ours (the SDF has none). Motor joints have the envelope below.
 VELOCITY_LIMIT = 15.0
+# Index in the leg block of the joint each of a leg's five motors drives (hip roll, yaw, pitch, knee, toe).
+MOTOR_JOINT = [0, 1, 2, 3, 6]
+# Margins inside the robot's hard stops (rad), issue 11: every joint 0.15, the stance knee 0.3 from
+# its extension stop (a straight stance leg is singular: the pendulum length cannot be regulated).
+RANGE_MARGIN = 0.15
+STANCE_KNEE_MARGIN = 0.30
 
 
 def _load_model():
@@ -37,6 +44,7 @@ class Robot:
         self.torque_limit = np.array([mt[2] for mt in self.names.MOTORS] * 2)
         self.lower, self.upper = self._joint_limits()
         self.mirror_sign = self._mirror_signs()
+        self._robot_facts()
 
     # ---- kinematics -------------------------------------------------------------------------
     def feet_W(self, q):
@@ -80,6 +88,38 @@ class Robot:
                 if j.lower is not None and j.upper is not None and j.lower < j.upper:
                     lo[6 + 7 * k + i], hi[6 + 7 * k + i] = j.lower, j.upper
         return lo, hi
+
+    def _robot_facts(self):
+        """The robot's joint ranges and motor envelope (codegen/cassie.yaml, DESIGN.md "Motors and
+        sensors"), in the model's convention.
+
+        `range_lo/hi` (20): the robot's ranges (wire convention converted, intersected with the SDF's)
+        moved RANGE_MARGIN inside; `stance_knee_hi`: the knee's extension stop (its upper bound in the
+        model convention, wire -0.6458 rad) minus STANCE_KNEE_MARGIN. `no_load` (10): joint-side speed
+        at which the motor's torque reaches zero; the envelope is
+        |u| <= min(u_max, 2 u_max (1 - |w| / w_max)) (full torque up to w_max / 2)."""
+        from mtc_codegen import robot as facts
+        rb = facts.load()
+        lo, hi = self.lower.copy(), self.upper.copy()
+        self.hard_lo, self.hard_hi = lo.copy(), hi.copy()
+        for leg in range(2):
+            for j in range(7):
+                a, b = rb.range_model(leg, j)
+                i = 6 + 7 * leg + j
+                self.hard_lo[i], self.hard_hi[i] = max(lo[i], a), min(hi[i], b)
+        self.range_lo, self.range_hi = self.hard_lo + RANGE_MARGIN, self.hard_hi - RANGE_MARGIN
+        self.range_lo[0:6], self.range_hi[0:6] = lo[0:6], hi[0:6]
+        knee = LEG.index("knee")
+        self.knee_stop = rb.range_model(1, knee)[1]
+        self.stance_knee_hi = self.knee_stop - STANCE_KNEE_MARGIN
+        self.no_load = np.asarray(rb.no_load_speed, float)
+        self.motor_coord = np.array([6 + 7 * leg + j for leg in range(2) for j in MOTOR_JOINT])
+        self.facts = rb
+
+    def envelope_limit(self, k, w):
+        """Torque limit (N m, joint side) of motor k at joint speed w (rad/s): DESIGN.md's envelope."""
+        t = self.torque_limit[k]
+        return np.minimum(t, np.maximum(0.0, 2.0 * t * (1.0 - np.abs(w) / self.no_load[k])))
 
     # ---- relabeling -------------------------------------------------------------------------
     def _mirror_signs(self):
