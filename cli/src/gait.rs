@@ -124,16 +124,14 @@ Example:
     #[command(after_help = "Example:\n  mtc gait optimize --terrain flat --speed 0.5 -o /tmp/flat-opt.json --plot /tmp/flat-opt.png")]
     Optimize(crate::gait_design::OptimizeArgs),
     /// Rebuild every shipped library in trajectories/: optimized over the velocity grids (parallel, warm-started), or the template gaits.
-    #[command(
-        after_help = "Grid: flat vx -0.5..1.0 x vy -0.3..0.3 (march = (0, 0)), inclines 4/8/15/20 deg at vx 0.2/0.35/0.5,
+    #[command(after_help = "Grid: flat vx -0.5..1.0 x vy -0.3..0.3 (march = (0, 0)), inclines 4/8/15/20 deg at vx 0.2/0.35/0.5,
 stairs at step times 0.4/0.45/0.5 s; the 22 deg wet slope (mu 0.35) is solved once and reported infeasible.
 Progress: a bar with ETA and each solve's constraint violation on stderr; the summary on stdout.
 
 Examples:
   mtc gait regenerate-all
   mtc gait regenerate-all --coarse --dir /tmp/coarse
-  mtc gait regenerate-all --template"
-    )]
+  mtc gait regenerate-all --template")]
     RegenerateAll(crate::gait_design::RegenerateArgs),
     /// Figures a controller must track: pelvis height, stance knee, speeds and torques against the motor envelope, toe torque, clearance, step, CoT.
     #[command(after_help = "Works on optimized mtc-gait/1 files (samples with torques) and on raw FROST libraries (.mat with states).
@@ -141,16 +139,43 @@ Examples:
 Examples:
   mtc gait stats trajectories/flat.json --gait 17
   mtc gait stats ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --json")]
-    Stats {
-        /// An optimized gait library (mtc-gait/1 JSON) or a raw FROST GaitLibrary .mat.
+    Stats(StatsArgs),
+    /// Replay a gait in MuJoCo (compliant springs, real contact, pelvis free): feedforward torque plus a fixed joint PD.
+    #[command(after_help = "Reports per step the swing-foot landing error, pelvis drift, stance-foot slip and peak spring deflection
+(codegen/mtc_codegen/gaitopt/replay.py states the gains and the definitions).
+
+Examples:
+  mtc gait replay trajectories/flat.json --gait 17
+  mtc gait replay trajectories/incline-8.json --steps 4 --plot /tmp/replay.png")]
+    Replay {
+        /// An optimized gait library (mtc-gait/1 JSON with torques in its samples).
         file: PathBuf,
-        /// Only gait INDEX (row-major grid index).
+        /// Gait INDEX (row-major grid index); default the one nearest zero velocity.
         #[arg(long)]
         gait: Option<usize>,
+        /// Steps to play (right stance first), 1..=50.
+        #[arg(long, default_value_t = 1)]
+        steps: usize,
+        /// Plot pelvis height, swing foot height and spring deflections to a PNG.
+        #[arg(long, value_name = "OUT.png")]
+        plot: Option<PathBuf>,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Options of `mtc gait stats`.
+#[derive(ClapArgs)]
+struct StatsArgs {
+    /// An optimized gait library (mtc-gait/1 JSON) or a raw FROST GaitLibrary .mat.
+    file: PathBuf,
+    /// Only gait INDEX (row-major grid index).
+    #[arg(long)]
+    gait: Option<usize>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -166,23 +191,40 @@ pub fn run(a: Args) -> Result<()> {
         Cmd::Template(a) => crate::gait_design::template(a),
         Cmd::Optimize(a) => crate::gait_design::optimize(a),
         Cmd::RegenerateAll(a) => crate::gait_design::regenerate_all(a),
-        Cmd::Stats { file, gait, json } => stats_cmd(&file, gait, json),
+        Cmd::Stats(StatsArgs { file, gait, json }) => {
+            let mut extra = Vec::new();
+            if let Some(k) = gait {
+                extra.extend(["--gait".to_string(), k.to_string()]);
+            }
+            if json {
+                extra.push("--json".into());
+            }
+            python_gait_cmd("stats", &file, &extra)
+        }
+        Cmd::Replay { file, gait, steps, plot, json } => {
+            let mut extra = vec!["--steps".to_string(), steps.to_string()];
+            if let Some(k) = gait {
+                extra.extend(["--gait".to_string(), k.to_string()]);
+            }
+            if let Some(p) = plot {
+                extra.extend(["--plot".to_string(), p.display().to_string()]);
+            }
+            if json {
+                extra.push("--json".into());
+            }
+            python_gait_cmd("replay", &file, &extra)
+        }
     }
 }
 
-/// `mtc gait stats`: `python -m mtc_codegen.gaitopt stats` (codegen/mtc_codegen/gaitopt/stats.py).
-fn stats_cmd(file: &Path, gait: Option<usize>, json: bool) -> Result<()> {
+/// `mtc gait stats | replay`: `python -m mtc_codegen.gaitopt stats | replay FILE ARGS`
+/// (codegen/mtc_codegen/gaitopt/stats.py, replay.py); its `mtc: error:` line becomes ours.
+fn python_gait_cmd(sub: &str, file: &Path, extra: &[String]) -> Result<()> {
     if !file.is_file() {
         return Err(Error::bad(format!("{}: no such file", file.display())));
     }
     let mut cmd = mtc_tools::project::python_module("mtc_codegen.gaitopt");
-    cmd.arg("stats").arg(file);
-    if let Some(k) = gait {
-        cmd.args(["--gait", &k.to_string()]);
-    }
-    if json {
-        cmd.arg("--json");
-    }
+    cmd.arg(sub).arg(file).args(extra);
     let out = cmd
         .stderr(std::process::Stdio::piped())
         .output()
@@ -192,10 +234,10 @@ fn stats_cmd(file: &Path, gait: Option<usize>, json: bool) -> Result<()> {
     match out.status.code() {
         Some(0) => Ok(()),
         Some(2) => {
-            let line = err.lines().rev().find(|l| l.starts_with("mtc: error: ")).unwrap_or("mtc: error: stats failed");
+            let line = err.lines().rev().find(|l| l.starts_with("mtc: error: ")).unwrap_or("mtc: error: failed");
             Err(Error::bad(line.trim_start_matches("mtc: error: ").to_string()))
         }
-        _ => Err(Error::failed(format!("stats failed: {}", err.trim()))),
+        _ => Err(Error::failed(format!("{sub} failed: {}", err.trim()))),
     }
 }
 

@@ -59,6 +59,9 @@ pub struct RegenerateArgs {
     /// Two small solves only (flat 0.5 and 0.25 m/s), written to --dir: checks determinism quickly.
     #[arg(long, conflicts_with = "template")]
     coarse: bool,
+    /// Re-solve only the grid points whose key starts with one of these prefixes (e.g. `stairs-hw,incline:20`); the others come from the previous run's results in target/mtc-regenerate.
+    #[arg(long, value_name = "PREFIX[,PREFIX...]", conflicts_with = "template")]
+    only: Option<String>,
 }
 
 /// The shipped libraries: file stem and the `mtc gait template` arguments that make it.
@@ -190,6 +193,9 @@ fn regenerate_grid(a: &RegenerateArgs) -> Result<()> {
         .arg(&work);
     if a.coarse {
         cmd.arg("--coarse");
+    }
+    if let Some(o) = &a.only {
+        cmd.args(["--only", o]);
     }
     let status = cmd.status().map_err(|e| Error::failed(format!("cannot run {}: {e} (run scripts/setup)", project::python().display())))?;
     match status.code() {

@@ -147,15 +147,21 @@ def test_generated_data_matches_python_formulation():
 
 
 def test_stage_data_at_each_grid_gait_and_between():
-    """At a grid speed the runtime's data is that gait's formulation; midway between two grid
-    speeds, its x_des is the average of the two gaits' (the orbit interpolated by the command)."""
+    """At a grid velocity the runtime's data is that gait's formulation (every gait of the vy = 0
+    row and of one lateral column); midway between two grid vx (and between two vy), its x_des is
+    the average of the two gaits' (the orbit interpolated by the command, bilinear on a 2-D grid)."""
     lib = json.loads((ROOT / "trajectories" / (TERRAIN + ".json")).read_text())
-    speeds = [g["velocity"][0] for g in lib["gaits"]]
-    if len(speeds) < 2:
+    vels = [list(g["velocity"]) + [0.0] * (2 - len(g["velocity"])) for g in lib["gaits"]]
+    if len(vels) < 2:
         pytest.skip("%s has one gait" % TERRAIN)
-    xd = []
-    for gi, v in enumerate(speeds):
-        d = solve(0.03, 11.0, 0.2, extra=("--velocity", repr(v)))
+    vxs = sorted({v[0] for v in vels})
+    vys = sorted({v[1] for v in vels})
+    pick = [i for i, v in enumerate(vels) if v[1] == 0.0 or v[0] == vxs[len(vxs) // 2]]
+    arg = lambda v: "%r,%r" % (v[0], v[1])
+    xd = {}
+    for gi in pick:
+        v = vels[gi]
+        d = solve(0.03, 11.0, 0.2, extra=("--velocity", arg(v)))
         prob = mpc.Problem(lib, mpc.config(TERRAIN), TERRAIN.replace("-", "_"), gi)
         qp = d["qp"]
         M, c = qp["impact"]["M"], qp["impact"]["c"]
@@ -163,11 +169,17 @@ def test_stage_data_at_each_grid_gait_and_between():
         assert np.allclose(np.array(out[2]).T, qp["x_des"], rtol=1e-13, atol=1e-13), gi
         Ml, cl = mpc.impact_constants(lib["gaits"][gi]["orbit"])
         assert np.allclose(Ml, M) and np.allclose(cl, c)
-        xd.append(np.array(qp["x_des"]))
-    mid = solve(0.03, 11.0, 0.2, extra=("--velocity", repr(0.5 * (speeds[0] + speeds[1]))))
-    assert mid["velocity"][0] == 0.5 * (speeds[0] + speeds[1])
-    assert np.allclose(mid["qp"]["x_des"], 0.5 * (xd[0] + xd[1]), rtol=1e-12, atol=1e-12)
-    assert np.max(np.abs(xd[0] - xd[1])) > 1e-4, "the grid gaits' orbits are alike"
+        xd[tuple(v)] = np.array(qp["x_des"])
+    a, b = (vxs[0], 0.0), (vxs[1], 0.0)
+    mid = solve(0.03, 11.0, 0.2, extra=("--velocity", arg([0.5 * (a[0] + b[0]), 0.0])))
+    assert mid["velocity"][0] == 0.5 * (a[0] + b[0])
+    assert np.allclose(mid["qp"]["x_des"], 0.5 * (xd[a] + xd[b]), rtol=1e-12, atol=1e-12)
+    assert np.max(np.abs(xd[a] - xd[b])) > 1e-4, "the grid gaits' orbits are alike"
+    if len(vys) > 1:
+        vx = vxs[len(vxs) // 2]
+        a, b = (vx, vys[-2]), (vx, vys[-1])
+        mid = solve(0.03, 11.0, 0.2, extra=("--velocity", arg([vx, 0.5 * (a[1] + b[1])])))
+        assert np.allclose(mid["qp"]["x_des"], 0.5 * (xd[a] + xd[b]), rtol=1e-12, atol=1e-12)
 
 
 def test_bad_input_is_exit_2_one_line():

@@ -175,6 +175,34 @@ def cmd_stats(args):
     return 0
 
 
+def cmd_replay(args):
+    from . import replay
+    if args.steps < 1 or args.steps > 50:
+        print("mtc: error: --steps %d: must be within 1..=50" % args.steps, file=sys.stderr)
+        return 2
+    try:
+        k, vel, res = replay.replay(args.file, args.gait, args.steps, args.plot)
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
+        print("mtc: error: %s: %s" % (args.file, e), file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps({"gait": k, "velocity": vel, "steps": res}, indent=1))
+        return 0
+    print("%s gait %d (velocity %s), PD gains Kp %s, Kd %s (hip roll, yaw, pitch, knee, toe)"
+          % (os.path.basename(args.file), k, vel, [float(x) for x in replay.KP], [float(x) for x in replay.KD]))
+    print("| step | stance | touchdown (s) | landing error (m) | on the nominal path (m) | nominal travel after touchdown (m) "
+          "| pelvis drift (m) | stance slip (m) | stance twist (rad) | peak spring deflection (rad) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in res:
+        td = "-" if r["touchdown_t"] is None else "%.4f" % r["touchdown_t"]
+        print("| %d | %s | %s | %.3f | %.3f | %.3f | %.3f | %.4f | %.3f | %.3f |%s" % (
+            r["step"], r["stance"], td, r["landing_error"], r["landing_error_on_path"], r["nominal_travel_after_touchdown"],
+            r["pelvis_drift"], r["stance_slip"], r["stance_twist"], r["peak_spring_deflection"], " fell" if r["fell"] else ""))
+    if args.plot:
+        print("plot: %s" % args.plot)
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m mtc_codegen.gaitopt")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -202,12 +230,19 @@ def main(argv=None):
     st.add_argument("file")
     st.add_argument("--gait", type=int)
     st.add_argument("--json", action="store_true")
+    rp = sub.add_parser("replay")
+    rp.add_argument("file")
+    rp.add_argument("--gait", type=int)
+    rp.add_argument("--steps", type=int, default=1)
+    rp.add_argument("--plot")
+    rp.add_argument("--json", action="store_true")
     rg = sub.add_parser("regenerate")
     rg.add_argument("--dir", required=True)
     rg.add_argument("--mtc", required=True, help="the mtc binary (for `mtc gait template`)")
     rg.add_argument("--jobs", type=int, default=2)
     rg.add_argument("--nodes", type=int, default=16)
     rg.add_argument("--coarse", action="store_true", help="two small solves only (determinism test)")
+    rg.add_argument("--only", help="comma-separated key prefixes to re-solve (others: earlier results in --work)")
     rg.add_argument("--work", help="folder of the per-solve files (default target/mtc-regenerate)")
     args = ap.parse_args(argv)
     if args.cmd == "regenerate":
@@ -217,6 +252,8 @@ def main(argv=None):
         return cmd_optimize(args)
     if args.cmd == "stats":
         return cmd_stats(args)
+    if args.cmd == "replay":
+        return cmd_replay(args)
     return 2
 
 

@@ -98,7 +98,13 @@ def _bar(done, total, width=30):
     return "[" + "#" * n + "-" * (width - n) + "]"
 
 
-def run(out_dir, mtc, jobs=2, nodes=16, coarse=False, work=None):
+def _base(work, key):
+    return os.path.join(work, key.replace(":", "_").replace(",", "_"))
+
+
+def run(out_dir, mtc, jobs=2, nodes=16, coarse=False, work=None, only=None):
+    """Solves the grid (with `only`: the keys starting with one of those prefixes; the others are
+    taken from the work folder's earlier results) and writes the libraries."""
     t0 = time.time()
     todo = grid(coarse)
     work = work or os.path.join(os.path.dirname(os.path.abspath(out_dir)), "target", "mtc-regenerate")
@@ -106,10 +112,20 @@ def run(out_dir, mtc, jobs=2, nodes=16, coarse=False, work=None):
     os.makedirs(out_dir, exist_ok=True)
     by_key = {j.key: j for j in todo}
     status = {}            # key -> (ok, line, seconds)
+    if only:
+        for j in todo:
+            if not any(j.key.startswith(o) for o in only):
+                f = _base(work, j.key) + ".line"
+                if not os.path.exists(f):
+                    raise SystemExit("regenerate: --only: no earlier result for %s in %s" % (j.key, work))
+                with open(f) as fh:
+                    line = fh.read()
+                status[j.key] = (line.startswith("solved:"), line, 0.0)
     running = {}           # key -> (Popen, t_start, err_file)
-    total_cost = sum(j.cost for j in todo)
+    total_cost = sum(j.cost for j in todo if j.key not in status)
     done_cost = 0.0
     env = dict(os.environ)
+    ndone0 = len(status)
     while len(status) < len(todo):
         for j in todo:
             if len(running) >= jobs:
@@ -131,15 +147,17 @@ def run(out_dir, mtc, jobs=2, nodes=16, coarse=False, work=None):
             if not ok:
                 line = open(errf).read().strip() if os.path.exists(errf) else "failed (exit %s)" % p.returncode
             status[k] = (ok, line, time.time() - ts)
+            with open(_base(work, k) + ".line", "w") as fh:
+                fh.write(line)
             done_cost += by_key[k].cost
             el = time.time() - t0
             eta = el / done_cost * (total_cost - done_cost) if done_cost else 0
-            log("%s %d/%d  elapsed %4.0f s  ETA %4.0f s  %s: %s (%.1f s)" % (_bar(done_cost, total_cost), len(status), len(todo), el, eta,
+            log("%s %d/%d  elapsed %4.0f s  ETA %4.0f s  %s: %s (%.1f s)" % (_bar(done_cost, total_cost), len(status) - ndone0, len(todo) - ndone0, el, eta,
                                                                                k, line, status[k][2]))
     seconds = time.time() - t0
     summary = assemble(todo, status, work, out_dir, coarse)
     summary["seconds"] = seconds
-    summary["solves"] = len(todo)
+    summary["solves"] = len(todo) - ndone0
     summary["jobs"] = jobs
     return summary
 
@@ -253,7 +271,8 @@ def _job(todo, k):
 
 
 def main(args):
-    s = run(args.dir, args.mtc, jobs=args.jobs, nodes=args.nodes, coarse=args.coarse, work=args.work)
+    s = run(args.dir, args.mtc, jobs=args.jobs, nodes=args.nodes, coarse=args.coarse, work=args.work,
+            only=args.only.split(",") if args.only else None)
     for k, v in sorted(s["violations"].items()):
         print("%s: %s" % (k, v))
     for k, why in s["infeasible"]:
