@@ -137,7 +137,7 @@ Examples:
     #[command(after_help = "Works on optimized mtc-gait/1 files (samples with torques) and on raw FROST libraries (.mat with states).
 
 Examples:
-  mtc gait stats trajectories/flat.json --gait 17
+  mtc gait stats trajectories/flat.json --gait 22
   mtc gait stats ../shared/fixtures/frost/umich-flatground/GaitLibrary_v1.mat --json")]
     Stats(StatsArgs),
     /// Replay a gait in MuJoCo (compliant springs, real contact, pelvis free): feedforward torque plus a fixed joint PD.
@@ -145,7 +145,7 @@ Examples:
 (codegen/mtc_codegen/gaitopt/replay.py states the gains and the definitions).
 
 Examples:
-  mtc gait replay trajectories/flat.json --gait 17
+  mtc gait replay trajectories/flat.json --gait 22
   mtc gait replay trajectories/incline-8.json --steps 4 --plot /tmp/replay.png")]
     Replay {
         /// An optimized gait library (mtc-gait/1 JSON with torques in its samples).

@@ -222,6 +222,12 @@ pub struct OptimizeArgs {
     /// Collocation intervals over the step (trapezoidal).
     #[arg(long, default_value_t = 16)]
     nodes: usize,
+    /// Lateral velocity vy in m/s (left positive); nonzero makes a period-two gait, written with its mirror image (vx, -vy).
+    #[arg(long, value_name = "VY", default_value_t = 0.0, allow_hyphen_values = true)]
+    lateral: f64,
+    /// Friction coefficient of the ground.
+    #[arg(long, default_value_t = 0.6)]
+    mu: f64,
     /// IPOPT iteration limit.
     #[arg(long, default_value_t = 1000)]
     max_iter: usize,
@@ -249,7 +255,18 @@ fn optimize_run(a: OptimizeArgs, quiet: bool) -> Result<Option<String>> {
     if !(2..=60).contains(&a.nodes) {
         return Err(Error::bad(format!("--nodes {}: must be within 2..=60", a.nodes)));
     }
+    if !(a.lateral.is_finite() && a.lateral.abs() <= 1.0) {
+        return Err(Error::bad(format!("--lateral {}: must be a finite speed within +-1 m/s", a.lateral)));
+    }
+    if !(a.mu.is_finite() && a.mu > 0.0 && a.mu <= 2.0) {
+        return Err(Error::bad(format!("--mu {}: must be within (0, 2]", a.mu)));
+    }
     let mut spec = TemplateSpec::defaults(t.clone());
+    // The initial guess as regenerate-all makes it (codegen/mtc_codegen/gaitopt/regenerate.py
+    // TEMPLATE, STAIR_EDGE): CoM 0.72 m (bent knees), clearance 0.09 m, 0.09 m over stair edges.
+    spec.com_height = 0.72;
+    spec.clearance = 0.09;
+    spec.edge_margin = 0.09;
     if let Some(v) = a.speed {
         spec.speeds = vec![v];
     }
@@ -279,7 +296,7 @@ fn optimize_run(a: OptimizeArgs, quiet: bool) -> Result<Option<String>> {
             false
         }
     };
-    let command = format!(
+    let mut command = format!(
         "mtc gait optimize --terrain {} --speed {} --step-time {} --degree {} --nodes {}",
         t.spec(),
         spec.speeds[0],
@@ -287,6 +304,12 @@ fn optimize_run(a: OptimizeArgs, quiet: bool) -> Result<Option<String>> {
         a.degree,
         a.nodes
     );
+    if a.lateral != 0.0 {
+        command += &format!(" --lateral {}", a.lateral);
+    }
+    if a.mu != 0.6 {
+        command += &format!(" --mu {}", a.mu);
+    }
     use sha2::Digest;
     let sha: String = sha2::Sha256::digest(command.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
     let mut cmd = project::python_module("mtc_codegen.gaitopt");
@@ -294,6 +317,7 @@ fn optimize_run(a: OptimizeArgs, quiet: bool) -> Result<Option<String>> {
         .args(["--terrain", &t.spec()])
         .args(["--speed", &spec.speeds[0].to_string(), "--step-time", &spec.step_time.to_string()])
         .args(["--degree", &a.degree.to_string(), "--nodes", &a.nodes.to_string(), "--max-iter", &a.max_iter.to_string()])
+        .args(["--lateral", &a.lateral.to_string(), "--mu", &a.mu.to_string()])
         .args(["--name", &name, "--command", &command, "--sha256", &sha])
         .arg("--error-file")
         .arg(&err_file)

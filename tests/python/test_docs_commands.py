@@ -142,9 +142,30 @@ def check_output(args, out, err, tmp):
     elif sub == "gait regenerate-all":
         d = _file(args, tmp, "--dir")
         libs = sorted(glob.glob(os.path.join(d, "*.json")))
-        assert len(libs) == 8, libs  # the shipped set: march, flat, four inclines, two stairs
+        if "--coarse" in args:  # two flat solves, one library
+            assert [os.path.basename(f) for f in libs] == ["flat.json"], libs
+            assert re.search(r"regenerated 2 solves over \d+ processes in [\d.]+ s \(0 failed", out), out[-300:]
+        else:
+            assert len(libs) == 8, libs  # the shipped set: march, flat, four inclines, two stairs
         for f in libs:
             _gait_file(f)
+    elif sub == "gait optimize":
+        lib = _gait_file(_file(args, tmp, "-o"))
+        last = out.strip().splitlines()[-1]
+        assert last.startswith("solved: violation=") and float(last.split()[1].split("=")[1]) <= 1e-6, last
+        if _opt(args, "--lateral") not in (None, "0"):
+            assert len(lib["gaits"]) == 2 and [a["name"] for a in lib["grid"]["axes"]] == ["vx", "vy"]
+    elif sub == "gait stats" and js:
+        rows = json.loads(out)
+        assert rows and all({"pelvis_height", "stance_knee_robot", "peak_speed_ratio", "peak_torque_ratio", "stance_toe_torque",
+                             "swing_clearance", "step_length", "step_width", "com_height", "cost_of_transport"} <= set(r) for r in rows)
+    elif sub == "gait stats":
+        assert "| v (m/s) | pelvis h (m) | stance knee, robot (rad) |" in out, out[:300]
+        assert len([l for l in out.splitlines() if l.startswith("| ") and not l.startswith("| v")]) >= 1
+    elif sub == "gait replay":
+        assert re.search(r"^\| 0 \| right \| [\d.]+ \| [\d.]+ \|", out, re.M), out[-500:]
+        if "--plot" in args:
+            _png(_file(args, tmp, "--plot"))
     elif sub == "gait show" and js:
         assert json.loads(out)["format"] == "mtc-gait/1"
     elif sub == "gait show":

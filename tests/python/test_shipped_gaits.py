@@ -32,8 +32,6 @@ STAIR_T = [0.5, 0.45, 0.4]
 SHIPPED = {
     "march": ({"kind": "march"}, None, lambda v: 0.4, lambda v: (0.0, 0.0)),
     "flat": ({"kind": "flat"}, {"vx": FLAT_VX, "vy": FLAT_VY}, lambda v: 0.4, lambda v: (v[0] * 0.4, 0.0)),
-    "stairs-20x25": ({"kind": "stairs", "rise": 0.2, "run": 0.25}, {"vx": [0.25 / T for T in STAIR_T]},
-                     lambda v: 0.25 / v[0], lambda v: (0.25, 0.20)),
     "stairs-hw": ({"kind": "stairs", "rise": 0.0635, "run": 0.305}, {"vx": [0.305 / T for T in STAIR_T]},
                   lambda v: 0.305 / v[0], lambda v: (0.305, 0.0635)),
 }
@@ -43,6 +41,9 @@ for _d in (4, 8, 15, 20):
 # Points the optimizer could not solve (trajectories/README.md lists them): none may be missing
 # silently; a library with a hole lists the axis value left out here.
 LEFT_OUT = {}
+# Libraries with no feasible point under issue 11's constraints: kept from the previous optimizer,
+# listed in trajectories/README.md and in regenerate.STAIRS_UNREACHABLE (test below).
+NOT_REGENERATED = {"stairs-20x25"}
 TOL = 1e-6  # the optimizer accepts a constraint violation up to 1e-6, it reports ~1e-7
 # Between nodes (10 points per interval, position quadratic): joint angles may pass a node's bound
 # by the curvature of the interpolant, at most this much (rad, m).
@@ -108,6 +109,17 @@ def test_every_shipped_library_covers_its_grid():
             assert np.allclose([g["velocity"] for g in lib["gaits"]], pts, atol=1e-12), name
         r = subprocess.run([str(MTC), "gait", "show", str(ROOT / "trajectories" / (name + ".json"))], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
+
+
+def test_unregenerated_libraries_are_the_documented_infeasible_ones():
+    from mtc_codegen.gaitopt import regenerate
+    readme = (ROOT / "trajectories" / "README.md").read_text()
+    shipped = {p.stem for p in (ROOT / "trajectories").glob("*.json")}
+    assert shipped == set(SHIPPED) | NOT_REGENERATED
+    for name in NOT_REGENERATED:
+        assert name in regenerate.STAIRS_UNREACHABLE
+        assert "`%s.json`" % name in readme and "no feasible gait" in readme
+        assert any(k.startswith(name) for k, _ in regenerate.NOT_SOLVED)
 
 
 def test_march_is_the_flat_grids_zero_entry():

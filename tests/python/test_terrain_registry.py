@@ -36,7 +36,8 @@ def test_missing_output_fails_naming_it(tmp_path, capsys):
             k = d["outputs"].index("swing_toe_pitch")
             del d["outputs"][k], d["coefficients"][k]
     err = gen_fails(lib, tmp_path, capsys)
-    assert "gaits[0].left.outputs: no 'swing_toe_pitch'" in err or "gaits[0].right.outputs: no 'swing_toe_pitch'" in err, err
+    # the first gait checked (left stance against the right stance of its mirror-velocity partner) is named
+    assert re.search(r"gaits\[\d+\]\.(left|right)\.outputs: no 'swing_toe_pitch'", err), err
 
 
 def test_left_stance_that_is_not_the_mirror_fails(tmp_path, capsys):
@@ -65,7 +66,7 @@ def test_registry_holds_each_gaits_orbit_and_outputs_in_spec_order(tmp_path):
     lib = json.loads(FLAT.read_text())
     names = robot.load().outputs
     blocks = registry_blocks(text)
-    assert len(blocks) == len(lib["gaits"]) == 2
+    assert len(blocks) == len(lib["gaits"]) == int(np.prod([len(a["values"]) for a in lib["grid"]["axes"]])) >= 2
     for k, (b, g) in enumerate(zip(blocks, lib["gaits"])):
         # orbit table: mpc.orbit_grid of this gait's orbit, NGRID rows
         rows = re.search(r"table: &\[\n(.*?)\n            \],", b, re.S).group(1)

@@ -357,6 +357,10 @@ class Problem:
         self._stage(self.f_impact, [qN, vN, D["vplus"], D["Lambda"]], 0.0, 0.0, "impact")
         self._stage(self.f_rest, [qN, D["vplus"]], 0.0, 0.0, "impact: new contact at rest")
         self._con(ca.vertcat(D["Lambda"][2], D["Lambda"][4]), 0.0, np.inf, "impact unilateral")
+        # The impulse obeys the friction cone too: without it a periodic gait can take from the
+        # impacts the tangential momentum the stance friction cannot give (a 22 deg slope at mu 0.35).
+        Ix, Iy, Iz = D["Lambda"][0], D["Lambda"][1] + D["Lambda"][3], D["Lambda"][2] + D["Lambda"][4]
+        self._con(ca.vertcat(mu * Iz - Ix, mu * Iz + Ix, mu * Iz - Iy, mu * Iz + Iy), 0.0, np.inf, "impact friction")
         vt, vh = self.f_vfeetR(qN, D["vplus"])
         self._con(ca.vertcat(vt[2], vh[2]), 0.0, np.inf, "old stance foot lifts")
         obj += W_WIDTH * (D["width"] - WIDTH_NOMINAL) ** 2 * sp.step_time
