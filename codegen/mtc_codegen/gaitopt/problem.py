@@ -16,12 +16,18 @@ Impact at s = 1 (left foot lands): D (v^+ - v_N) = J_new^T Lambda, J_new v^+ = 0
 left-foot contact and spring Jacobians. Relabeling: q_0 = S (q_N - shift), v_0 = S v^+ (S: mirror
 matrix of `robot.Robot`, shift: the landing point), a symmetric period-one gait.
 
-Inequalities: stance toe and heel normal forces >= 0 (unilateral; the centre of pressure on the
-foot), friction pyramid |F_x|, |F_y| <= mu F_z; impact impulses unilateral; the old stance foot
-leaves the ground after impact; torque, joint and velocity limits; torso pitch and roll and the hip
-yaws within 0.1 rad of the template's; swing-foot clearance above the
-terrain (and above the stair edges, as an envelope under the template's swing curve). Objective:
-integral of |u|^2 dt (plus 1e-3 x the squared node-to-node change of the contact forces).
+Inequalities (issue 11; docs/gait-optimization.md lists each with its source): the robot's motor
+torque-speed envelope at every node (80% of it, `_envelope`), joint ranges 0.15 rad inside the
+stops and the stance knee 0.3 rad inside its extension stop (variable bounds, `Robot.range_lo/hi`),
+stance toe torque +-10 N m, toe and heel normal forces each >= a quarter of the total (unilateral,
+centre of pressure in the middle half of the foot), friction pyramid |F_x|, |F_y| <= mu F_z on the
+stance forces and on the impact impulse, the old stance foot leaves the ground after impact,
+pelvis height 0.85-1.05 m, torso pitch and roll and the hip yaws within 0.1 rad of the template's,
+swing clearance (flat and inclines: toe and heel in [0.06 x 4 s (1 - s), 0.15] m above the terrain
+plane; stairs: above the template's swing curve less 0.02 m and behind it). Objective: integral of
+|u|^2 dt, plus W_DU x the integral of |du/dt|^2, W_LAM x the node-to-node change of the contact
+forces squared, W_WIDTH (w - WIDTH_NOMINAL)^2. Lateral velocity vy != 0: two right-stance domains
+A, B (B the mirror image of the left step), relabeling A -> B -> A, w_A - w_B = 2 vy T.
 
 Derivatives (`jac_g`, `hess_lag`): every per-node constraint is a stage, an SX Function of a few
 decision variables (the dynamics residual of (q, v, a, u, lambda), the collocation, the stance and
