@@ -131,7 +131,9 @@ def test_generated_data_matches_python_formulation():
     """The runtime's stage data (Rust, mtc::mpc, through the CLI) equals the CasADi formulation."""
     d = solve(0.03, 11.0, 0.123)
     lib = json.loads((ROOT / "trajectories" / (TERRAIN + ".json")).read_text())
-    prob = mpc.Problem(lib, mpc.config(TERRAIN), TERRAIN.replace("-", "_"))
+    # without --velocity the runtime takes the grid gait nearest zero velocity (the first such)
+    gi = min(range(len(lib["gaits"])), key=lambda k: sum(v * v for v in lib["gaits"][k]["velocity"]))
+    prob = mpc.Problem(lib, mpc.config(TERRAIN), TERRAIN.replace("-", "_"), gi)
     qp = d["qp"]
     M, c = qp["impact"]["M"], qp["impact"]["c"]
     p = [0.03, 11.0, 0.123, qp["u_min"], qp["u_max"], M[0][0], M[0][1], M[1][0], M[1][1], c[0], c[1]]
@@ -142,7 +144,7 @@ def test_generated_data_matches_python_formulation():
         assert np.allclose(b[:, k], st["b"], rtol=1e-13, atol=1e-16)
     assert np.allclose(xd.T, qp["x_des"], rtol=1e-13, atol=1e-13)
     assert int(out[4]) == qp["impact"]["node"]
-    Ml, cl = mpc.impact_constants(lib["gaits"][0]["orbit"])
+    Ml, cl = mpc.impact_constants(lib["gaits"][gi]["orbit"])
     assert np.allclose(Ml, M) and np.allclose(cl, c)
 
 
