@@ -349,7 +349,7 @@ fn placer_holds_the_last_good_placement_and_counts() {
 fn placer_interpolates_across_the_velocity_grid_like_direct() {
     use mtc::foot_placement::Placer;
     let mut checked = 0;
-    for tr in mtc::terrain::TERRAINS.iter().filter(|t| !t.axes.is_empty()) {
+    for tr in mtc::terrain::TERRAINS.iter().filter(|t| t.axes.first().is_some_and(|a| a.values.len() >= 2)) {
         let (lib, rel) = library(tr.name);
         let models = LateralModel::all_of(&lib, &rel).unwrap();
         let vs = tr.axes[0].values;

@@ -35,7 +35,8 @@ fn compiled_tables_equal_the_offline_evaluation_of_the_file() {
                 for i in 0..=20 {
                     let s = i as f64 / 20.0;
                     let got = table.eval(st, s).unwrap();
-                    let v: Vec<f64> = vec![vx; lib.grid.axes.len()];
+                    // the command [vx, 0]: vy = 0 on a 2-D grid
+                    let v: Vec<f64> = (0..lib.grid.axes.len()).map(|i| if i == 0 { vx } else { 0.0 }).collect();
                     eval::eval(&lib, st, &v, s, &mut coeffs, &mut want).unwrap();
                     for (k, &r) in rows.iter().enumerate() {
                         let (a, b) = (got[k], want[r]);
