@@ -1,5 +1,5 @@
 //! `mtc`: the offline command-line tool (gait import and design, code generation, benchmarks,
-//! simulation). Every subcommand prints one clear line and exits 2 on bad input.
+//! simulation, the closed loop). Every subcommand prints one clear line and exits 2 on bad input.
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -11,6 +11,7 @@ mod gen;
 mod model;
 mod mpc;
 mod sim;
+mod sim_run;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]

@@ -1,5 +1,6 @@
 //! `mtc sim ...`: the MuJoCo simulator speaking Cassie's UDP protocol (Python package `sim/mtc_sim`).
-//! Each subcommand execs `python -m mtc_sim ...`; `mtc bench sim` drives it over loopback UDP from Rust.
+//! Each subcommand execs `python -m mtc_sim ...`; `mtc bench sim` drives it over loopback UDP from Rust;
+//! `mtc sim run` (cli/src/sim_run.rs) runs it against `mtc run`.
 use clap::{Args as ClapArgs, Subcommand};
 use mtc::cassie_udp::{self as udp, Header};
 use mtc::link::Link;
@@ -23,7 +24,7 @@ pub struct Args {
 pub struct SceneArgs {
     /// Scene name (`mtc sim scenes` lists them).
     #[arg(long, default_value = "flat")]
-    scene: String,
+    pub(crate) scene: String,
     /// Seed for the scene's random terrain and the sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -72,11 +73,11 @@ pub struct SceneArgs {
     gantry: bool,
     /// Write the per-step ground truth here (.npz) on exit.
     #[arg(long, value_name = "RUN.npz")]
-    log: Option<PathBuf>,
+    pub(crate) log: Option<PathBuf>,
 }
 
 impl SceneArgs {
-    fn push_to(&self, c: &mut Command) {
+    pub(crate) fn push_to(&self, c: &mut Command) {
         c.arg("--scene").arg(&self.scene).arg("--seed").arg(self.seed.to_string());
         if let Some(m) = &self.model {
             c.arg("--model").arg(m);
@@ -136,6 +137,8 @@ enum Cmd {
         #[arg(long, default_value_t = 0.0)]
         clearance: f64,
     },
+    /// Closed loop: the simulator and `mtc run` over loopback UDP, then distance, falls, speed, tracking, toe torques, tick times, estimator errors, faults.
+    Run(Box<crate::sim_run::RunArgs>),
     /// List the scenes and their parameters.
     #[command(after_help = "Example:\n  mtc sim scenes\n  mtc sim scenes --json")]
     Scenes {
@@ -225,6 +228,7 @@ pub fn run(a: Args) -> Result<()> {
             exec(c)
         }
         Cmd::PackTest { what } => pack_test(&what),
+        Cmd::Run(r) => crate::sim_run::run(*r),
     }
 }
 

@@ -1,4 +1,4 @@
-"""``python -m mtc_sim serve|scenes|metrics|drop``: run by ``mtc sim ...`` (runtime/bin/mtc/sim.rs).
+"""``python -m mtc_sim serve|scenes|metrics|drop|closed-loop``: run by ``mtc sim ...`` (runtime/bin/mtc/sim.rs).
 
 Bad input prints one line ``mtc: error: ...`` and exits 2; nothing half-written is left behind.
 """
@@ -129,7 +129,7 @@ def cmd_serve(a):
     _check_out(a.log, "--log")
     sim = _build(lambda: Sim(o, a.log))
     try:
-        srv = Server(sim, bind, "realtime" if a.realtime else "lockstep", a.duration)
+        srv = Server(sim, bind, "realtime" if a.realtime else "lockstep", a.duration, a.progress)
     except OSError as e:
         raise BadInput("--bind %s: %s" % (a.bind, e))
     srv.serve()
@@ -166,6 +166,47 @@ def cmd_metrics(a):
     for k, v in r.items():
         if k != "impact_list":
             print("%-30s %s" % (k, "%.4g" % v if isinstance(v, float) else v))
+
+
+def cmd_closed_loop(a):
+    from . import closed_loop as CL
+    from . import metrics
+    try:
+        truth = metrics.load(a.log)
+    except ValueError as e:
+        raise BadInput(str(e))
+    ctrl = None
+    if a.ctrl and os.path.isfile(a.ctrl):
+        try:
+            ctrl = CL.load_ctrl(a.ctrl)
+        except Exception as e:  # a log cut short by a kill
+            sys.stderr.write("mtc sim run: controller log %s unreadable (%s); metrics from the ground truth only\n"
+                             % (a.ctrl, e))
+    elif a.ctrl:
+        sys.stderr.write("mtc sim run: no controller log at %s; metrics from the ground truth only\n" % a.ctrl)
+    summary = None
+    if a.summary and os.path.isfile(a.summary):
+        with open(a.summary) as f:
+            summary = json.load(f)
+    r = CL.compute(truth, ctrl, summary, fall_height=a.fall_height, script=a.script, speed=a.speed)
+    r["scene"] = str(truth["scene"])
+    r["seed"] = int(truth["seed"])
+    r["terrain"] = a.terrain
+    if a.files:
+        r["files"] = dict(truth=a.log, ctrl=a.ctrl, summary=a.summary)
+    if a.plot:
+        _check_out(a.plot, "--plot")
+        CL.plot(truth, ctrl, r, a.plot)
+        r["plot"] = a.plot
+    if a.json:
+        print(json.dumps(r, indent=1))
+        return
+    print("closed loop on %s (seed %d, controller terrain %s):" % (r["scene"], r["seed"], a.terrain))
+    print(CL.report_text(r))
+    if a.files:
+        print("logs: ground truth %s, controller %s, summaries %s" % (a.log, a.ctrl, a.summary))
+    if a.plot:
+        print("plot: %s" % a.plot)
 
 
 def cmd_drop(a):
@@ -232,12 +273,24 @@ def main(argv=None):
     g.add_argument("--lockstep", action="store_true")
     g.add_argument("--realtime", action="store_true")
     s.add_argument("--duration", type=float, default=None)
+    s.add_argument("--progress", type=float, default=0.0)  # simulated s between progress lines on stderr
     s = sub.add_parser("scenes")
     s.add_argument("--json", action="store_true")
     s = sub.add_parser("metrics")
     s.add_argument("log")
     s.add_argument("--json", action="store_true")
     s.add_argument("--fall-height", type=float, default=0.55)
+    s = sub.add_parser("closed-loop")
+    s.add_argument("log")
+    s.add_argument("--ctrl", default=None)
+    s.add_argument("--summary", default=None)
+    s.add_argument("--terrain", default="flat")
+    s.add_argument("--script", default=None)
+    s.add_argument("--speed", default=None)
+    s.add_argument("--fall-height", type=float, default=0.55)
+    s.add_argument("--plot", default=None)
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--files", action="store_true")
     s = sub.add_parser("drop")
     _common(s)
     s.add_argument("--duration", type=float, default=2.0)
@@ -246,7 +299,8 @@ def main(argv=None):
     s.add_argument("--json", action="store_true")
     try:
         a = ap.parse_args(argv)
-        {"serve": cmd_serve, "scenes": cmd_scenes, "metrics": cmd_metrics, "drop": cmd_drop}[a.cmd](a)
+        {"serve": cmd_serve, "scenes": cmd_scenes, "metrics": cmd_metrics, "drop": cmd_drop,
+         "closed-loop": cmd_closed_loop}[a.cmd](a)
     except BadInput as e:
         sys.stderr.write("mtc: error: %s\n" % e)
         sys.exit(2)

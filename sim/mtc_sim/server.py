@@ -35,8 +35,10 @@ class _Stop(Exception):
 
 
 class Server:
-    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None):
+    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None, progress: float = 0.0):
         self.sim = sim
+        self.progress = progress  # simulated seconds between "mtc sim: t=..." lines on stderr (0: none)
+        self._next_progress = progress
         self.mode = mode
         self.duration = duration
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -91,6 +93,10 @@ class Server:
         self.sim.step(cmd)
         self.stats["physics_s"] += time.perf_counter() - t0
         self.stats["steps"] += 1
+        if self.progress > 0 and self.sim.d.time >= self._next_progress - 1e-9:
+            self._next_progress += self.progress
+            sys.stderr.write("mtc sim: t=%.1f s\n" % self.sim.d.time)
+            sys.stderr.flush()
         if self.duration is not None and self.sim.d.time >= self.duration - 1e-9:
             self.stop = True
 

@@ -1,0 +1,362 @@
+//! `mtc sim run`: the closed loop as two processes over real UDP on loopback: the simulator
+//! (`python -m mtc_sim serve --lockstep`, a free port) and the controller (`mtc run`, this same
+//! binary), stopped together at the end, on an error of either, and on Ctrl-C/SIGTERM (forwarded
+//! as SIGTERM, so both write their logs; SIGKILL after a grace period; `PR_SET_PDEATHSIG` makes the
+//! kernel end them if this process dies). Then the metrics (`python -m mtc_sim closed-loop`, see
+//! `sim/mtc_sim/closed_loop.py`) from the simulator's ground-truth log, the controller's log and
+//! the controller's exit summary.
+//!
+//! Files: with `--log RUN.npz` the ground truth is `RUN.npz`, the controller's log `RUN.ctrl.npz`
+//! and the two exit summaries `RUN.summary.json`; without it they go to a temporary folder that is
+//! removed at the end.
+use crate::sim::SceneArgs;
+use clap::Args as ClapArgs;
+use mtc_tools::error::{Error, Result};
+use mtc_tools::project;
+use std::io::{BufRead, BufReader, Read};
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Set by the SIGINT/SIGTERM handler.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// How long a child gets to write its log after SIGTERM before SIGKILL.
+const GRACE: Duration = Duration::from_secs(20);
+
+#[derive(ClapArgs)]
+#[command(
+    after_help = "Examples:\n  mtc sim run --scene flat --duration 10 --script \"0:stand\"\n  mtc sim run --scene flat --duration 12 --script \"0:stand 2:march 4:walk 0.5,0\" --json --log /tmp/walk.npz --plot /tmp/walk.png\n  mtc sim run --scene flat --seed 3 --perturb mass=1.1,springs=0.8,friction=0.8,torque=0.9,imu_tilt_deg=1 --speed 0.5\n  mtc sim run --scene flat --gantry --script \"0:march\" --duration 4"
+)]
+pub struct RunArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Simulated time (s).
+    #[arg(long, default_value_t = 10.0)]
+    duration: f64,
+    /// The controller's script, e.g. "0:stand 2:march 4:walk 0.5,0 25:stand" (times in s); see `mtc run --help`.
+    #[arg(long)]
+    script: Option<String>,
+    /// Commanded velocity VX[,VY] (m/s; `mtc run --speed`).
+    #[arg(long, value_name = "VX[,VY]", allow_hyphen_values = true)]
+    speed: Option<String>,
+    /// Impact map of the MPC (`mtc run --impact-map`: linearized, linearized-literal, reduced-order).
+    #[arg(long)]
+    impact_map: Option<String>,
+    /// The controller's terrain (default: the scene's name when a terrain of that name is compiled in, else flat).
+    #[arg(long)]
+    terrain: Option<String>,
+    /// Controller configuration (YAML; default config/controller.yaml).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// One more argument for `mtc run` (repeatable), e.g. --controller-arg=--realtime.
+    #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
+    controller_arg: Vec<String>,
+    /// Print the metrics as one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Plot outputs vs references and the toe torques around impacts (PNG).
+    #[arg(long, value_name = "OUT.png")]
+    plot: Option<PathBuf>,
+}
+
+/// The controller's terrain for a scene: the scene's own when compiled in, else flat ground.
+fn terrain_of(scene: &str) -> &str {
+    if mtc::terrain::find(scene).is_ok() {
+        scene
+    } else {
+        "flat"
+    }
+}
+
+/// The files of one run.
+struct Files {
+    truth: PathBuf,
+    ctrl: PathBuf,
+    summary: PathBuf,
+    tmp: Option<PathBuf>,
+}
+
+impl Files {
+    fn new(log: Option<&Path>) -> Result<Files> {
+        match log {
+            Some(p) => {
+                let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+                if !dir.is_dir() {
+                    return Err(Error::bad(format!("--log {}: folder {} does not exist", p.display(), dir.display())));
+                }
+                let stem = p.with_extension("");
+                let with = |ext: &str| PathBuf::from(format!("{}.{ext}", stem.display()));
+                Ok(Files { truth: p.to_path_buf(), ctrl: with("ctrl.npz"), summary: with("summary.json"), tmp: None })
+            }
+            None => {
+                let dir = std::env::temp_dir().join(format!("mtc-sim-run-{}", std::process::id()));
+                std::fs::create_dir_all(&dir).map_err(|e| Error::failed(format!("{}: {e}", dir.display())))?;
+                Ok(Files { truth: dir.join("truth.npz"), ctrl: dir.join("ctrl.npz"), summary: dir.join("summary.json"), tmp: Some(dir) })
+            }
+        }
+    }
+}
+
+impl Drop for Files {
+    fn drop(&mut self) {
+        if let Some(d) = &self.tmp {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+/// A child process that dies with us (`PR_SET_PDEATHSIG`).
+fn spawn(mut c: Command, what: &str) -> Result<Child> {
+    // SAFETY: prctl(PR_SET_PDEATHSIG) is async-signal-safe and touches no memory of the parent;
+    // it only asks the kernel to send SIGTERM to the child when this process exits.
+    unsafe {
+        c.pre_exec(|| {
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+            Ok(())
+        });
+    }
+    c.spawn().map_err(|e| Error::failed(format!("cannot start {what}: {e}")))
+}
+
+fn terminate(c: &Child) {
+    // SAFETY: kill(2) on the pid of our own child (not yet reaped, so the pid is still ours).
+    unsafe {
+        libc::kill(c.id() as libc::pid_t, libc::SIGTERM);
+    }
+}
+
+/// Waits for `c` until `deadline`, then SIGKILLs it.
+fn reap(c: &mut Child, deadline: Instant) -> Option<ExitStatus> {
+    loop {
+        if let Ok(Some(s)) = c.try_wait() {
+            return Some(s);
+        }
+        if Instant::now() >= deadline {
+            let _ = c.kill();
+            return c.wait().ok();
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// The simulator's port from its ready line `mtc sim: serving SCENE on HOST:PORT (MODE)`.
+fn ready_port(line: &str) -> Option<u16> {
+    let rest = line.trim().strip_prefix("mtc sim: serving ")?;
+    let addr = rest.split(" on ").nth(1)?.split_whitespace().next()?;
+    addr.rsplit(':').next()?.parse().ok()
+}
+
+pub fn run(a: RunArgs) -> Result<()> {
+    if !(a.duration > 0.0 && a.duration.is_finite()) {
+        return Err(Error::bad(format!("--duration {}: must be a positive number of seconds", a.duration)));
+    }
+    for (flag, p) in [("--plot", &a.plot), ("--config", &a.config)] {
+        if let Some(p) = p {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            if flag == "--plot" && !dir.is_dir() {
+                return Err(Error::bad(format!("--plot {}: folder {} does not exist", p.display(), dir.display())));
+            }
+            if flag == "--config" && !p.is_file() {
+                return Err(Error::bad(format!("--config {}: no such file", p.display())));
+            }
+        }
+    }
+    let terrain = a.terrain.clone().unwrap_or_else(|| terrain_of(&a.scene.scene).to_string());
+    let files = Files::new(a.scene.log.as_deref())?;
+    for f in [&files.truth, &files.ctrl, &files.summary] {
+        let _ = std::fs::remove_file(f); // no stale log of an earlier run read as this one's
+    }
+    // SAFETY: installs a handler that only stores to an atomic (async-signal-safe).
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t);
+    }
+
+    // the simulator, lockstep on a free port
+    let mut sim_cmd = project::python_module("mtc_sim");
+    sim_cmd.arg("serve");
+    let mut scene = a.scene.clone();
+    scene.log = Some(files.truth.clone());
+    scene.push_to(&mut sim_cmd);
+    sim_cmd.args(["--bind", "127.0.0.1:0", "--lockstep", "--progress", "1"]);
+    sim_cmd.arg("--duration").arg(a.duration.to_string());
+    sim_cmd.stderr(Stdio::piped()).stdout(Stdio::null()).stdin(Stdio::null());
+    let t_wall = Instant::now();
+    let mut sim = spawn(sim_cmd, "the simulator (run scripts/setup)")?;
+    let mut err = BufReader::new(sim.stderr.take().ok_or_else(|| Error::failed("simulator: no stderr"))?);
+    let mut line = String::new();
+    let port = loop {
+        line.clear();
+        let n = err.read_line(&mut line).unwrap_or(0);
+        if n == 0 {
+            let st = reap(&mut sim, Instant::now() + GRACE);
+            return Err(match st.and_then(|s| s.code()) {
+                Some(2) => Error::bad("the simulator refused its options (its message is above)"),
+                _ => Error::failed("the simulator exited before serving (see above)"),
+            });
+        }
+        if line.starts_with("mtc: error: ") {
+            eprint!("{}", line.replacen("mtc: error: ", "mtc: error: simulator: ", 1));
+            continue;
+        }
+        if let Some(p) = ready_port(&line) {
+            break p;
+        }
+        eprint!("{line}");
+    };
+    // the rest of the simulator's stderr: progress lines shown, its stats kept
+    let sim_stats = Arc::new(Mutex::new(None::<String>));
+    let stats_in = Arc::clone(&sim_stats);
+    let duration = a.duration;
+    let err_thread = std::thread::spawn(move || {
+        for l in err.lines().map_while(std::result::Result::ok) {
+            if let Some(j) = l.strip_prefix("mtc sim: stats ") {
+                if let Ok(mut s) = stats_in.lock() {
+                    *s = Some(j.to_string());
+                }
+            } else if let Some(t) = l.strip_prefix("mtc sim: t=").and_then(|r| r.trim_end_matches(" s").parse::<f64>().ok()) {
+                let wall = t_wall.elapsed().as_secs_f64();
+                let eta = if t > 0.0 { wall * (duration - t).max(0.0) / t } else { 0.0 };
+                eprintln!("mtc sim run: t = {t:.1} / {duration:.1} s simulated, {wall:.0} s wall, ETA {eta:.0} s");
+            } else {
+                eprintln!("{l}");
+            }
+        }
+    });
+
+    // the controller
+    let exe = std::env::current_exe().map_err(|e| Error::failed(format!("cannot find the mtc binary: {e}")))?;
+    let mut ctrl_cmd = Command::new(exe);
+    ctrl_cmd.arg("run").arg("--robot").arg(format!("127.0.0.1:{port}")).args(["--bind", "127.0.0.1:0"]);
+    ctrl_cmd.args(["--timeout-ms", "5000", "--terrain", &terrain]).arg("--log").arg(&files.ctrl);
+    for (flag, v) in [("--script", &a.script), ("--speed", &a.speed), ("--impact-map", &a.impact_map)] {
+        if let Some(v) = v {
+            ctrl_cmd.arg(format!("{flag}={v}"));
+        }
+    }
+    if let Some(c) = &a.config {
+        ctrl_cmd.arg("--config").arg(c);
+    }
+    ctrl_cmd.args(&a.controller_arg);
+    ctrl_cmd.stdout(Stdio::piped()).stdin(Stdio::null());
+    let mut ctrl = match spawn(ctrl_cmd, "the controller (mtc run)") {
+        Ok(c) => c,
+        Err(e) => {
+            terminate(&sim);
+            reap(&mut sim, Instant::now() + GRACE);
+            return Err(e);
+        }
+    };
+    let mut out = ctrl.stdout.take().ok_or_else(|| Error::failed("controller: no stdout"))?;
+    let out_thread = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out.read_to_string(&mut s);
+        s
+    });
+
+    // whichever ends first (or a signal) ends the other
+    let (mut sim_st, mut ctrl_st) = (None, None);
+    let mut deadline: Option<Instant> = None;
+    let mut interrupted = false;
+    while sim_st.is_none() || ctrl_st.is_none() {
+        if sim_st.is_none() {
+            sim_st = sim.try_wait().ok().flatten();
+        }
+        if ctrl_st.is_none() {
+            ctrl_st = ctrl.try_wait().ok().flatten();
+        }
+        if INTERRUPTED.load(Ordering::SeqCst) && !interrupted {
+            interrupted = true;
+            eprintln!("mtc sim run: interrupted, stopping the simulator and the controller");
+        }
+        if deadline.is_none() && (interrupted || sim_st.is_some() || ctrl_st.is_some()) {
+            if ctrl_st.is_none() {
+                terminate(&ctrl);
+            }
+            if sim_st.is_none() {
+                terminate(&sim);
+            }
+            deadline = Some(Instant::now() + GRACE);
+        }
+        if let Some(d) = deadline {
+            if Instant::now() >= d {
+                if sim_st.is_none() {
+                    sim_st = reap(&mut sim, d);
+                }
+                if ctrl_st.is_none() {
+                    ctrl_st = reap(&mut ctrl, d);
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let _ = err_thread.join();
+    let ctrl_out = out_thread.join().unwrap_or_default();
+    let sim_stats = sim_stats.lock().ok().and_then(|s| s.clone());
+    let ctrl_summary = ctrl_out.lines().rev().find(|l| l.trim_start().starts_with('{')).map(str::to_string);
+    if let Some(st) = ctrl_st {
+        if st.code() == Some(2) {
+            return Err(Error::bad("mtc run refused its options (its message is above)"));
+        }
+    }
+    let summary = format!(
+        "{{\"controller\": {}, \"simulator\": {}, \"controller_exit\": {}, \"simulator_exit\": {}, \"interrupted\": {}, \"wall_s\": {}}}",
+        ctrl_summary.as_deref().unwrap_or("null"),
+        sim_stats.as_deref().unwrap_or("null"),
+        ctrl_st.and_then(|s| s.code()).map_or("null".to_string(), |c| c.to_string()),
+        sim_st.and_then(|s| s.code()).map_or("null".to_string(), |c| c.to_string()),
+        interrupted,
+        t_wall.elapsed().as_secs_f64()
+    );
+    project::write_atomic(&files.summary, summary.as_bytes())?;
+    if !files.truth.is_file() {
+        return Err(Error::failed("the simulator wrote no ground-truth log (see above)"));
+    }
+
+    // the metrics
+    let mut m = project::python_module("mtc_sim");
+    m.arg("closed-loop").arg(&files.truth).arg("--ctrl").arg(&files.ctrl).arg("--summary").arg(&files.summary);
+    m.arg("--terrain").arg(&terrain);
+    if let Some(s) = &a.script {
+        m.arg(format!("--script={s}"));
+    }
+    if let Some(s) = &a.speed {
+        m.arg(format!("--speed={s}"));
+    }
+    if a.json {
+        m.arg("--json");
+    }
+    if let Some(p) = &a.plot {
+        m.arg("--plot").arg(p);
+    }
+    if files.tmp.is_none() {
+        m.arg("--files");
+    }
+    let st = m.status().map_err(|e| Error::failed(format!("cannot run the metrics ({}): {e}", project::python().display())))?;
+    if !st.success() {
+        return Err(Error::failed("the metrics failed (see above)"));
+    }
+    if interrupted {
+        return Err(Error::failed("interrupted"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ready_line() {
+        assert_eq!(ready_port("mtc sim: serving flat on 127.0.0.1:40123 (lockstep)\n"), Some(40123));
+        assert_eq!(ready_port("mtc sim: t=1.0 s"), None);
+    }
+}
