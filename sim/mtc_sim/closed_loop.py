@@ -11,6 +11,8 @@ Metrics (SI units; W the world frame, z up):
   excursion of the pelvis from its start (stand/march); ``fell`` / ``fell_at_s``: the first entry into the
   fallen state (:mod:`mtc_sim.metrics`: pelvis below ``fall_height`` above the terrain, or a non-foot
   body on it);
+* ``ground_gain_m``: height gained by the terrain under the pelvis (stairs, slopes);
+* ``segments``: per script item, the command and the true mean velocity over its last 2 s;
 * ``mean_speed_mps``: mean of the true pelvis velocity along the command's direction over the ticks in
   ``walk`` (over the whole run when it never walks), ``commanded_speed_mps`` the mean of the controller's
   ramped command over the same ticks; ``speed_window_s`` their length;
@@ -129,6 +131,13 @@ def true_reduced(truth: dict, rows: np.ndarray, stance: np.ndarray):
 
 
 # ------------------------------------------------------------------ metrics
+def _ground_gain(truth):
+    """Height gained by the terrain under the pelvis, first to last row (m; stairs, slopes)."""
+    g = np.asarray(truth["ground_z"], float)
+    g = g[np.isfinite(g)]
+    return float(g[-1] - g[0]) if g.size else 0.0
+
+
 def _rms(x):
     x = np.asarray(x, float)
     return float(np.sqrt(np.mean(x * x))) if x.size else None
@@ -151,6 +160,43 @@ def _commanded(script: str | None, speed: str | None):
     return None if v is None else v[:2]
 
 
+def parse_script(script: str | None, speed: str | None = None):
+    """[(t0, mode, [vx, vy])] of a script "0:stand 2:march 4:walk 0.5,0 25:stand" (times in s); a walk
+    without a velocity takes --speed (else 0.5 m/s, mtc run's default is not known here: 0)."""
+    if not script:
+        return []
+    base = [float(x) for x in speed.split(",")] + [0.0] if speed else [0.0, 0.0]
+    out = []
+    for tok in script.split():
+        if ":" in tok:
+            t, _, mode = tok.partition(":")
+            try:
+                out.append([float(t), mode, list(base[:2]) if mode == "walk" else [0.0, 0.0]])
+            except ValueError:
+                raise ValueError("--script: %r: expected TIME:MODE" % tok)
+        elif out and out[-1][1] == "walk":
+            v = [float(x) for x in tok.split(",")] + [0.0]
+            out[-1][2] = v[:2]
+    return [tuple(x) for x in out]
+
+
+def segments(truth: dict, script: str | None, speed: str | None, settle_s: float = 2.0):
+    """Per script item: its window, the command, and the true mean pelvis velocity (W, x y) over the
+    window's last ``settle_s`` seconds (the speed "after each ramp")."""
+    items = parse_script(script, speed)
+    t = np.asarray(truth["t"])
+    v = np.asarray(truth["pelvis_vel"])[:, :2]
+    end = float(t[-1]) if t.size else 0.0
+    out = []
+    for i, (t0, mode, cmd) in enumerate(items):
+        t1 = items[i + 1][0] if i + 1 < len(items) else end
+        sel = (t >= max(t0, t1 - settle_s)) & (t < t1)
+        vm = v[sel].mean(axis=0) if sel.any() else np.full(2, np.nan)
+        out.append(dict(t0=t0, t1=t1, mode=mode, command=cmd, true_velocity=[float(x) for x in vm],
+                        error=float(np.linalg.norm(vm - np.asarray(cmd))) if sel.any() else None))
+    return out
+
+
 def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: float = 0.55,
             script: str | None = None, speed: str | None = None, reduced: bool = True) -> dict:
     g = GT.compute(truth, fall_height=fall_height)
@@ -161,7 +207,7 @@ def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: f
     v_true = np.asarray(truth["pelvis_vel"])
     r = dict(
         duration_s=g["duration"], steps=g["steps"], distance_m=g["distance"], displacement_m=g["displacement"],
-        drift_m=float(np.linalg.norm(xy, axis=1).max()), fell=g["falls"] > 0, fell_at_s=g["first_fall_t"],
+        drift_m=float(np.linalg.norm(xy, axis=1).max()), ground_gain_m=_ground_gain(truth), fell=g["falls"] > 0, fell_at_s=g["first_fall_t"],
         falls=g["falls"], min_pelvis_height_m=g["min_pelvis_height"],
         toe_torque_p99_nm=g["stance_toe_torque_p99"], toe_torque_max_nm=g["stance_toe_torque_max"],
         toe_torque_jump_nm=dict(max=g["impact_toe_torque_jump_max"], mean=g["impact_toe_torque_jump_mean"],
@@ -247,6 +293,7 @@ def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: f
         r["commanded_speed_mps"] = 0.0
         r["mean_velocity_mps"] = [float(x) for x in vw.mean(axis=0)] if vw.size else [0.0, 0.0]
     r["speed_window_s"] = float(sel.sum() * dt)
+    r["segments"] = segments(truth, script, speed)
     faults = {}
     for k in ("faults", "events", "link"):
         if k in c_sum:
