@@ -6,7 +6,7 @@
 //! `sim/mtc_sim/closed_loop.py`) from the simulator's ground-truth log, the controller's log and
 //! the controller's exit summary.
 //!
-//! Files: with `--log RUN.npz` the ground truth is `RUN.npz`, the controller's log `RUN.ctrl.npz`
+//! Files: with `--log RUN.npz` the ground truth is `RUN.npz`, the controller's log `RUN.ctrl.mtclog` (docs/controller.md)
 //! and the two exit summaries `RUN.summary.json`; without it they go to a temporary folder that is
 //! removed at the end.
 use crate::sim::SceneArgs;
@@ -94,12 +94,12 @@ impl Files {
                 }
                 let stem = p.with_extension("");
                 let with = |ext: &str| PathBuf::from(format!("{}.{ext}", stem.display()));
-                Ok(Files { truth: p.to_path_buf(), ctrl: with("ctrl.npz"), summary: with("summary.json"), tmp: None })
+                Ok(Files { truth: p.to_path_buf(), ctrl: with("ctrl.mtclog"), summary: with("summary.json"), tmp: None })
             }
             None => {
                 let dir = std::env::temp_dir().join(format!("mtc-sim-run-{}", std::process::id()));
                 std::fs::create_dir_all(&dir).map_err(|e| Error::failed(format!("{}: {e}", dir.display())))?;
-                Ok(Files { truth: dir.join("truth.npz"), ctrl: dir.join("ctrl.npz"), summary: dir.join("summary.json"), tmp: Some(dir) })
+                Ok(Files { truth: dir.join("truth.npz"), ctrl: dir.join("ctrl.mtclog"), summary: dir.join("summary.json"), tmp: Some(dir) })
             }
         }
     }
@@ -193,18 +193,20 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut sim = spawn(sim_cmd, "the simulator (run scripts/setup)")?;
     let mut err = BufReader::new(sim.stderr.take().ok_or_else(|| Error::failed("simulator: no stderr"))?);
     let mut line = String::new();
+    let mut refused: Option<String> = None;
     let port = loop {
         line.clear();
         let n = err.read_line(&mut line).unwrap_or(0);
         if n == 0 {
             let st = reap(&mut sim, Instant::now() + GRACE);
-            return Err(match st.and_then(|s| s.code()) {
-                Some(2) => Error::bad("the simulator refused its options (its message is above)"),
+            return Err(match (st.and_then(|s| s.code()), refused) {
+                (Some(2), Some(m)) => Error::bad(m),
+                (Some(2), None) => Error::bad("the simulator refused its options"),
                 _ => Error::failed("the simulator exited before serving (see above)"),
             });
         }
-        if line.starts_with("mtc: error: ") {
-            eprint!("{}", line.replacen("mtc: error: ", "mtc: error: simulator: ", 1));
+        if let Some(m) = line.trim_end().strip_prefix("mtc: error: ") {
+            refused = Some(m.to_string());
             continue;
         }
         if let Some(p) = ready_port(&line) {
@@ -246,7 +248,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         ctrl_cmd.arg("--config").arg(c);
     }
     ctrl_cmd.args(&a.controller_arg);
-    ctrl_cmd.stdout(Stdio::piped()).stdin(Stdio::null());
+    ctrl_cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).stdin(Stdio::null());
     let mut ctrl = match spawn(ctrl_cmd, "the controller (mtc run)") {
         Ok(c) => c,
         Err(e) => {
@@ -260,6 +262,22 @@ pub fn run(a: RunArgs) -> Result<()> {
         let mut s = String::new();
         let _ = out.read_to_string(&mut s);
         s
+    });
+    // the controller's stderr passed through, except its one bad-input line (reported as ours)
+    let cerr = BufReader::new(ctrl.stderr.take().ok_or_else(|| Error::failed("controller: no stderr"))?);
+    let ctrl_refused = Arc::new(Mutex::new(None::<String>));
+    let refused_in = Arc::clone(&ctrl_refused);
+    let cerr_thread = std::thread::spawn(move || {
+        for l in cerr.lines().map_while(std::result::Result::ok) {
+            match l.strip_prefix("mtc: error: ") {
+                Some(m) => {
+                    if let Ok(mut r) = refused_in.lock() {
+                        *r = Some(m.to_string());
+                    }
+                }
+                None => eprintln!("{l}"),
+            }
+        }
     });
 
     // whichever ends first (or a signal) ends the other
@@ -299,13 +317,15 @@ pub fn run(a: RunArgs) -> Result<()> {
         std::thread::sleep(Duration::from_millis(10));
     }
     let _ = err_thread.join();
+    let _ = cerr_thread.join();
     let ctrl_out = out_thread.join().unwrap_or_default();
+    let ctrl_refused = ctrl_refused.lock().ok().and_then(|s| s.clone());
     let sim_stats = sim_stats.lock().ok().and_then(|s| s.clone());
     let ctrl_summary = ctrl_out.lines().rev().find(|l| l.trim_start().starts_with('{')).map(str::to_string);
-    if let Some(st) = ctrl_st {
-        if st.code() == Some(2) {
-            return Err(Error::bad("mtc run refused its options (its message is above)"));
-        }
+    match (ctrl_st.and_then(|s| s.code()), ctrl_refused) {
+        (Some(2), m) => return Err(Error::bad(format!("mtc run: {}", m.unwrap_or_else(|| "refused its options".into())))),
+        (Some(c), Some(m)) if c != 0 => eprintln!("mtc sim run: the controller failed: {m}"),
+        _ => {}
     }
     let summary = format!(
         "{{\"controller\": {}, \"simulator\": {}, \"controller_exit\": {}, \"simulator_exit\": {}, \"interrupted\": {}, \"wall_s\": {}}}",

@@ -38,8 +38,8 @@ import numpy as np
 from . import metrics as GT
 
 #: The nine virtual constraints (eq. h; DESIGN.md "The controller"), the order of y in the log.
-OUTPUTS = ("torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c", "swing_x", "swing_y",
-           "swing_z", "swing_toe_pitch")
+OUTPUTS = ("torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c", "p_st_sw_x", "p_st_sw_y",
+           "p_st_sw_z", "swing_toe_pitch")
 MODES = ("damping", "stand", "march", "walk")
 TOE = (4, 9)
 IMPACT_WINDOW_S = 0.02
@@ -47,10 +47,37 @@ IMPACT_WINDOW_S = 0.02
 
 # ------------------------------------------------------------------ the controller's log
 def load_ctrl(path: str) -> dict:
-    """The controller's log as a dict of per-tick arrays (names of docs/controller.md)."""
-    z = np.load(path, allow_pickle=False)
-    with z:
-        return {k: z[k] for k in z.files}
+    """The controller's log (``mtc run --log``, docs/controller.md: a line ``MTCLOG 1 {json header}``, then
+    records of ``record_f64`` little-endian f64 in the header's ``columns`` order) as a dict: every column
+    by its name, plus the groups ``y``, ``y_d`` (N, 9), ``tau`` (N, 10), ``velocity`` (N, 2; the ramped
+    command), ``est_pelvis_vel`` (N, 3), ``est_l`` (N, 2), ``est_theta_c``, ``mode``, ``stance``,
+    ``input_ok``, ``tick_us``, ``t`` (N,), and ``header``."""
+    with open(path, "rb") as f:
+        data = f.read()
+    nl = data.find(b"\n")
+    if nl < 0 or not data.startswith(b"MTCLOG 1 "):
+        raise ValueError("%s: not an mtc run log (no MTCLOG 1 header)" % path)
+    head = json.loads(data[len(b"MTCLOG 1 "):nl].decode())
+    cols = list(head["columns"])
+    n = len(cols)
+    body = data[nl + 1:]
+    m = len(body) // (8 * n)  # a log cut short keeps its whole records
+    a = np.frombuffer(body[:m * 8 * n], "<f8").reshape(m, n)
+    c = {name: a[:, i] for i, name in enumerate(cols)}
+
+    def group(prefix, names=None):
+        keys = [k for k in cols if k.startswith(prefix)] if names is None else [prefix + x for x in names]
+        return np.stack([c[k] for k in keys], axis=1) if keys and all(k in c for k in keys) else None
+
+    out = dict(c)
+    out["header"] = head
+    out["output_names"] = [k[2:] for k in cols if k.startswith("y.")]
+    out["y"], out["y_d"], out["tau"] = group("y."), group("y_d."), group("tau.")
+    out["velocity"] = group("", ["vx", "vy"])
+    out["est_pelvis_vel"] = group("est.pelvis_vel.", "xyz")
+    out["est_l"] = group("est.l.", "xy")
+    out["est_theta_c"] = c.get("est.theta_c")
+    return {k: v for k, v in out.items() if v is not None}
 
 
 def _get(c: dict, *names):
@@ -58,6 +85,10 @@ def _get(c: dict, *names):
         if n in c:
             return np.asarray(c[n])
     return None
+
+
+def _outputs(ctrl):
+    return tuple(ctrl.get("output_names") or OUTPUTS)
 
 
 # ------------------------------------------------------------------ ground truth of L and theta_c
@@ -170,10 +201,12 @@ def parse_script(script: str | None, speed: str | None = None):
     for tok in script.split():
         if ":" in tok:
             t, _, mode = tok.partition(":")
+            mode, _, vel = mode.partition(":")
             try:
-                out.append([float(t), mode, list(base[:2]) if mode == "walk" else [0.0, 0.0]])
+                v = list(base[:2]) if not vel else ([float(x) for x in vel.split(",")] + [0.0])[:2]
+                out.append([float(t), mode, v if mode == "walk" else [0.0, 0.0]])
             except ValueError:
-                raise ValueError("--script: %r: expected TIME:MODE" % tok)
+                raise ValueError("--script: %r: expected TIME:MODE[:VX,VY]" % tok)
         elif out and out[-1][1] == "walk":
             v = [float(x) for x in tok.split(",")] + [0.0]
             out[-1][2] = v[:2]
@@ -222,7 +255,7 @@ def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: f
     cmd_v = None
     if ctrl:
         ok = _get(ctrl, "input_ok")
-        m = ctrl[next(iter(ctrl))].shape[0] if ctrl else 0
+        m = np.asarray(ctrl["t"]).shape[0]
         idx = np.nonzero(ok.astype(bool))[0] if ok is not None else np.arange(m)
         idx = idx[:n]
         rows = np.arange(idx.size)
@@ -240,7 +273,8 @@ def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: f
             gait = (mode == 2) | (mode == 3)
             if gait.any():
                 e = (y - yd)[gait]
-                r["tracking_rms"] = {OUTPUTS[j]: _rms(e[:, j]) for j in range(min(9, e.shape[1]))}
+                names = _outputs(ctrl)
+                r["tracking_rms"] = {names[j]: _rms(e[:, j]) for j in range(min(len(names), e.shape[1]))}
             else:
                 r["tracking_rms"] = {}
         tick = _get(ctrl, "tick_us")
@@ -347,12 +381,12 @@ def plot(truth: dict, ctrl: dict | None, r: dict, path: str) -> None:
     axes = ax.ravel()
     dt = float(truth["dt"])
     if ctrl is not None and "y" in ctrl and "y_d" in ctrl:
-        tc = np.arange(ctrl["y"].shape[0]) * dt if "t" not in ctrl else np.asarray(ctrl["t"])
+        tc = np.asarray(ctrl["t"]) if "t" in ctrl else np.arange(ctrl["y"].shape[0]) * dt
         for j in range(9):
             a = axes[j]
             a.plot(tc, ctrl["y"][:, j], label="y")
             a.plot(tc, ctrl["y_d"][:, j], "--", label="y_d")
-            a.set_title(OUTPUTS[j])
+            a.set_title(_outputs(ctrl)[j])
             a.set_xlabel("t (s)")
         axes[0].legend()
     else:
