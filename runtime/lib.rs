@@ -21,6 +21,8 @@
 //! - [`alip`]: the time-varying ALIP model (eq. newALIP) and its exact ZOH discretization.
 //! - [`impact`]: reduced-order impact maps (eqs. LAplus, thetacPlusImpact, LAplusImpact).
 //! - [`bezier`], [`interp`]: FROST Bezier curves; clamped interpolation across velocity grids.
+//! - [`controller`]: the 2 kHz tick (`Controller::tick`), with [`estimator`], [`supervisor`]
+//!   and [`filter`].
 //! - [`ffi`]: bindings to the checked-in generated C (compiled by `build.rs`).
 //!
 //! Every tick-time entry point allocates nothing, never panics and checks its inputs for
@@ -37,8 +39,11 @@
 pub mod alip;
 pub mod bezier;
 pub mod cassie_udp;
+pub mod controller;
+pub mod estimator;
 pub mod fault;
 pub mod ffi;
+pub mod filter;
 pub mod foot_placement;
 pub mod gait_table;
 pub mod impact;
@@ -49,6 +54,7 @@ pub mod mpc;
 pub mod robot;
 pub mod robot_state;
 mod stance;
+pub mod supervisor;
 pub mod terrain;
 
 pub use fault::Fault;

@@ -3,9 +3,10 @@
 
 /// Which foot is on the ground. The discriminant indexes the per-leg arrays of the core
 /// (`[left, right]`, the protocol's leg order).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Stance {
-    /// Left foot on the ground (index 0 of the per-leg arrays).
+    /// Left foot on the ground (index 0 of the per-leg arrays; the default).
+    #[default]
     Left = 0,
     /// Right foot on the ground (index 1).
     Right = 1,

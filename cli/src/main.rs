@@ -10,6 +10,7 @@ mod gait_design;
 mod gen;
 mod model;
 mod mpc;
+mod run;
 mod sim;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
@@ -36,6 +37,8 @@ enum Cmd {
     Sim(sim::Args),
     /// The Cassie model: `check` against MuJoCo, `show` its coordinates and motors.
     Model(model::Args),
+    /// The walking controller on a robot or simulator over Cassie's UDP protocol.
+    Run(run::Args),
 }
 
 /// Command-line usage errors as one line `mtc: error: ...` with exit 2, like every other bad input
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         Cmd::Sim(a) => sim::run(a),
         Cmd::Model(a) => model::run(a),
         Cmd::Mpc(a) => mpc::run(a),
+        Cmd::Run(a) => run::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

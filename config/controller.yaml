@@ -1,0 +1,67 @@
+# mtc run's controller configuration (docs/controller.md). Every key is `section: {field: value}`;
+# the names, meanings and units are those of mtc::controller::Config (runtime/controller/config.rs),
+# whose defaults are these numbers (tests/controller_config.rs checks they agree). Per-motor lists are
+# per leg: hip roll, hip yaw, hip pitch, knee, toe. `terrains: {NAME: {section: {field: value}}}`
+# overrides for one terrain.
+
+damping:
+  # Damping mode: joint-side motor damping (N m s/rad), per leg motor.
+  kd: [4.0, 4.0, 6.0, 6.0, 0.6]
+supervisor:
+  # Silence: no packet for this long (s) means damping (robot / `--realtime`).
+  silence_s: 0.010
+  # Consecutive bad packets (NaN, size, out of range) before damping.
+  bad_input_limit: 3.0
+  # Fall: pelvis tilt (rad, from vertical) beyond this.
+  fall_tilt_rad: 0.7
+  # Fall: pelvis height above the stance foot (m) below this.
+  fall_height_m: 0.55
+  # Torque blend after a mode switch or impact (s).
+  blend_s: 0.02
+stand:
+  # Stand: motor PD stiffness (N m/rad), per leg motor.
+  kp: [300.0, 150.0, 300.0, 300.0, 30.0]
+  # Stand: motor damping (N m s/rad) on the 2-tick encoder difference.
+  kd: [6.0, 4.0, 8.0, 8.0, 1.0]
+  # Stand: time to ramp the posture target from the entry pose to the nominal (s).
+  ramp_s: 1.0
+  # Stand: pelvis height PD over the stance legs (N/m, N s/m).
+  height_pd: [0.0, 0.0]
+  # Stand: pelvis pitch / roll PD through the hips (N m/rad, N m s/rad).
+  orientation_pd: [0.0, 0.0]
+  # Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
+  gravity: 1.0
+estimator:
+  # Estimator: vertical spring force (N) above which a foot is in contact.
+  contact_on_n: 100.0
+  # Estimator: vertical spring force (N) below which it leaves contact.
+  contact_off_n: 50.0
+  # Estimator: velocity process noise (m/s² per sqrt Hz, accelerometer).
+  accel_noise: 0.5
+  # Estimator: stance-leg kinematic velocity noise (m/s).
+  kin_noise: 0.05
+  # Estimator: angular-momentum Kalman filter process / measurement noise (N m s).
+  l_noise: [0.5, 2.0]
+  # Motor velocity low-pass cut-off after the 2-tick difference (Hz).
+  motor_velocity_hz: 150.0
+walk:
+  # Speed command: acceleration limit of the ramps (m/s²), x and y.
+  accel_limit: [0.5, 0.3]
+  # Walk/march: output PD (K_P, K_D) per output (eq. y_law), order mtc::robot::OUTPUTS.
+  kp: [300.0, 300.0, 150.0, 150.0, 300.0, 300.0, 300.0, 300.0, 30.0]
+  # Walk/march: output damping K_D per output.
+  kd: [8.0, 8.0, 4.0, 4.0, 8.0, 8.0, 8.0, 8.0, 1.0]
+  # Walk: touchdown when the swing leg's vertical force exceeds this (N) after mid-step.
+  touchdown_n: 60.0
+  # Walk: phase at which an impact is forced (time-out).
+  phase_timeout: 1.2
+  # Walk: sagittal ALIP foot-placement gain (m per m/s of speed error).
+  alip_gain: 0.0
+radio:
+  # Radio: |channel| below this reads as 0 (no override).
+  deadband: 0.05
+  # Radio: full stick speed (m/s), x and y.
+  velocity_max: [1.0, 0.3]
+
+terrains:
+  flat: {}

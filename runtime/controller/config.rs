@@ -1,0 +1,175 @@
+//! The controller's gains and limits ([`Config`]): plain numbers, no serde in the core. The
+//! `mtc run` process reads `config/controller.yaml` (sections `damping`, `stand`, ..., and
+//! per-terrain overrides) and sets each field by its dotted name through [`Config::set`], so a
+//! YAML error names the field. [`Config::default`] holds the reviewed defaults (the same
+//! numbers as `config/controller.yaml`, which `tests/controller_config.rs` checks).
+//!
+//! Per-motor arrays are per leg in motor order hip roll, hip yaw, hip pitch, knee, toe (both
+//! legs use the same gains). Units SI: N m/rad, N m s/rad, N, m, s, rad.
+
+/// Declares [`Config`] and its field table in one place.
+macro_rules! config {
+    ($( $(#[doc = $doc:expr])* $key:literal => $field:ident : $ty:ty = $default:expr ; )*) => {
+        /// Gains and limits of every mode (see the module docs; names `section.field`).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Config {
+            $( $(#[doc = $doc])* pub $field: $ty, )*
+        }
+        impl Default for Config {
+            fn default() -> Self {
+                Config { $( $field: $default, )* }
+            }
+        }
+        impl Config {
+            /// Every field's dotted name (`section.field`) and number of values, in order.
+            pub const FIELDS: &'static [(&'static str, usize)] = &[ $( ($key, <$ty as Values>::LEN), )* ];
+
+            /// Sets the field `name` (`section.field`) to `values` (one number for a scalar,
+            /// the array's length for an array). Errors: the name is unknown, the count is wrong,
+            /// or a value is not finite.
+            pub fn set(&mut self, name: &str, values: &[f64]) -> Result<(), ConfigError> {
+                if !values.iter().all(|v| v.is_finite()) {
+                    return Err(ConfigError::NotFinite);
+                }
+                $( if name == $key {
+                    return Values::set_values(&mut self.$field, values);
+                } )*
+                Err(ConfigError::UnknownField)
+            }
+
+            /// The values of the field `name` (for printing the effective configuration).
+            pub fn get(&self, name: &str, out: &mut [f64; 16]) -> Option<usize> {
+                $( if name == $key {
+                    return Some(Values::get_values(&self.$field, out));
+                } )*
+                None
+            }
+        }
+    };
+}
+
+/// Why [`Config::set`] refused a value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConfigError {
+    /// No field of that name.
+    UnknownField,
+    /// The number of values differs from the field's length.
+    WrongLength {
+        /// Values the field holds.
+        expected: usize,
+    },
+    /// NaN or infinite.
+    NotFinite,
+}
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ConfigError::UnknownField => f.write_str("unknown field"),
+            ConfigError::WrongLength { expected: 1 } => f.write_str("expected one number"),
+            ConfigError::WrongLength { expected } => write!(f, "expected a list of {expected} numbers"),
+            ConfigError::NotFinite => f.write_str("not a finite number"),
+        }
+    }
+}
+
+/// A config field's storage: a number or an array of numbers.
+pub trait Values {
+    /// Number of values.
+    const LEN: usize;
+    /// Sets from exactly `LEN` values.
+    fn set_values(&mut self, v: &[f64]) -> Result<(), ConfigError>;
+    /// Copies the values into `out` (returns the count).
+    fn get_values(&self, out: &mut [f64; 16]) -> usize;
+}
+
+impl Values for f64 {
+    const LEN: usize = 1;
+    fn set_values(&mut self, v: &[f64]) -> Result<(), ConfigError> {
+        match v {
+            [x] => {
+                *self = *x;
+                Ok(())
+            }
+            _ => Err(ConfigError::WrongLength { expected: 1 }),
+        }
+    }
+    fn get_values(&self, out: &mut [f64; 16]) -> usize {
+        if let Some(o) = out.first_mut() {
+            *o = *self;
+        }
+        1
+    }
+}
+
+impl<const K: usize> Values for [f64; K] {
+    const LEN: usize = K;
+    fn set_values(&mut self, v: &[f64]) -> Result<(), ConfigError> {
+        if v.len() != K {
+            return Err(ConfigError::WrongLength { expected: K });
+        }
+        self.copy_from_slice(v);
+        Ok(())
+    }
+    fn get_values(&self, out: &mut [f64; 16]) -> usize {
+        for (o, x) in out.iter_mut().zip(self) {
+            *o = *x;
+        }
+        K.min(16)
+    }
+}
+
+config! {
+    /// Damping mode: joint-side motor damping (N m s/rad), per leg motor.
+    "damping.kd" => damping_kd: [f64; 5] = [4.0, 4.0, 6.0, 6.0, 0.6];
+    /// Silence: no packet for this long (s) means damping (robot / `--realtime`).
+    "supervisor.silence_s" => silence_s: f64 = 0.010;
+    /// Consecutive bad packets (NaN, size, out of range) before damping.
+    "supervisor.bad_input_limit" => bad_input_limit: f64 = 3.0;
+    /// Fall: pelvis tilt (rad, from vertical) beyond this.
+    "supervisor.fall_tilt_rad" => fall_tilt_rad: f64 = 0.7;
+    /// Fall: pelvis height above the stance foot (m) below this.
+    "supervisor.fall_height_m" => fall_height_m: f64 = 0.55;
+    /// Torque blend after a mode switch or impact (s).
+    "supervisor.blend_s" => blend_s: f64 = 0.02;
+    /// Stand: motor PD stiffness (N m/rad), per leg motor.
+    "stand.kp" => stand_kp: [f64; 5] = [300.0, 150.0, 300.0, 300.0, 30.0];
+    /// Stand: motor damping (N m s/rad) on the 2-tick encoder difference.
+    "stand.kd" => stand_kd: [f64; 5] = [6.0, 4.0, 8.0, 8.0, 1.0];
+    /// Stand: time to ramp the posture target from the entry pose to the nominal (s).
+    "stand.ramp_s" => stand_ramp_s: f64 = 1.0;
+    /// Stand: pelvis height PD over the stance legs (N/m, N s/m).
+    "stand.height_pd" => stand_height_pd: [f64; 2] = [0.0, 0.0];
+    /// Stand: pelvis pitch / roll PD through the hips (N m/rad, N m s/rad).
+    "stand.orientation_pd" => stand_orientation_pd: [f64; 2] = [0.0, 0.0];
+    /// Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
+    "stand.gravity" => stand_gravity: f64 = 1.0;
+    /// Estimator: vertical spring force (N) above which a foot is in contact.
+    "estimator.contact_on_n" => contact_on_n: f64 = 100.0;
+    /// Estimator: vertical spring force (N) below which it leaves contact.
+    "estimator.contact_off_n" => contact_off_n: f64 = 50.0;
+    /// Estimator: velocity process noise (m/s² per sqrt Hz, accelerometer).
+    "estimator.accel_noise" => accel_noise: f64 = 0.5;
+    /// Estimator: stance-leg kinematic velocity noise (m/s).
+    "estimator.kin_noise" => kin_noise: f64 = 0.05;
+    /// Estimator: angular-momentum Kalman filter process / measurement noise (N m s).
+    "estimator.l_noise" => l_noise: [f64; 2] = [0.5, 2.0];
+    /// Motor velocity low-pass cut-off after the 2-tick difference (Hz).
+    "estimator.motor_velocity_hz" => motor_velocity_hz: f64 = 150.0;
+    /// Speed command: acceleration limit of the ramps (m/s²), x and y.
+    "walk.accel_limit" => walk_accel_limit: [f64; 2] = [0.5, 0.3];
+    /// Walk/march: output PD (K_P, K_D) per output (eq. y_law), order mtc::robot::OUTPUTS.
+    "walk.kp" => walk_kp: [f64; 9] = [300.0, 300.0, 150.0, 150.0, 300.0, 300.0, 300.0, 300.0, 30.0];
+    /// Walk/march: output damping K_D per output.
+    "walk.kd" => walk_kd: [f64; 9] = [8.0, 8.0, 4.0, 4.0, 8.0, 8.0, 8.0, 8.0, 1.0];
+    /// Walk: touchdown when the swing leg's vertical force exceeds this (N) after mid-step.
+    "walk.touchdown_n" => walk_touchdown_n: f64 = 60.0;
+    /// Walk: phase at which an impact is forced (time-out).
+    "walk.phase_timeout" => walk_phase_timeout: f64 = 1.2;
+    /// Walk: sagittal ALIP foot-placement gain (m per m/s of speed error).
+    "walk.alip_gain" => walk_alip_gain: f64 = 0.0;
+    /// Radio: |channel| below this reads as 0 (no override).
+    "radio.deadband" => radio_deadband: f64 = 0.05;
+    /// Radio: full stick speed (m/s), x and y.
+    "radio.velocity_max" => radio_velocity_max: [f64; 2] = [1.0, 0.3];
+}
