@@ -29,6 +29,8 @@ enum Cmd {
     },
     /// Simulator in lockstep over loopback UDP with a PD controller; last line `realtime_factor: X`.
     Sim(crate::sim::BenchArgs),
+    /// The controller's tick replayed on the inputs of a recorded walk: p50/p99/max; last line `tick_p99_us: X`.
+    Tick(crate::bench_tick::TickArgs),
     /// Stance-ankle MPC: reference (sqpmethod+qrqp) vs default solver, median/p99, speedup.
     #[command(after_help = "Example:\n  mtc bench mpc --terrain flat --cases 1000")]
     Mpc {
@@ -48,6 +50,7 @@ pub fn run(a: Args) -> Result<()> {
     match a.cmd {
         Cmd::Footplace { terrain, per_batch, batches } => footplace::bench(terrain, per_batch, batches),
         Cmd::Sim(b) => crate::sim::bench(b),
+        Cmd::Tick(t) => crate::bench_tick::run(t),
         Cmd::Mpc { terrain, cases, json } => crate::mpc::bench(&terrain, cases, json),
     }
 }

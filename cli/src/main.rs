@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bench;
+mod bench_tick;
 mod footplace;
 mod gait;
 mod gait_design;

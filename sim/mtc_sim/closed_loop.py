@@ -368,8 +368,25 @@ def report_text(r: dict) -> str:
     est = r.get("estimator_rms") or {}
     lines.append("estimator RMS vs ground truth: " + (", ".join("%s %s" % (k, f(v, "%.4f")) for k, v in est.items())
                                                       if est else "n/a"))
-    lines.append("faults: %s" % json.dumps(r.get("faults"), sort_keys=True))
+    lines.append("faults and events (non-zero): %s" % (", ".join(_nonzero(r.get("faults") or {})) or "none"))
+    link = ((r.get("faults") or {}).get("link") or {})
+    if link:
+        lines.append("link: %s sent, %s received, %s lost, %s stale, delay mean %.3f ms max %.3f ms" % (
+            link.get("sent"), link.get("received"), link.get("lost"), link.get("stale"),
+            1e3 * (link.get("delay_mean_s") or 0), 1e3 * (link.get("delay_max_s") or 0)))
     return "\n".join(lines)
+
+
+def _nonzero(d, prefix=""):
+    """"name count" of the non-zero counters of a nested dict (delays and totals of the link left out)."""
+    out = []
+    for k, v in sorted(d.items()):
+        if isinstance(v, dict):
+            out.extend(_nonzero(v, prefix + k + "."))
+        elif isinstance(v, (int, float)) and not isinstance(v, bool) and v and not k.startswith("delay") \
+                and k not in ("sent", "received"):
+            out.append("%s%s %s" % (prefix, k, v))
+    return out
 
 
 # ------------------------------------------------------------------ plot

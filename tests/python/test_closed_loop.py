@@ -1,0 +1,106 @@
+"""The closed loop as a user runs it: `mtc sim run` (the simulator in lockstep and `mtc run` as two
+processes over loopback UDP, the simulator's defaults: motor envelope, 3 ms delay, encoder
+quantization, IMU noise; the robot starts standing), judged on the simulator's ground truth.
+
+Short runs for CI: 3 s standing, 4 s marching, 4 s walking on flat ground, the estimator against the
+ground truth, and PBC tracking on the gantry. Bounds are the issue's pass criteria scaled to the
+shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
+the walking ticks, since the ramp takes part of a 4 s window).
+"""
+import json
+import os
+import subprocess
+
+import pytest
+
+from simutil import ENV, MTC
+
+
+def sim_run(*args, timeout=600):
+    if not os.access(MTC, os.X_OK):
+        pytest.fail("%s not built: run cargo build --release" % MTC)
+    p = subprocess.run([MTC, "sim", "run", "--json", *args], capture_output=True, text=True, env=ENV, timeout=timeout)
+    assert p.returncode == 0, p.stderr[-3000:]
+    return json.loads(p.stdout)
+
+
+@pytest.fixture(scope="module")
+def stand():
+    return sim_run("--scene", "flat", "--duration", "3", "--script", "0:stand")
+
+
+@pytest.fixture(scope="module")
+def march():
+    return sim_run("--scene", "flat", "--duration", "4", "--script", "0:stand 1:march")
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return sim_run("--scene", "flat", "--duration", "4", "--script", "0:stand 1:walk 0.5,0")
+
+
+def test_stands_3_s_without_falling_or_drifting(stand):
+    r = stand
+    assert not r["fell"], "fell at %s s" % r["fell_at_s"]
+    assert r["drift_m"] < 0.05, r["drift_m"]
+    assert r["final_mode"] == "stand", r.get("mode_time_s")
+    assert r["mode_time_s"]["stand"] > 2.9
+    assert r["min_pelvis_height_m"] > 0.8, r["min_pelvis_height_m"]
+    for k in ("distance_m", "fell", "fell_at_s", "mean_speed_mps", "tick_p99_us", "faults", "tracking_rms",
+              "toe_torque_jump_nm", "estimator_rms"):
+        assert k in r, k
+    assert r["tick_p99_us"] > 0
+    print("stand 3 s: drift %.4f m, tick p99 %.0f us" % (r["drift_m"], r["tick_p99_us"]))
+
+
+def test_estimator_pelvis_velocity_while_standing(stand):
+    e = stand["estimator_rms"]
+    assert e["pelvis_vel"] < 0.05, e
+
+
+def test_marches_4_s_without_falling(march):
+    r = march
+    assert not r["fell"], "fell at %s s" % r["fell_at_s"]
+    assert r["drift_m"] < 0.5, r["drift_m"]
+    assert r["mode_time_s"]["march"] > 2.9, r["mode_time_s"]
+    assert r["toe_torque_jump_nm"]["count"] >= 4, "fewer than 4 touchdowns in 3 s of marching"
+    assert max(r["tracking_rms"].values()) < 0.2, r["tracking_rms"]
+    print("march: drift %.3f m, %d impacts, tracking %s" % (r["drift_m"], r["toe_torque_jump_nm"]["count"],
+                                                           r["tracking_rms"]))
+
+
+def test_walks_4_s_at_half_a_metre_per_second(walk):
+    r = walk
+    assert not r["fell"], "fell at %s s" % r["fell_at_s"]
+    assert r["mode_time_s"]["walk"] > 2.9, r["mode_time_s"]
+    assert abs(r["mean_speed_mps"] - 0.5) < 0.15, (r["mean_speed_mps"], r["commanded_speed_mps"])
+    assert r["distance_m"] > 0.8, r["distance_m"]
+    print("walk: %.3f m, %.3f m/s vs %.3f" % (r["distance_m"], r["mean_speed_mps"], r["commanded_speed_mps"]))
+
+
+def test_estimator_against_ground_truth_while_walking(walk):
+    e = walk["estimator_rms"]
+    assert e["pelvis_vel"] < 0.1, e  # aim 0.05 m/s (issue 13)
+    assert e["theta_c"] < 0.05, e
+    assert e["L_y"] < 3.0, e  # N m s; m H v is about 14 at 0.5 m/s
+    print("estimator RMS while walking: %s" % e)
+
+
+def test_pbc_tracks_the_swing_outputs_on_the_gantry():
+    r = sim_run("--scene", "flat", "--gantry", "--duration", "3", "--script", "0:stand 0.5:march")
+    tr = r["tracking_rms"]
+    assert tr, "no march ticks"
+    for k in ("p_st_sw_x", "p_st_sw_y", "p_st_sw_z"):
+        assert tr[k] < 0.03, tr  # m
+    assert tr["swing_toe_pitch"] < 0.1, tr  # rad
+    print("gantry tracking RMS: %s" % tr)
+
+
+def test_bad_input_is_one_error_line():
+    p = subprocess.run([MTC, "sim", "run", "--duration", "-1"], capture_output=True, text=True, env=ENV)
+    assert p.returncode == 2
+    assert p.stderr.strip().startswith("mtc: error: ") and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    p = subprocess.run([MTC, "sim", "run", "--scene", "nowhere", "--duration", "1"], capture_output=True, text=True,
+                       env=ENV)
+    assert p.returncode == 2, p.stderr
+    assert "nowhere" in p.stderr
