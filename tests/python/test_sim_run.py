@@ -60,3 +60,19 @@ def test_a_signal_stops_both_processes_and_still_reports(tmp_path, sig):
     assert "interrupted" in err
     assert "closed loop on flat" in out and "fell: no" in out, out
     assert log.is_file() and (tmp_path / "run.ctrl.mtclog").is_file() and (tmp_path / "run.summary.json").is_file()
+
+
+def test_bench_tick_replays_a_recorded_log(tmp_path):
+    log = tmp_path / "walk.npz"
+    p = subprocess.run([MTC, "sim", "run", "--scene", "flat", "--duration", "1", "--script", "0:stand 0.5:walk 0.5,0",
+                        "--log", str(log), "--json"], capture_output=True, text=True, env=ENV, timeout=300)
+    assert p.returncode == 0, p.stderr
+    p = subprocess.run([MTC, "bench", "tick", "--log", str(tmp_path / "walk.ctrl.mtclog"), "--repeat", "2"],
+                       capture_output=True, text=True, env=ENV, timeout=300)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.strip().splitlines()
+    assert "(2000 ticks" in lines[0], lines[0]
+    assert lines[-1].startswith("tick_p99_us: ")
+    assert float(lines[-1].split()[-1]) > 0
+    p = subprocess.run([MTC, "bench", "tick", "--log", str(log)], capture_output=True, text=True, env=ENV)
+    assert p.returncode == 2 and p.stderr.startswith("mtc: error: ") and len(p.stderr.splitlines()) == 1, p.stderr
