@@ -19,10 +19,10 @@ pub const WALK_SCRIPT: &str = "0:stand 1:march 2:walk 0.5,0";
 
 #[derive(ClapArgs)]
 #[command(
-    after_help = "Examples:\n  mtc bench tick\n  mtc sim run --scene flat --duration 12 --script \"0:stand 1:march 2:walk 0.5,0\" --log /tmp/walk.npz\n  mtc bench tick --log /tmp/walk.ctrl.mtclog --repeat 5"
+    after_help = "Examples:\n  mtc sim run --scene flat --duration 4 --script \"0:stand 1:march 2:walk 0.5,0\" --log /tmp/walk.npz --plot /tmp/walk.png --json\n  mtc bench tick --log /tmp/walk.ctrl.mtclog"
 )]
 pub struct TickArgs {
-    /// A controller log (`mtc run --log`, or RUN.ctrl.mtclog of `mtc sim run --log RUN.npz`).
+    /// A controller log (`mtc run --log`, or RUN.ctrl.mtclog of `mtc sim run --log RUN.npz`); without it an 8 s walk is recorded first.
     #[arg(long, value_name = "FILE")]
     log: Option<PathBuf>,
     /// Replays of the whole log (each with a fresh controller).

@@ -33,7 +33,7 @@ const GRACE: Duration = Duration::from_secs(20);
 
 #[derive(ClapArgs)]
 #[command(
-    after_help = "Examples:\n  mtc sim run --scene flat --duration 10 --script \"0:stand\"\n  mtc sim run --scene flat --duration 12 --script \"0:stand 2:march 4:walk 0.5,0\" --json --log /tmp/walk.npz --plot /tmp/walk.png\n  mtc sim run --scene flat --seed 3 --perturb mass=1.1,springs=0.8,friction=0.8,torque=0.9,imu_tilt_deg=1 --speed 0.5\n  mtc sim run --scene flat --gantry --script \"0:march\" --duration 4"
+    after_help = "Examples:\n  mtc sim run --scene flat --duration 3 --script \"0:stand\"\n  mtc sim run --scene flat --duration 4 --script \"0:stand 1:march 2:walk 0.5,0\" --log /tmp/walk.npz --plot /tmp/walk.png --json\n  mtc sim run --scene flat --gantry --duration 2 --script \"0:stand 0.5:march\""
 )]
 pub struct RunArgs {
     #[command(flatten)]

@@ -45,7 +45,7 @@ def doc_commands():
 #: gait design commands are slow or write into the repository).
 HELP = [["gait", "import"], ["gait", "merge"], ["gait", "show"], ["gait", "fit"], ["gait", "eval"], ["gait", "plot"], ["footplace"],
         ["bench", "footplace"], ["bench", "sim"], ["sim", "serve"], ["sim", "scenes"], ["sim", "metrics"],
-        ["sim", "drop"], ["mpc", "solve"], ["bench", "mpc"], ["model", "show"]]
+        ["sim", "drop"], ["mpc", "solve"], ["bench", "mpc"], ["model", "show"], ["sim", "run"], ["bench", "tick"]]
 
 
 def help_commands():
@@ -204,6 +204,19 @@ def check_output(args, out, err, tmp):
         assert out.strip().splitlines()[-1] == "stable: yes", out[-300:]
         if "--plot" in args:
             _png(_file(args, tmp, "--plot"))
+    elif sub == "sim run" and js:
+        d = json.loads(out)
+        for k in ("distance_m", "fell", "fell_at_s", "mean_speed_mps", "tick_p99_us", "faults", "tracking_rms",
+                  "toe_torque_jump_nm", "estimator_rms"):
+            assert k in d, k
+        assert abs(d["duration_s"] - float(_opt(args, "--duration", 10))) < 0.01 and _finite(d["distance_m"], d["drift_m"])
+        assert d["tick_p99_us"] > 0 and d["faults"]["link"]["lost"] == 0, d["faults"]
+    elif sub == "sim run":
+        assert out.startswith("closed loop on %s" % _opt(args, "--scene", "flat")), out[:300]
+        for key in ("distance", "fell:", "mean speed", "tracking RMS", "toe torque p99", "tick p50", "estimator RMS"):
+            assert key in out, key
+    elif sub == "bench tick":
+        assert _last(out, "tick_p99_us") > 0
     elif sub == "sim metrics":
         d = json.loads(out)
         assert d["steps"] > 0 and d["duration"] > 0 and _finite(d["distance"], d["min_pelvis_height"])
