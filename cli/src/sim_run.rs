@@ -31,6 +31,10 @@ extern "C" fn on_signal(_: libc::c_int) {
 /// How long a child gets to write its log after SIGTERM before SIGKILL.
 const GRACE: Duration = Duration::from_secs(20);
 
+/// Wall time without one simulated second of progress after which the run counts as stuck (a
+/// controller that stopped sending: the lockstep simulator waits for ever) and is stopped.
+const STALL: Duration = Duration::from_secs(300);
+
 #[derive(ClapArgs)]
 #[command(
     after_help = "Examples:\n  mtc sim run --scene flat --duration 3 --script \"0:stand\"\n  mtc sim run --scene flat --duration 4 --script \"0:stand 1:march 2:walk 0.5,0\" --log /tmp/walk.npz --plot /tmp/walk.png --json\n  mtc sim run --scene flat --gantry --duration 2 --script \"0:stand 0.5:march\""
@@ -217,6 +221,8 @@ pub fn run(a: RunArgs) -> Result<()> {
     // the rest of the simulator's stderr: progress lines shown, its stats kept
     let sim_stats = Arc::new(Mutex::new(None::<String>));
     let stats_in = Arc::clone(&sim_stats);
+    let progress_ms = Arc::new(std::sync::atomic::AtomicU64::new(0)); // wall ms of the last progress line
+    let progress_in = Arc::clone(&progress_ms);
     let duration = a.duration;
     let err_thread = std::thread::spawn(move || {
         for l in err.lines().map_while(std::result::Result::ok) {
@@ -226,6 +232,7 @@ pub fn run(a: RunArgs) -> Result<()> {
                 }
             } else if let Some(t) = l.strip_prefix("mtc sim: t=").and_then(|r| r.trim_end_matches(" s").parse::<f64>().ok()) {
                 let wall = t_wall.elapsed().as_secs_f64();
+                progress_in.store(t_wall.elapsed().as_millis() as u64, Ordering::SeqCst);
                 let eta = if t > 0.0 { wall * (duration - t).max(0.0) / t } else { 0.0 };
                 eprintln!("mtc sim run: t = {t:.1} / {duration:.1} s simulated, {wall:.0} s wall, ETA {eta:.0} s");
             } else {
@@ -284,6 +291,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     let (mut sim_st, mut ctrl_st) = (None, None);
     let mut deadline: Option<Instant> = None;
     let mut interrupted = false;
+    let mut stalled = false;
     while sim_st.is_none() || ctrl_st.is_none() {
         if sim_st.is_none() {
             sim_st = sim.try_wait().ok().flatten();
@@ -294,6 +302,12 @@ pub fn run(a: RunArgs) -> Result<()> {
         if INTERRUPTED.load(Ordering::SeqCst) && !interrupted {
             interrupted = true;
             eprintln!("mtc sim run: interrupted, stopping the simulator and the controller");
+        }
+        let since = t_wall.elapsed().saturating_sub(Duration::from_millis(progress_ms.load(Ordering::SeqCst)));
+        if deadline.is_none() && since > STALL {
+            stalled = true;
+            eprintln!("mtc sim run: no simulated progress for {} s (is the controller sending?), stopping both", STALL.as_secs());
+            interrupted = true;
         }
         if deadline.is_none() && (interrupted || sim_st.is_some() || ctrl_st.is_some()) {
             if ctrl_st.is_none() {
@@ -363,6 +377,9 @@ pub fn run(a: RunArgs) -> Result<()> {
     let st = m.status().map_err(|e| Error::failed(format!("cannot run the metrics ({}): {e}", project::python().display())))?;
     if !st.success() {
         return Err(Error::failed("the metrics failed (see above)"));
+    }
+    if stalled {
+        return Err(Error::failed(format!("stopped: no simulated progress for {} s", STALL.as_secs())));
     }
     if interrupted {
         return Err(Error::failed("interrupted"));
