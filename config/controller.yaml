@@ -25,10 +25,22 @@ stand:
   kd: [6.0, 4.0, 8.0, 8.0, 1.0]
   # Stand: time to ramp the posture target from the entry pose to the nominal (s).
   ramp_s: 1.0
-  # Stand: pelvis height PD over the stance legs (N/m, N s/m).
+  # Stand: pelvis height PD (N/m, N s/m), a vertical force on the pelvis through both legs.
   height_pd: [0.0, 0.0]
-  # Stand: pelvis pitch / roll PD through the hips (N m/rad, N m s/rad).
-  orientation_pd: [0.0, 0.0]
+  # Stand: CoM PD over the feet, `[kp_x, kd_x, kp_y, kd_y]` (N/m, N s/m).
+  com_pd: [1200.0, 120.0, 1200.0, 120.0]
+  # Stand: desired CoM relative to the feet's midpoint `[x, y]` (m; the keyframe's x is 0.0154).
+  com_offset: [0.0154, 0.0]
+  # Stand: pelvis roll and pitch PD (N m/rad, N m s/rad), a moment through both legs.
+  orientation_pd: [300.0, 20.0]
+  # Stand: desired pelvis pitch (rad; the keyframe's is 0.0425).
+  pitch: 0.0425
+  # Stand: pelvis yaw PD toward the yaw at entry (N m/rad, N m s/rad).
+  yaw_pd: [100.0, 10.0]
+  # Stand: desired pelvis height above the ground (m; the keyframe's is 0.9846).
+  height: 0.9846
+  # Stand: toe torque limit as a fraction of the foot's CoP window (|τ| <= c F_z l/2).
+  cop_margin: 0.6
   # Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
   gravity: 1.0
 estimator:

@@ -199,8 +199,9 @@ pub fn run(a: Args) -> Result<()> {
             continue;
         };
         last_rx = Instant::now();
-        n_packets += 1;
+        // lockstep: packet k describes the robot at k * 0.5 ms (the first is the spawn state)
         let t = if a.realtime { wall0.elapsed().as_secs_f64() } else { n_packets as f64 * CONTROL_PERIOD_S };
+        n_packets += 1;
         let user = script::at(&entries, t, fallback);
         let state = *link.state();
         let input = got.map(|()| &state);

@@ -138,10 +138,22 @@ config! {
     "stand.kd" => stand_kd: [f64; 5] = [6.0, 4.0, 8.0, 8.0, 1.0];
     /// Stand: time to ramp the posture target from the entry pose to the nominal (s).
     "stand.ramp_s" => stand_ramp_s: f64 = 1.0;
-    /// Stand: pelvis height PD over the stance legs (N/m, N s/m).
+    /// Stand: pelvis height PD (N/m, N s/m), a vertical force on the pelvis through both legs.
     "stand.height_pd" => stand_height_pd: [f64; 2] = [0.0, 0.0];
-    /// Stand: pelvis pitch / roll PD through the hips (N m/rad, N m s/rad).
-    "stand.orientation_pd" => stand_orientation_pd: [f64; 2] = [0.0, 0.0];
+    /// Stand: CoM PD over the feet, `[kp_x, kd_x, kp_y, kd_y]` (N/m, N s/m).
+    "stand.com_pd" => stand_com_pd: [f64; 4] = [1200.0, 120.0, 1200.0, 120.0];
+    /// Stand: desired CoM relative to the feet's midpoint `[x, y]` (m; the keyframe's x is 0.0154).
+    "stand.com_offset" => stand_com_offset: [f64; 2] = [0.0154, 0.0];
+    /// Stand: pelvis roll and pitch PD (N m/rad, N m s/rad), a moment through both legs.
+    "stand.orientation_pd" => stand_orientation_pd: [f64; 2] = [300.0, 20.0];
+    /// Stand: desired pelvis pitch (rad; the keyframe's is 0.0425).
+    "stand.pitch" => stand_pitch: f64 = 0.0425;
+    /// Stand: pelvis yaw PD toward the yaw at entry (N m/rad, N m s/rad).
+    "stand.yaw_pd" => stand_yaw_pd: [f64; 2] = [100.0, 10.0];
+    /// Stand: desired pelvis height above the ground (m; the keyframe's is 0.9846).
+    "stand.height" => stand_height: f64 = 0.9846;
+    /// Stand: toe torque limit as a fraction of the foot's CoP window (|τ| <= c F_z l/2).
+    "stand.cop_margin" => stand_cop_margin: f64 = 0.6;
     /// Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
     "stand.gravity" => stand_gravity: f64 = 1.0;
     /// Estimator: vertical spring force (N) above which a foot is in contact.

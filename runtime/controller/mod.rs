@@ -204,7 +204,12 @@ impl Controller {
         }
         let raw = match mode {
             Mode::Damping => self.damping(),
-            _ => self.stand.torques(&self.cfg, &self.dynamics, &self.q_m, &self.qd_m, t),
+            _ => {
+                let r = self.est.qd.fixed_rows::<3>(3);
+                let rates = [r.x, r.y, r.z];
+                let e = *self.est.report();
+                self.stand.torques(&self.cfg, &self.dynamics, &e, rates, &self.q_m, &self.qd_m, t)
+            }
         };
         let tau = self.finish(raw, t, mode);
         self.report_tick(t, mode, requested.mode, good, tau)
@@ -236,7 +241,7 @@ impl Controller {
         self.blend_from = self.last_tau;
         self.blend_t0 = if mode == Mode::Damping { f64::NEG_INFINITY } else { t };
         if mode == Mode::Stand {
-            self.stand.enter(&self.q_m, t);
+            self.stand.enter(&self.q_m, t, self.est.report());
         }
         self.mode = mode;
     }
