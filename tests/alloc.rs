@@ -258,3 +258,29 @@ fn link_send_and_receive_allocate_nothing() {
     assert_eq!(link.stats().received, 30);
     assert_eq!(link.stats().faults.of(Fault::Timeout), 1);
 }
+
+#[test]
+fn controller_tick_allocates_nothing() {
+    use mtc::controller::{Config, Controller, Mode, UserCommand};
+    let mut c = Controller::new(terrain(), Config::default()).unwrap();
+    let good = udp::decode(&{
+        let mut d = [0u8; udp::OUT_DATAGRAM_LEN];
+        udp::pack_out_datagram(Header::default(), &standing_packet(), &mut d);
+        d
+    })
+    .unwrap();
+    let stand = UserCommand { mode: Mode::Stand, velocity: [0.0; 2] };
+    let walk = UserCommand { mode: Mode::Walk, velocity: [0.5, 0.0] };
+    c.tick(Ok(&good), 0.0, &stand);
+    let n = allocs_of(|| {
+        for k in 1..400 {
+            let t = k as f64 * 0.0005;
+            let cmd = if k < 200 { stand } else { walk };
+            black_box(c.tick(Ok(&good), t, &cmd));
+        }
+        black_box(c.tick(Err(Fault::NanField("x")), 0.3, &stand));
+        black_box(c.silence(0.31));
+        black_box(c.tick(Ok(&good), 0.32, &UserCommand::default()));
+    });
+    assert_eq!(n, 0, "Controller::tick allocated");
+}

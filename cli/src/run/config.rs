@@ -57,3 +57,37 @@ pub fn load(file: &Path, terrain: &str) -> Result<Config> {
     }
     Ok(cfg)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// config/controller.yaml holds the core's defaults (every field, the same numbers).
+    #[test]
+    fn the_shipped_file_is_the_defaults() {
+        let p = mtc_tools::project::root().join("config/controller.yaml");
+        let cfg = load(&p, "flat").unwrap();
+        assert_eq!(cfg, Config::default());
+        let text = std::fs::read_to_string(&p).unwrap();
+        for (name, _) in Config::FIELDS {
+            let field = name.split('.').nth(1).unwrap();
+            assert!(text.contains(&format!("  {field}:")), "{name} missing from {}", p.display());
+        }
+    }
+
+    #[test]
+    fn a_bad_key_names_file_and_field() {
+        let dir = std::env::temp_dir().join(format!("mtc-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("c.yaml");
+        std::fs::write(&p, "stand:\n  kp: [1, 2]\n").unwrap();
+        let e = load(&p, "flat").unwrap_err().to_string();
+        assert!(e.contains("c.yaml") && e.contains("stand.kp") && e.contains("5 numbers"), "{e}");
+        std::fs::write(&p, "stand:\n  kq: 1\nterrains:\n  flat:\n    stand:\n      ramp_s: 2\n").unwrap();
+        assert!(load(&p, "flat").unwrap_err().to_string().contains("stand.kq"));
+        std::fs::write(&p, "terrains:\n  flat:\n    stand:\n      ramp_s: 2\n").unwrap();
+        assert_eq!(load(&p, "flat").unwrap().stand_ramp_s, 2.0);
+        assert_eq!(load(&p, "incline-8").unwrap().stand_ramp_s, Config::default().stand_ramp_s);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
