@@ -13,6 +13,7 @@ fn terrain() -> &'static mtc::terrain::Terrain {
 
 /// The simulator's standing robot as decoded (README of sim/: shin -0.0396, tarsus 1.5050 on
 /// the wire, the springs' static deflection under the robot's weight), pelvis pitched 0.0425.
+#[allow(clippy::needless_range_loop)]
 fn standing() -> RobotState {
     let mut s = RobotState::default();
     for leg in 0..2 {
@@ -184,6 +185,7 @@ impl Rng {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn random_inputs_never_panic_nor_exceed_the_torque_envelope() {
     let mut c = controller();
     let mut rng = Rng(0x9e3779b97f4a7c15);
@@ -207,7 +209,7 @@ fn random_inputs_never_panic_nor_exceed_the_torque_envelope() {
         for x in &mut s.quat[1..] {
             *x += 0.1 * amp * rng.pick(-1.0, 1.0);
         }
-        s.radio[(k % 16) as usize] = rng.pick(-1.2, 1.2);
+        s.radio[k % 16] = rng.pick(-1.2, 1.2);
         let cmd = UserCommand { mode: modes[(k / 700) % 4], velocity: [rng.pick(-1.0, 2.0), rng.pick(-0.5, 0.5)] };
         let input = if rng.next() < 0.05 { Err(Fault::NanField("x")) } else { Ok(&s) };
         let (out, r) = if k % 997 == 0 { c.silence(k as f64 * DT) } else { c.tick(input, k as f64 * DT, &cmd) };
