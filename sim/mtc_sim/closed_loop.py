@@ -23,7 +23,8 @@ Metrics (SI units; W the world frame, z up):
 * ``tick_us``: p50/p99/max of the controller's tick durations (from its log, else its summary);
   ``tick_p99_us`` the p99;
 * ``estimator_rms``: RMS error of the controller's estimates against the truth on aligned rows:
-  ``pelvis_vel`` (m/s, |v_est - v_true| over x, y, z, W), ``pelvis_vel_x``/``_y``/``_z``, ``L_y``
+  ``pelvis_vel`` (m/s, |v_est - v_true| over x, y, z, W) and ``pelvis_vel_x``/``_y``/``_z`` after the
+  first ``SETTLE_S`` = 0.5 s (the filter's start-up; ``pelvis_vel_from_start`` includes it), ``L_y``
   (sagittal angular momentum about the stance foot's toe-heel midpoint, N m s), ``L_x`` (lateral),
   ``theta_c`` (atan(x_c / z_c) of the CoM relative to that point, rad), in ticks where a stance is defined;
 * ``faults``: the controller's fault counters and events, the link's statistics and the simulator's.
@@ -43,6 +44,7 @@ OUTPUTS = ("torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c"
 MODES = ("damping", "stand", "march", "walk")
 TOE = (4, 9)
 IMPACT_WINDOW_S = 0.02
+SETTLE_S = 0.5  # the estimator's start-up, left out of its pelvis-velocity RMS (reported apart)
 
 
 # ------------------------------------------------------------------ the controller's log
@@ -285,10 +287,13 @@ def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: f
         est_v = _get(ctrl, "est_pelvis_vel", "estimate_pelvis_vel", "pelvis_vel")
         est = {}
         if est_v is not None:
-            ev = est_v[idx] - v_true[rows]
+            ev_all = est_v[idx] - v_true[rows]
+            settled = t[rows] >= t[0] + SETTLE_S
+            ev = ev_all[settled] if settled.any() else ev_all
             est["pelvis_vel"] = float(np.sqrt(np.mean(np.sum(ev * ev, axis=1))))
             for j, ax in enumerate("xyz"):
                 est["pelvis_vel_" + ax] = _rms(ev[:, j])
+            est["pelvis_vel_from_start"] = float(np.sqrt(np.mean(np.sum(ev_all * ev_all, axis=1))))
         est_L = _get(ctrl, "est_l", "estimate_l", "l")
         est_th = _get(ctrl, "est_theta_c", "estimate_theta_c", "theta_c")
         stance = _get(ctrl, "stance")

@@ -33,6 +33,7 @@ def synthetic(n=4000, dt=0.0005):
                 y=np.where(walk[:, None], 0.1, 0.0) + np.zeros((n, 9)), y_d=np.zeros((n, 9)),
                 velocity=np.c_[np.where(walk, 0.5, 0.0), np.zeros(n)], tick_us=np.linspace(10, 110, n),
                 est_pelvis_vel=np.c_[vx + 0.05, np.zeros(n), np.zeros(n)])
+    ctrl["est_pelvis_vel"][:500, 0] += 1.0  # a start-up transient over the first 0.25 s
     return truth, ctrl
 
 
@@ -46,6 +47,7 @@ def test_metrics_of_a_synthetic_run():
     assert r["mode_time_s"]["walk"] == pytest.approx(1.0, abs=1e-3) and r["final_mode"] == "walk"
     assert all(v == pytest.approx(0.1) for v in r["tracking_rms"].values()) and len(r["tracking_rms"]) == 9
     assert r["estimator_rms"]["pelvis_vel_x"] == pytest.approx(0.05) and r["estimator_rms"]["pelvis_vel_y"] == 0
+    assert r["estimator_rms"]["pelvis_vel_from_start"] > 0.3  # the start-up is reported apart
     assert r["tick_p99_us"] == pytest.approx(109.0, abs=0.1)
     seg = r["segments"]
     assert [s["mode"] for s in seg] == ["stand", "walk"] and seg[1]["true_velocity"][0] == pytest.approx(0.4)
