@@ -31,6 +31,10 @@ extern "C" fn on_signal(_: libc::c_int) {
 /// How long a child gets to write its log after SIGTERM before SIGKILL.
 const GRACE: Duration = Duration::from_secs(20);
 
+/// How long the simulator gets to finish by itself (its last steps and its log) once the
+/// controller has ended normally.
+const FINISH: Duration = Duration::from_secs(180);
+
 /// Wall time without one simulated second of progress after which the run counts as stuck (a
 /// controller that stopped sending: the lockstep simulator waits for ever) and is stopped.
 const STALL: Duration = Duration::from_secs(300);
@@ -246,6 +250,10 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut ctrl_cmd = Command::new(exe);
     ctrl_cmd.arg("run").arg("--robot").arg(format!("127.0.0.1:{port}")).args(["--bind", "127.0.0.1:0"]);
     ctrl_cmd.args(["--timeout-ms", "5000", "--terrain", &terrain]).arg("--log").arg(&files.ctrl);
+    // the robot's clock in lockstep: packet k is t = k * 0.5 ms; the simulator answers
+    // duration / 0.5 ms commands, so the controller stops after its last packet (half a tick early
+    // against rounding) instead of waiting for one more (a silence)
+    ctrl_cmd.arg(format!("--duration={}", a.duration - 0.5 * mtc::robot::CONTROL_PERIOD_S));
     for (flag, v) in [("--script", &a.script), ("--speed", &a.speed), ("--impact-map", &a.impact_map)] {
         if let Some(v) = v {
             ctrl_cmd.arg(format!("{flag}={v}"));
@@ -287,9 +295,13 @@ pub fn run(a: RunArgs) -> Result<()> {
         }
     });
 
-    // whichever ends first (or a signal) ends the other
+    // The controller stops by itself after the simulated duration (its --duration, on the robot's
+    // clock), the simulator too (it then writes its log: it is given FINISH for that before a
+    // SIGTERM, which would kill it while it writes). A failed controller, a simulator that ended,
+    // a signal or a stall end the other at once.
     let (mut sim_st, mut ctrl_st) = (None, None);
-    let mut deadline: Option<Instant> = None;
+    let (mut sim_term, mut ctrl_term): (Option<Instant>, Option<Instant>) = (None, None);
+    let mut sim_wait: Option<Instant> = None;
     let mut interrupted = false;
     let mut stalled = false;
     while sim_st.is_none() || ctrl_st.is_none() {
@@ -304,29 +316,31 @@ pub fn run(a: RunArgs) -> Result<()> {
             eprintln!("mtc sim run: interrupted, stopping the simulator and the controller");
         }
         let since = t_wall.elapsed().saturating_sub(Duration::from_millis(progress_ms.load(Ordering::SeqCst)));
-        if deadline.is_none() && since > STALL {
+        if !interrupted && sim_wait.is_none() && since > STALL {
             stalled = true;
-            eprintln!("mtc sim run: no simulated progress for {} s (is the controller sending?), stopping both", STALL.as_secs());
             interrupted = true;
+            eprintln!("mtc sim run: no simulated progress for {} s (is the controller sending?), stopping both", STALL.as_secs());
         }
-        if deadline.is_none() && (interrupted || sim_st.is_some() || ctrl_st.is_some()) {
-            if ctrl_st.is_none() {
-                terminate(&ctrl);
-            }
-            if sim_st.is_none() {
-                terminate(&sim);
-            }
-            deadline = Some(Instant::now() + GRACE);
+        let now = Instant::now();
+        let stop_ctrl = interrupted || sim_st.is_some();
+        if stop_ctrl && ctrl_st.is_none() && ctrl_term.is_none() {
+            terminate(&ctrl);
+            ctrl_term = Some(now);
         }
-        if let Some(d) = deadline {
-            if Instant::now() >= d {
-                if sim_st.is_none() {
-                    sim_st = reap(&mut sim, d);
-                }
-                if ctrl_st.is_none() {
-                    ctrl_st = reap(&mut ctrl, d);
-                }
-            }
+        if ctrl_st.is_some() && sim_st.is_none() && sim_wait.is_none() {
+            let ok = ctrl_st.and_then(|s| s.code()) == Some(0);
+            sim_wait = Some(if ok && !interrupted { now + FINISH } else { now });
+        }
+        let stop_sim = interrupted || sim_wait.is_some_and(|w| now >= w);
+        if stop_sim && sim_st.is_none() && sim_term.is_none() {
+            terminate(&sim);
+            sim_term = Some(now);
+        }
+        if let Some(t) = ctrl_term.filter(|t| ctrl_st.is_none() && now >= *t + GRACE) {
+            ctrl_st = reap(&mut ctrl, t + GRACE);
+        }
+        if let Some(t) = sim_term.filter(|t| sim_st.is_none() && now >= *t + GRACE) {
+            sim_st = reap(&mut sim, t + GRACE);
         }
         std::thread::sleep(Duration::from_millis(10));
     }
