@@ -59,10 +59,20 @@ estimator:
 walk:
   # Speed command: acceleration limit of the ramps (m/s²), x and y.
   accel_limit: [0.5, 0.3]
-  # Walk/march: output PD (K_P, K_D) per output (eq. y_law), order mtc::robot::OUTPUTS.
-  kp: [300.0, 300.0, 150.0, 150.0, 300.0, 300.0, 300.0, 300.0, 30.0]
-  # Walk/march: output damping K_D per output.
-  kd: [8.0, 8.0, 4.0, 4.0, 8.0, 8.0, 8.0, 8.0, 1.0]
+  # Walk/march: motor PD stiffness on the output-space IK targets (N m/rad), per leg motor.
+  kp: [300.0, 150.0, 300.0, 300.0, 30.0]
+  # Walk/march: motor damping (N m s/rad) toward the IK velocity of the references.
+  kd: [6.0, 4.0, 8.0, 8.0, 1.0]
+  # Walk/march: offset added to the gait's r_c (m; today's gaits walk on near-straight legs).
+  r_c_offset: -0.1
+  # Walk/march: scale of the gait's swing-foot height p_st_sw_z.
+  swing_z_scale: 0.5
+  # Walk/march: weight shift before the first step `[fraction of the half stance width, s]`.
+  shift: [0.8, 0.8]
+  # Walk/march: largest IK correction per motor (rad).
+  max_correction: 0.4
+  # Walk/march: use the lateral foot-placement table for p_st_sw_y (1) or the gait's (0).
+  foot_placement: 1.0
   # Walk: touchdown when the swing leg's vertical force exceeds this (N) after mid-step.
   touchdown_n: 60.0
   # Walk: phase at which an impact is forced (time-out).

@@ -170,10 +170,20 @@ config! {
     "estimator.motor_velocity_hz" => motor_velocity_hz: f64 = 150.0;
     /// Speed command: acceleration limit of the ramps (m/s²), x and y.
     "walk.accel_limit" => walk_accel_limit: [f64; 2] = [0.5, 0.3];
-    /// Walk/march: output PD (K_P, K_D) per output (eq. y_law), order mtc::robot::OUTPUTS.
-    "walk.kp" => walk_kp: [f64; 9] = [300.0, 300.0, 150.0, 150.0, 300.0, 300.0, 300.0, 300.0, 30.0];
-    /// Walk/march: output damping K_D per output.
-    "walk.kd" => walk_kd: [f64; 9] = [8.0, 8.0, 4.0, 4.0, 8.0, 8.0, 8.0, 8.0, 1.0];
+    /// Walk/march: motor PD stiffness on the output-space IK targets (N m/rad), per leg motor.
+    "walk.kp" => walk_kp: [f64; 5] = [300.0, 150.0, 300.0, 300.0, 30.0];
+    /// Walk/march: motor damping (N m s/rad) toward the IK velocity of the references.
+    "walk.kd" => walk_kd: [f64; 5] = [6.0, 4.0, 8.0, 8.0, 1.0];
+    /// Walk/march: offset added to the gait's r_c (m; today's gaits walk on near-straight legs).
+    "walk.r_c_offset" => walk_r_c_offset: f64 = -0.1;
+    /// Walk/march: scale of the gait's swing-foot height p_st_sw_z.
+    "walk.swing_z_scale" => walk_swing_z_scale: f64 = 0.5;
+    /// Walk/march: weight shift before the first step `[fraction of the half stance width, s]`.
+    "walk.shift" => walk_shift: [f64; 2] = [0.8, 0.8];
+    /// Walk/march: largest IK correction per motor (rad).
+    "walk.max_correction" => walk_max_correction: f64 = 0.4;
+    /// Walk/march: use the lateral foot-placement table for p_st_sw_y (1) or the gait's (0).
+    "walk.foot_placement" => walk_foot_placement: f64 = 1.0;
     /// Walk: touchdown when the swing leg's vertical force exceeds this (N) after mid-step.
     "walk.touchdown_n" => walk_touchdown_n: f64 = 60.0;
     /// Walk: phase at which an impact is forced (time-out).

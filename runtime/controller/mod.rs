@@ -11,6 +11,7 @@
 mod config;
 pub mod stand;
 mod types;
+pub mod walk;
 
 pub use config::{Config, ConfigError, Values};
 pub use types::{DampingReason, EstimateReport, Events, Mode, Report, UserCommand};
@@ -46,6 +47,12 @@ pub struct Controller {
     report: Report,
     silent: bool,
     impact_map: crate::impact::ImpactMap,
+    walk: Option<walk::Walk>,
+    march: Option<walk::Walk>,
+    t_mode: f64,
+    velocity: [f64; 2],
+    last_t: f64,
+    leave_at_impact: bool,
 }
 
 impl core::fmt::Debug for Controller {
@@ -95,6 +102,12 @@ impl Controller {
             report: Report::default(),
             silent: false,
             impact_map: crate::impact::ImpactMap::Linearized,
+            walk: walk::Walk::new(terrain),
+            march: crate::terrain::find("march").ok().and_then(walk::Walk::new).or_else(|| walk::Walk::new(terrain)),
+            t_mode: 0.0,
+            velocity: [0.0; 2],
+            last_t: 0.0,
+            leave_at_impact: false,
         })
     }
 
@@ -166,7 +179,7 @@ impl Controller {
             match model::evaluate(&mut self.ws, &self.est.q, &self.est.qd, &mut self.dynamics) {
                 Ok(()) => {
                     let st = match self.mode {
-                        Mode::March | Mode::Walk => Some(self.report.stance),
+                        Mode::March | Mode::Walk if self.report.s > 0.0 => Some(self.report.stance),
                         _ => None,
                     };
                     self.est.update(&self.dynamics, self.last.accel, st);
@@ -195,23 +208,41 @@ impl Controller {
         if !self.have_state {
             mode = Mode::Damping;
         }
-        // walking is not there yet: march and walk stand
-        if matches!(mode, Mode::March | Mode::Walk) {
+        // march / walk only from standing (after its ramp); stand first otherwise
+        if matches!(mode, Mode::March | Mode::Walk) && self.mode == Mode::Damping {
             mode = Mode::Stand;
+        }
+        if matches!(mode, Mode::March | Mode::Walk) && self.mode == Mode::Stand && t - self.t_mode < self.cfg.stand_ramp_s {
+            mode = Mode::Stand;
+        }
+        // leaving march / walk for stand: at the next impact
+        let stepping = matches!(self.mode, Mode::March | Mode::Walk);
+        if stepping && mode == Mode::Stand {
+            mode = self.mode;
+            self.leave_at_impact = true;
+        } else {
+            self.leave_at_impact = false;
+        }
+        // the velocity command, acceleration-limited
+        let target = if requested.mode == Mode::Walk { requested.velocity } else { [0.0; 2] };
+        let dt = (t - self.last_t).clamp(0.0, 0.01);
+        self.last_t = t;
+        for ((v, g), a) in self.velocity.iter_mut().zip(target).zip(self.cfg.walk_accel_limit) {
+            if g.is_finite() {
+                *v += (g - *v).clamp(-a * dt, a * dt);
+            }
         }
         if mode != self.mode {
             self.enter(mode, t);
         }
         let raw = match mode {
             Mode::Damping => self.damping(),
-            _ => {
-                let r = self.est.qd.fixed_rows::<3>(3);
-                let rates = [r.x, r.y, r.z];
-                let e = *self.est.report();
-                self.stand.torques(&self.cfg, &self.dynamics, &e, rates, &self.q_m, &self.qd_m, t)
-            }
+            Mode::Stand => self.stand_torques(t, None),
+            Mode::March | Mode::Walk => self.step_torques(mode, t),
         };
+        let mode = self.mode;
         let tau = self.finish(raw, t, mode);
+        self.report.velocity = self.velocity;
         self.report_tick(t, mode, requested.mode, good, tau)
     }
 
@@ -240,10 +271,81 @@ impl Controller {
     fn enter(&mut self, mode: Mode, t: f64) {
         self.blend_from = self.last_tau;
         self.blend_t0 = if mode == Mode::Damping { f64::NEG_INFINITY } else { t };
-        if mode == Mode::Stand {
-            self.stand.enter(&self.q_m, t, self.est.report());
+        let from = self.mode;
+        match mode {
+            Mode::Stand => self.stand.enter(&self.q_m, t, self.est.report()),
+            Mode::March | Mode::Walk => {
+                let (this, other) = if mode == Mode::Walk { (&mut self.walk, &self.march) } else { (&mut self.march, &self.walk) };
+                if let Some(w) = this.as_mut() {
+                    match (from, other) {
+                        (Mode::March | Mode::Walk, Some(o)) => w.continue_from(o),
+                        _ => w.enter(t, Stance::Left),
+                    }
+                }
+                if !matches!(from, Mode::March | Mode::Walk) {
+                    self.stand.enter(&self.q_m, t, self.est.report());
+                }
+            }
+            Mode::Damping => {}
         }
+        self.t_mode = t;
         self.mode = mode;
+    }
+
+    fn stand_torques(&mut self, t: f64, com_target: Option<[f64; 2]>) -> [f64; NU] {
+        let r = self.est.qd.fixed_rows::<3>(3);
+        let rates = [r.x, r.y, r.z];
+        let e = *self.est.report();
+        let mut cfg = self.cfg;
+        if let Some(c) = com_target {
+            cfg.stand_com_offset = c;
+        }
+        self.stand.torques(&cfg, &self.dynamics, &e, rates, &self.q_m, &self.qd_m, t)
+    }
+
+    fn step_torques(&mut self, mode: Mode, t: f64) -> [f64; NU] {
+        let v = if mode == Mode::Walk { self.velocity } else { [0.0; 2] };
+        let w = if mode == Mode::Walk { self.walk.as_mut() } else { self.march.as_mut() };
+        let Some(w) = w else {
+            return self.stand_torques(t, None);
+        };
+        w.set_velocity(v);
+        if w.shifting(&self.cfg, t) {
+            let target = w.shift_target(&self.cfg, &self.dynamics, t);
+            self.report.stance = w.stance();
+            self.report.s = 0.0;
+            return self.stand_torques(t, Some(target));
+        }
+        let e = *self.est.report();
+        match w.tick(&self.cfg, &self.dynamics, &e, &self.est.qd, &self.q_m, &self.qd_m, t) {
+            Some(o) => {
+                if o.impact {
+                    self.events.impacts = self.events.impacts.saturating_add(1);
+                    if o.timeout {
+                        self.events.impact_timeouts = self.events.impact_timeouts.saturating_add(1);
+                    }
+                    self.est.relabel();
+                    self.blend_from = self.last_tau;
+                    self.blend_t0 = t;
+                    if self.leave_at_impact {
+                        self.enter(Mode::Stand, t);
+                    }
+                }
+                if o.footplace_held {
+                    self.events.footplace_held = self.events.footplace_held.saturating_add(1);
+                }
+                let r = &mut self.report;
+                r.stance = o.stance;
+                r.s = o.s;
+                r.y = o.y;
+                r.y_d = o.y_d;
+                o.tau
+            }
+            None => {
+                self.faults.count(Fault::ModelOutput);
+                self.stand_torques(t, None)
+            }
+        }
     }
 
     /// Joint-side motor damping.

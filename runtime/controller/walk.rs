@@ -1,0 +1,336 @@
+//! Marching and walking: the paper's nine outputs (eq. h) tracked with collocated motor PD
+//! on output-space IK targets, over the constrained (rigid-spring, stance-foot) kinematics.
+//!
+//! Per tick, stance leg `st`, phase `s = (t - t_step) / T` (time-based):
+//! - `y = h0(q)` (`mtc::model::outputs`), `h_d(s, v)` from the gait table (eq. y), with the
+//!   error at the start of the step blended out over the first half (`y_d += e0 (1 - b(2s))`),
+//!   `r_c` offset (`walk.r_c_offset`) and the swing height scaled (`walk.swing_z_scale`), `p^y`
+//!   toward the lateral foot-placement table's `y_des` (`mtc::foot_placement::Placer`).
+//! - Constrained kinematics: with the stance foot (5), its roll about the line locked (1) and
+//!   the four springs (4) held, `A qd = 0`; the independent rates are the 10 motors,
+//!   `qd_D = -A_D⁻¹ A_I qd_I`, so `ẏ = J_I qd_I` (9 x 10).
+//! - IK: `δ = J_9⁻¹ (y_d - y)` over the nine motors other than the stance toe, each clamped
+//!   to `walk.max_correction`; `τ = K_P δ + K_D (J_9⁻¹ ẏ_d - qd_m) + u_g` per motor
+//!   (collocated, decoupled), `u_g` the single-support static torques (least squares).
+//! - Stance toe: the static torque within the foot's CoP window (the MPC is not wired in yet).
+//! - Impact: the swing leg's spring force above `walk.touchdown_n` after mid-step, or
+//!   `s > walk.phase_timeout`: the stance switches, the estimator relabels.
+use super::{Config, EstimateReport};
+use crate::foot_placement::{Placer, Query};
+use crate::gait_table::{GaitTable, NUM_OUTPUTS};
+use crate::model::{self, Dynamics, VecQ, NQ, NU};
+use crate::terrain::Terrain;
+use crate::Stance;
+use nalgebra::{SMatrix, SVector};
+
+/// Independent coordinates: the ten motors (protocol order).
+const INDEP: [usize; 10] = [6, 7, 8, 9, 12, 13, 14, 15, 16, 19];
+/// Dependent coordinates: the floating base and the springs' joints (shin, tarsus).
+const DEP: [usize; 10] = [0, 1, 2, 3, 4, 5, 10, 11, 17, 18];
+
+/// Output indices (`mtc::robot::OUTPUTS`).
+const R_C: usize = 4;
+const P_Y: usize = 6;
+const P_Z: usize = 7;
+
+fn smooth(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// `J_I` (9 x 10): output rates from the motor rates under the constraints: the stance foot
+/// (5), its roll about the foot line locked (the stance leg does not roll: `ω_roll + σ ω_hip_roll
+/// = 0`, σ the hip roll axis' sign against the pelvis roll from the contact Jacobian), the four
+/// springs held.
+pub fn constrained(d: &Dynamics, st: Stance) -> Option<SMatrix<f64, 9, 10>> {
+    let c = d.contact_of(st);
+    let hip_roll = 6 + 7 * st.index();
+    let mut a = SMatrix::<f64, 10, NQ>::zeros();
+    a.fixed_rows_mut::<5>(0).copy_from(&c.j);
+    let (jr, jh) = (c.j.get((1, 3)).copied().unwrap_or(1.0), c.j.get((1, hip_roll)).copied().unwrap_or(1.0));
+    let sigma = if jr * jh >= 0.0 { 1.0 } else { -1.0 };
+    if let Some(x) = a.get_mut((5, 3)) {
+        *x = 1.0;
+    }
+    if let Some(x) = a.get_mut((5, hip_roll)) {
+        *x = sigma;
+    }
+    a.fixed_rows_mut::<4>(6).copy_from(&d.springs.j);
+    let mut ad = SMatrix::<f64, 10, 10>::zeros();
+    let mut ai = SMatrix::<f64, 10, 10>::zeros();
+    for (k, &i) in DEP.iter().enumerate() {
+        ad.set_column(k, &a.column(i));
+    }
+    for (k, &i) in INDEP.iter().enumerate() {
+        ai.set_column(k, &a.column(i));
+    }
+    let g = -(ad.lu().solve(&ai)?);
+    let o = d.outputs_of(st);
+    let mut jd = SMatrix::<f64, 9, 10>::zeros();
+    let mut ji = SMatrix::<f64, 9, 10>::zeros();
+    for (k, &i) in DEP.iter().enumerate() {
+        jd.set_column(k, &o.j.column(i));
+    }
+    for (k, &i) in INDEP.iter().enumerate() {
+        ji.set_column(k, &o.j.column(i));
+    }
+    let j = ji + jd * g;
+    j.iter().all(|x| x.is_finite()).then_some(j)
+}
+
+/// Single-support static torques: least squares of `B u + Jᵀ λ = bias` under the stance foot
+/// and the springs (the lateral roll is not balanced statically: the residual).
+pub fn single_support_torques(d: &Dynamics, st: Stance) -> Option<[f64; NU]> {
+    let mut a = SMatrix::<f64, NQ, 19>::zeros();
+    a.fixed_view_mut::<NQ, NU>(0, 0).copy_from(&model::actuation());
+    a.fixed_view_mut::<NQ, 5>(0, NU).copy_from(&d.contact_of(st).j.transpose());
+    a.fixed_view_mut::<NQ, 4>(0, NU + 5).copy_from(&d.springs.j.transpose());
+    let m = a.transpose() * a + SMatrix::<f64, 19, 19>::identity() * 1e-6;
+    let x = m.cholesky()?.solve(&(a.transpose() * d.bias));
+    let mut u = [0.0; NU];
+    for (o, v) in u.iter_mut().zip(x.iter()) {
+        *o = *v;
+    }
+    u.iter().all(|v| v.is_finite()).then_some(u)
+}
+
+/// What one walking tick computed (for the report).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WalkOut {
+    /// Torques (N m, protocol order).
+    pub tau: [f64; NU],
+    /// Outputs y.
+    pub y: [f64; NUM_OUTPUTS],
+    /// References y_d.
+    pub y_d: [f64; NUM_OUTPUTS],
+    /// Phase.
+    pub s: f64,
+    /// Stance.
+    pub stance: Stance,
+    /// An impact happened this tick (stance switched).
+    pub impact: bool,
+    /// The impact was the phase time-out.
+    pub timeout: bool,
+    /// Still shifting the weight before the first step (the stand controller runs).
+    pub shifting: bool,
+    /// Foot placement held its last value.
+    pub footplace_held: bool,
+}
+
+/// The walking controller's state.
+#[derive(Debug, Clone, Copy)]
+pub struct Walk {
+    gait: GaitTable,
+    placer: Option<Placer>,
+    stance: Stance,
+    t_step: f64,
+    t_enter: f64,
+    e0: [f64; NUM_OUTPUTS],
+    need_e0: bool,
+    shifting: bool,
+    velocity: [f64; 2],
+    gravity: [f64; NU],
+}
+
+impl Walk {
+    /// For a terrain's gait table (`None` if its data is malformed).
+    pub fn new(terrain: &'static Terrain) -> Option<Walk> {
+        let gait = GaitTable::new(terrain).ok()?;
+        Some(Walk {
+            gait,
+            placer: Placer::new(terrain).ok(),
+            stance: Stance::Left,
+            t_step: 0.0,
+            t_enter: 0.0,
+            e0: [0.0; NUM_OUTPUTS],
+            need_e0: true,
+            shifting: true,
+            velocity: [0.0; 2],
+            gravity: [0.0; NU],
+        })
+    }
+
+    /// Enters at `t` (from standing): first the weight shift onto `first` stance.
+    pub fn enter(&mut self, t: f64, first: Stance) {
+        self.stance = first;
+        self.t_enter = t;
+        self.t_step = t;
+        self.shifting = true;
+        self.need_e0 = true;
+    }
+
+    /// The stance leg.
+    pub fn stance(&self) -> Stance {
+        self.stance
+    }
+
+    /// Whether still shifting the weight (then the caller runs the stand controller with
+    /// [`Walk::shift_target`]).
+    pub fn shifting(&self, cfg: &Config, t: f64) -> bool {
+        self.shifting && t - self.t_enter < cfg.walk_shift[1]
+    }
+
+    /// The CoM target offset `[x, y]` relative to the feet's midpoint during the weight shift.
+    pub fn shift_target(&self, cfg: &Config, d: &Dynamics, t: f64) -> [f64; 2] {
+        let st = crate::estimator::foot_mid(d, self.stance);
+        let mid = (crate::estimator::foot_mid(d, Stance::Left) + crate::estimator::foot_mid(d, Stance::Right)) * 0.5;
+        let a = smooth((t - self.t_enter) / cfg.walk_shift[1].max(1e-3));
+        [cfg.stand_com_offset[0], a * cfg.walk_shift[0] * (st.y - mid.y)]
+    }
+
+    /// Sets the (ramped) velocity command.
+    pub fn set_velocity(&mut self, v: [f64; 2]) {
+        if v != self.velocity && self.gait.set_velocity(v).is_ok() {
+            if let Some(p) = self.placer.as_mut() {
+                let _ = p.set_velocity(v);
+            }
+            self.velocity = v;
+        }
+    }
+
+    /// Continues the stepping of `other` (march <-> walk): same stance and step clock.
+    pub fn continue_from(&mut self, other: &Walk) {
+        self.stance = other.stance;
+        self.t_step = other.t_step;
+        self.t_enter = other.t_enter;
+        self.shifting = other.shifting;
+        self.e0 = other.e0;
+        self.need_e0 = true;
+    }
+
+    /// One tick (after the weight shift).
+    #[allow(clippy::too_many_arguments)]
+    // a fixed-size kernel: every index is below 9, 10 or 11, the static sizes of the vectors
+    // and matrices indexed (NUM_OUTPUTS = 9 outputs, 9 IK columns)
+    #[expect(clippy::indexing_slicing)]
+    pub fn tick(
+        &mut self,
+        cfg: &Config,
+        d: &Dynamics,
+        e: &EstimateReport,
+        qd: &VecQ,
+        q_m: &[f64; NU],
+        qd_m: &[f64; NU],
+        t: f64,
+    ) -> Option<WalkOut> {
+        if self.shifting {
+            self.shifting = false;
+            self.t_step = t;
+            self.need_e0 = true;
+        }
+        let mut out = WalkOut { stance: self.stance, ..WalkOut::default() };
+        let period = self.gait.step_time(self.stance);
+        if !(period.is_finite() && period > 0.0) {
+            return None;
+        }
+        let mut s = (t - self.t_step) / period;
+        // impact: swing spring force after mid-step, or the time-out
+        let sw = self.stance.other();
+        let f_sw = e.contact_force.get(sw.index()).copied().unwrap_or(0.0);
+        if (s > 0.5 && f_sw > cfg.walk_touchdown_n) || s > cfg.walk_phase_timeout {
+            out.impact = true;
+            out.timeout = s > cfg.walk_phase_timeout;
+            self.stance = sw;
+            self.t_step = t;
+            self.need_e0 = true;
+            s = 0.0;
+            out.stance = self.stance;
+        }
+        let st = self.stance;
+        let j = constrained(d, st)?;
+        if let Some(g) = single_support_torques(d, st) {
+            self.gravity = g;
+        }
+        let o = d.outputs_of(st);
+        let y: SVector<f64, 9> = o.h;
+        let ydot: SVector<f64, 9> = o.j * qd;
+        let ev = self.gait.eval(st, s.min(1.0)).ok()?;
+        let mut yd = SVector::<f64, 9>::zeros();
+        let mut yd_dot = SVector::<f64, 9>::zeros();
+        for (k, ev) in ev.iter().enumerate() {
+            let (mut v, mut dv) = (ev.y, ev.d1);
+            if k == R_C {
+                v += cfg.walk_r_c_offset;
+            }
+            if k == P_Z {
+                v *= cfg.walk_swing_z_scale;
+                dv *= cfg.walk_swing_z_scale;
+            }
+            yd[k] = v;
+            yd_dot[k] = dv;
+        }
+        // lateral placement: toward the table's y_des over the step
+        if cfg.walk_foot_placement > 0.5 {
+            if let Some(p) = self.placer.as_mut() {
+                let time_left = ((1.0 - s) * period).max(0.0);
+                let q = Query { stance: st, y: e.com_rel[1], ydot: e.com_vel[1], time_left, vy: self.velocity[1] };
+                let (pl, status) = p.step(&q);
+                out.footplace_held = matches!(status, crate::foot_placement::Status::Held(_));
+                let end = self.gait.eval(st, 1.0).ok()?;
+                let b = smooth(s);
+                if let Some(e_py) = end.get(P_Y) {
+                    yd[P_Y] += b * (pl.y_des - e_py.y);
+                }
+            }
+        }
+        if self.need_e0 {
+            for k in 0..NUM_OUTPUTS {
+                self.e0[k] = y[k] - yd[k];
+            }
+            self.need_e0 = false;
+        }
+        let fade = 1.0 - smooth(2.0 * s);
+        for k in 0..NUM_OUTPUTS {
+            yd[k] += fade * self.e0[k];
+        }
+        // IK over the nine motors other than the stance toe
+        let toe = 5 * st.index() + 4;
+        let mut j9 = SMatrix::<f64, 9, 9>::zeros();
+        let mut cols = [0usize; 9];
+        let mut c = 0;
+        for k in 0..NU {
+            if k == toe {
+                continue;
+            }
+            if let Some(slot) = cols.get_mut(c) {
+                *slot = k;
+            }
+            j9.set_column(c, &j.column(k));
+            c += 1;
+        }
+        let lu = j9.lu();
+        let delta = lu.solve(&(yd - y))?;
+        let vdes = lu.solve(&yd_dot)?;
+        let _ = ydot;
+        let mut tau = [0.0; NU];
+        for (c, &k) in cols.iter().enumerate() {
+            let m = k % 5;
+            let kp = cfg.walk_kp.get(m).copied().unwrap_or(0.0);
+            let kd = cfg.walk_kd.get(m).copied().unwrap_or(0.0);
+            let dq = delta[c].clamp(-cfg.walk_max_correction, cfg.walk_max_correction);
+            let v = qd_m.get(k).copied().unwrap_or(0.0);
+            let _ = q_m;
+            if let Some(o) = tau.get_mut(k) {
+                *o = kp * dq + kd * (vdes[c] - v) + self.gravity.get(k).copied().unwrap_or(0.0);
+            }
+        }
+        // stance toe: static torque within the CoP window
+        let (toe_p, heel_p) = match st {
+            Stance::Left => (d.feet.toe_left, d.feet.heel_left),
+            Stance::Right => (d.feet.toe_right, d.feet.heel_right),
+        };
+        let half = 0.5 * (toe_p - heel_p).norm() + crate::estimator::FOOT_RADIUS;
+        let fz = e.contact_force.get(st.index()).copied().unwrap_or(0.0).max(0.0);
+        let lim = cfg.stand_cop_margin * fz * half;
+        if let Some(o) = tau.get_mut(toe) {
+            *o = self.gravity.get(toe).copied().unwrap_or(0.0).clamp(-lim, lim);
+        }
+        out.tau = tau;
+        for k in 0..NUM_OUTPUTS {
+            out.y[k] = y[k];
+            out.y_d[k] = yd[k];
+        }
+        out.s = s;
+        Some(out)
+    }
+}
