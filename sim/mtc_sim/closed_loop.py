@@ -24,7 +24,8 @@ Metrics (SI units; W the world frame, z up):
   ``tick_p99_us`` the p99;
 * ``estimator_rms``: RMS error of the controller's estimates against the truth on aligned rows:
   ``pelvis_vel`` (m/s, |v_est - v_true| over x, y, z, W) and ``pelvis_vel_x``/``_y``/``_z`` after the
-  first ``SETTLE_S`` = 0.5 s (the filter's start-up; ``pelvis_vel_from_start`` includes it), ``L_y``
+  first ``SETTLE_S`` = 0.5 s (the filter's start-up; ``pelvis_vel_from_start`` includes it), all of them
+  over the rows before the first fall (a fallen robot's estimate is not judged), ``L_y``
   (sagittal angular momentum about the stance foot's toe-heel midpoint, N m s), ``L_x`` (lateral),
   ``theta_c`` (atan(x_c / z_c) of the CoM relative to that point, rad), in ticks where a stance is defined;
 * ``faults``: the controller's fault counters and events, the link's statistics and the simulator's.
@@ -286,7 +287,10 @@ def compute(truth: dict, ctrl: dict | None, summary: dict | None, fall_height: f
         # estimator against ground truth
         est_v = _get(ctrl, "est_pelvis_vel", "estimate_pelvis_vel", "pelvis_vel")
         est = {}
-        if est_v is not None:
+        # the estimator is judged while the robot is up: rows before the first fall
+        up = t[rows] < (g["first_fall_t"] if g["first_fall_t"] is not None else np.inf)
+        idx, rows = idx[up], rows[up]
+        if est_v is not None and rows.size:
             ev_all = est_v[idx] - v_true[rows]
             settled = t[rows] >= t[0] + SETTLE_S
             ev = ev_all[settled] if settled.any() else ev_all
