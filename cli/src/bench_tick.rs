@@ -1,7 +1,8 @@
 //! `mtc bench tick`: the controller's tick (`mtc::controller::Controller::tick`) replayed on the
 //! inputs recorded from a walk (the `raw.*` columns of an `mtc run --log` file, docs/controller.md),
 //! in this process, timed tick by tick; prints p50/p99/max per run and, last, `tick_p99_us: X`
-//! (the median of the runs' p99). Without `--log` it records its own walk first, deterministically:
+//! (the median of the runs' wall-clock p99; each run also shows the tick's thread CPU time, which
+//! leaves out the preemption of a shared machine). Without `--log` it records its own walk first, deterministically:
 //! `mtc sim run --scene flat --seed 0 --duration 8 --script "0:stand 1:march 2:walk 0.5,0"` (a
 //! temporary folder). A figure, never an assertion: the target is p99 <= 100 us.
 use clap::Args as ClapArgs;
@@ -39,6 +40,16 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     }
     let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
     sorted[i.min(sorted.len() - 1)]
+}
+
+/// This thread's CPU time (s): what the tick costs without the preemption a shared machine adds.
+fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec into the valid, exclusively borrowed `ts`.
+    unsafe {
+        libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts);
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 fn record_walk(dir: &Path) -> Result<PathBuf> {
@@ -119,14 +130,35 @@ fn replay(path: &Path, a: &TickArgs) -> Result<()> {
     for k in 0..a.repeat {
         let mut ctrl = Box::new(Controller::new(terrain, cfg).map_err(|e| Error::failed(format!("controller: {e}")))?);
         let mut us = Vec::with_capacity(recs.len());
+        let mut by_mode: [Vec<f64>; 4] = Default::default();
+        let mut cpu = Vec::with_capacity(recs.len());
         for ((r, input), cmd) in recs.iter().zip(&inputs).zip(&cmds) {
+            let c0 = thread_cpu_s();
             let t0 = Instant::now();
-            black_box(ctrl.tick(input.as_ref().map_err(|e| *e), r[c_t], cmd));
-            us.push(t0.elapsed().as_secs_f64() * 1e6);
+            let (_, rep) = black_box(ctrl.tick(input.as_ref().map_err(|e| *e), r[c_t], cmd));
+            let d = t0.elapsed().as_secs_f64() * 1e6;
+            cpu.push((thread_cpu_s() - c0) * 1e6);
+            us.push(d);
+            by_mode[usize::from(rep.mode.index()).min(3)].push(d);
         }
         us.sort_by(f64::total_cmp);
         let (p50, p99, max) = (percentile(&us, 0.5), percentile(&us, 0.99), us[us.len() - 1]);
-        println!("run {}/{}: tick p50 {p50:.1} us, p99 {p99:.1} us, max {max:.1} us", k + 1, a.repeat);
+        let mut modes = String::new();
+        for (m, v) in Mode::ALL.iter().zip(by_mode.iter_mut()) {
+            if !v.is_empty() {
+                v.sort_by(f64::total_cmp);
+                modes += &format!("; {} {} ticks p50 {:.1} p99 {:.1}", m.name(), v.len(), percentile(v, 0.5), percentile(v, 0.99));
+            }
+        }
+        cpu.sort_by(f64::total_cmp);
+        println!(
+            "run {}/{}: tick p50 {p50:.1} us, p99 {p99:.1} us, max {max:.1} us (thread CPU time: p50 {:.1}, p99 {:.1}, max {:.1}){modes}",
+            k + 1,
+            a.repeat,
+            percentile(&cpu, 0.5),
+            percentile(&cpu, 0.99),
+            cpu[cpu.len() - 1]
+        );
         p99s.push(p99);
     }
     p99s.sort_by(f64::total_cmp);
