@@ -7,7 +7,8 @@
 Bad input never stops the server: a datagram of the wrong size is dropped (counted ``bad_size``, no step,
 no reply); a command with NaN or infinite torques is ignored (counted ``bad_value``: the previous command is
 held, the step and the reply still happen, as the link's tick did); finite torques are clamped to the
-motor limits (counted ``clamped``). SIGINT/SIGTERM end the loop cleanly: the log is flushed, counters are
+motor limits (counted ``clamped``). ``progress`` > 0 writes ``mtc sim: t=T s`` on stderr every that many
+simulated seconds (``mtc sim run`` shows progress and an ETA from it). SIGINT/SIGTERM end the loop cleanly: the log is flushed, counters are
 printed on stderr as ``mtc sim: stats {json}``.
 """
 from __future__ import annotations
