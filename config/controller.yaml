@@ -60,25 +60,31 @@ walk:
   # Speed command: acceleration limit of the ramps (m/s²), x and y.
   accel_limit: [0.5, 0.3]
   # Walk/march: motor PD stiffness on the output-space IK targets (N m/rad), per leg motor.
-  kp: [300.0, 150.0, 300.0, 300.0, 30.0]
+  kp: [800.0, 300.0, 800.0, 800.0, 30.0]
   # Walk/march: motor damping (N m s/rad) toward the IK velocity of the references.
-  kd: [6.0, 4.0, 8.0, 8.0, 1.0]
-  # Walk/march: offset added to the gait's r_c (m; today's gaits walk on near-straight legs).
-  r_c_offset: -0.1
-  # Walk/march: scale of the gait's swing-foot height p_st_sw_z.
-  swing_z_scale: 0.5
+  kd: [15.0, 8.0, 16.0, 16.0, 1.0]
+  # Walk/march: scale of each output's gait reference (order mtc::robot::OUTPUTS).
+  output_scale: [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.3, 1.0]
+  # Walk/march: offset of each output's reference (rad, m): torso pitch and r_c held at the stand's.
+  output_offset: [0.0425, 0.0, 0.0, 0.0, 0.87, 0.0, 0.0, 0.0, 0.0]
+  # Walk/march: weight of each output's error in the IK targets (1: full correction).
+  output_gain: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  # Walk/march: swing-foot height offset reached at the end of the step (m; < 0 reaches for the ground).
+  swing_z_end: -0.02
   # Walk/march: weight shift before the first step `[fraction of the half stance width, s]`.
-  shift: [0.8, 0.8]
+  shift: [0.5, 1.5]
   # Walk/march: largest IK correction per motor (rad).
   max_correction: 0.4
   # Walk/march: use the lateral foot-placement table for p_st_sw_y (1) or the gait's (0).
   foot_placement: 1.0
   # Walk: touchdown when the swing leg's vertical force exceeds this (N) after mid-step.
-  touchdown_n: 60.0
+  touchdown_n: 150.0
+  # Walk: touchdown is looked for from this phase on.
+  touchdown_phase: 0.6
   # Walk: phase at which an impact is forced (time-out).
   phase_timeout: 1.2
-  # Walk: sagittal ALIP foot-placement gain (m per m/s of speed error).
-  alip_gain: 0.0
+  # Walk: sagittal foot-placement gain on the CoM speed error (m per m/s; Raibert/ALIP).
+  alip_gain: 0.3
 radio:
   # Radio: |channel| below this reads as 0 (no override).
   deadband: 0.05

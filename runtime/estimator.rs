@@ -14,7 +14,8 @@
 //!   (`estimator.contact_on_n` / `contact_off_n`).
 //! - Pelvis velocity (W): per axis a Kalman filter predicting with the accelerometer
 //!   (`v += dt (R_WB a_IMU - g)`) and measuring the stance-leg kinematic velocity
-//!   `v_kin = v_base - Jc,lin(q) qd` of every foot in contact (a foot in contact does not move;
+//!   `v_kin = v_base - Jc,lin(q) qd` of every foot in contact (walking: the stance foot only)
+//!   (a foot in contact does not move;
 //!   the velocity-only form of Bloesch et al. 2013). Position: x, y integrated; z is the height
 //!   above the lowest foot in contact (+ the foot capsule radius), the world's ground being
 //!   the stance foot's.
@@ -234,7 +235,12 @@ impl Estimator {
         let mut n = 0.0;
         let vb = Vector3::new(self.v[0], self.v[1], self.v[2]);
         for leg in 0..2 {
-            if !self.contact.get(leg).copied().unwrap_or(false) {
+            // walking: only the stance leg (a landing or lifting foot moves)
+            let used = match stance {
+                Some(st) => st.index() == leg,
+                None => true,
+            };
+            if !used || !self.contact.get(leg).copied().unwrap_or(false) {
                 continue;
             }
             let c = match leg {

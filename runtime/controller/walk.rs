@@ -4,8 +4,10 @@
 //! Per tick, stance leg `st`, phase `s = (t - t_step) / T` (time-based):
 //! - `y = h0(q)` (`mtc::model::outputs`), `h_d(s, v)` from the gait table (eq. y), with the
 //!   error at the start of the step blended out over the first half (`y_d += e0 (1 - b(2s))`),
-//!   `r_c` offset (`walk.r_c_offset`) and the swing height scaled (`walk.swing_z_scale`), `p^y`
-//!   toward the lateral foot-placement table's `y_des` (`mtc::foot_placement::Placer`).
+//!   each output scaled and offset (`walk.output_scale`, `walk.output_offset`: today's gaits
+//!   walk on near-straight legs with a 0.35 m swing height and a rolling torso), `p^y`
+//!   toward the lateral foot-placement table's `y_des` (`mtc::foot_placement::Placer`), `p^x`
+//!   by `walk.alip_gain` times the CoM speed error (sagittal placement).
 //! - Constrained kinematics: with the stance foot (5), its roll about the line locked (1) and
 //!   the four springs (4) held, `A qd = 0`; the independent rates are the 10 motors,
 //!   `qd_D = -A_D⁻¹ A_I qd_I`, so `ẏ = J_I qd_I` (9 x 10).
@@ -29,7 +31,7 @@ const INDEP: [usize; 10] = [6, 7, 8, 9, 12, 13, 14, 15, 16, 19];
 const DEP: [usize; 10] = [0, 1, 2, 3, 4, 5, 10, 11, 17, 18];
 
 /// Output indices (`mtc::robot::OUTPUTS`).
-const R_C: usize = 4;
+const P_X: usize = 5;
 const P_Y: usize = 6;
 const P_Z: usize = 7;
 
@@ -227,7 +229,7 @@ impl Walk {
         // impact: swing spring force after mid-step, or the time-out
         let sw = self.stance.other();
         let f_sw = e.contact_force.get(sw.index()).copied().unwrap_or(0.0);
-        if (s > 0.5 && f_sw > cfg.walk_touchdown_n) || s > cfg.walk_phase_timeout {
+        if (s > cfg.walk_touchdown_phase && f_sw > cfg.walk_touchdown_n) || s > cfg.walk_phase_timeout {
             out.impact = true;
             out.timeout = s > cfg.walk_phase_timeout;
             self.stance = sw;
@@ -248,13 +250,11 @@ impl Walk {
         let mut yd = SVector::<f64, 9>::zeros();
         let mut yd_dot = SVector::<f64, 9>::zeros();
         for (k, ev) in ev.iter().enumerate() {
-            let (mut v, mut dv) = (ev.y, ev.d1);
-            if k == R_C {
-                v += cfg.walk_r_c_offset;
-            }
+            // y_d = scale * h_d + offset per output (walk.output_scale / output_offset)
+            let (a, b) = (cfg.walk_output_scale[k], cfg.walk_output_offset[k]);
+            let (mut v, dv) = (a * ev.y + b, a * ev.d1);
             if k == P_Z {
-                v *= cfg.walk_swing_z_scale;
-                dv *= cfg.walk_swing_z_scale;
+                v += cfg.walk_swing_z_end * smooth((s - 0.5) * 2.0);
             }
             yd[k] = v;
             yd_dot[k] = dv;
@@ -271,6 +271,13 @@ impl Walk {
                 if let Some(e_py) = end.get(P_Y) {
                     yd[P_Y] += b * (pl.y_des - e_py.y);
                 }
+            }
+        }
+        // sagittal placement (ALIP / Raibert term): step further along the speed error
+        if cfg.walk_alip_gain != 0.0 {
+            let ev_x = e.com_vel[0] - self.velocity[0];
+            if ev_x.is_finite() {
+                yd[P_X] += smooth(s) * (cfg.walk_alip_gain * ev_x).clamp(-0.4, 0.4);
             }
         }
         if self.need_e0 {
@@ -299,7 +306,11 @@ impl Walk {
             c += 1;
         }
         let lu = j9.lu();
-        let delta = lu.solve(&(yd - y))?;
+        let mut err = yd - y;
+        for (x, g) in err.iter_mut().zip(&cfg.walk_output_gain) {
+            *x *= g;
+        }
+        let delta = lu.solve(&err)?;
         let vdes = lu.solve(&yd_dot)?;
         let _ = ydot;
         let mut tau = [0.0; NU];
