@@ -24,11 +24,11 @@ def sim_run(*args, timeout=600):
     return json.loads(p.stdout)
 
 
-#: March and walk are experimental in the controller (branch ctrl 332bc9f: marching falls about 1.6 s
-#: after it starts, swing tracking on the gantry is ~0.1 m RMS). Their tests are written to the issue's
+#: March and walk are experimental in the controller (branch ctrl f059125: it marches 4-7 steps, then
+#: falls). Their tests are written to the issue's
 #: criteria and marked as expected failures (reported as xfail, never as passed; an XPASS tells the
 #: marker can go) until the controller walks.
-GAIT_WIP = pytest.mark.xfail(reason="march/walk are not working in the controller yet (ctrl 332bc9f)", strict=False)
+GAIT_WIP = pytest.mark.xfail(reason="march/walk fall in the controller yet (ctrl f059125)", strict=False)
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +99,6 @@ def test_estimator_against_ground_truth_while_walking(walk):
     print("estimator RMS while walking: %s" % e)
 
 
-@GAIT_WIP
 def test_pbc_tracks_the_swing_outputs_on_the_gantry():
     r = sim_run("--scene", "flat", "--gantry", "--duration", "3", "--script", "0:stand 0.5:march")
     assert r["mode_time_s"]["march"] > 0, "the controller never marched"
