@@ -64,7 +64,7 @@ pub struct RunArgs {
     /// Controller configuration (YAML; default config/controller.yaml).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// One more argument for `mtc run` (repeatable), e.g. --controller-arg=--realtime.
+    /// One more argument for `mtc run` (repeatable, passed as is after the ones above).
     #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
     controller_arg: Vec<String>,
     /// Print the metrics as one JSON object.
