@@ -40,7 +40,7 @@ stand:
   # Stand: desired pelvis height above the ground (m; the keyframe's is 0.9846).
   height: 0.9846
   # Stand: toe torque limit as a fraction of the foot's CoP window (|τ| <= c F_z l/2).
-  cop_margin: 0.6
+  cop_margin: 0.85
   # Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
   gravity: 1.0
 estimator:

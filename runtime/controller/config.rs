@@ -153,7 +153,7 @@ config! {
     /// Stand: desired pelvis height above the ground (m; the keyframe's is 0.9846).
     "stand.height" => stand_height: f64 = 0.9846;
     /// Stand: toe torque limit as a fraction of the foot's CoP window (|τ| <= c F_z l/2).
-    "stand.cop_margin" => stand_cop_margin: f64 = 0.6;
+    "stand.cop_margin" => stand_cop_margin: f64 = 0.85;
     /// Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
     "stand.gravity" => stand_gravity: f64 = 1.0;
     /// Estimator: vertical spring force (N) above which a foot is in contact.
