@@ -24,11 +24,11 @@ def sim_run(*args, timeout=600):
     return json.loads(p.stdout)
 
 
-#: March and walk are experimental in the controller (branch ctrl f059125: it marches 4-7 steps, then
-#: falls). Their tests are written to the issue's
+#: Walking is experimental in the controller (branch ctrl ad1e2b4: marching 4 s passes, walking at
+#: 0.5 m/s falls about 1.5 s after it starts). Its tests are written to the issue's
 #: criteria and marked as expected failures (reported as xfail, never as passed; an XPASS tells the
 #: marker can go) until the controller walks.
-GAIT_WIP = pytest.mark.xfail(reason="march/walk fall in the controller yet (ctrl f059125)", strict=False)
+GAIT_WIP = pytest.mark.xfail(reason="walking falls in the controller yet (ctrl ad1e2b4)", strict=False)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,6 @@ def test_estimator_pelvis_velocity_while_standing(stand):
     assert e["pelvis_vel"] < 0.05, e
 
 
-@GAIT_WIP
 def test_marches_4_s_without_falling(march):
     r = march
     assert r["mode_time_s"]["march"] > 0, "the controller never marched"
