@@ -112,10 +112,13 @@ class Server:
             else:
                 self._realtime()
         finally:
-            for s, h in old.items():
-                signal.signal(s, h)
+            # the log is written with our handlers still in place: a second SIGINT/SIGTERM while it
+            # is written only sets `stop` (nothing is blocking then), it does not kill the process
+            self._blocking = False
             self.sock.close()
             self.sim.close()
+            for s, h in old.items():
+                signal.signal(s, h)
             st = dict(self.stats)
             st["physics_us_per_step"] = 1e6 * st.pop("physics_s") / max(1, st["steps"])
             st["sim_time"] = self.sim.d.time
