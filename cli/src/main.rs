@@ -1,16 +1,19 @@
 //! `mtc`: the offline command-line tool (gait import and design, code generation, benchmarks,
-//! simulation). Every subcommand prints one clear line and exits 2 on bad input.
+//! simulation, the closed loop). Every subcommand prints one clear line and exits 2 on bad input.
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bench;
+mod bench_tick;
 mod footplace;
 mod gait;
 mod gait_design;
 mod gen;
 mod model;
 mod mpc;
+mod run;
 mod sim;
+mod sim_run;
 
 /// mtc: multi-terrain Cassie locomotion toolchain.
 #[derive(Parser)]
@@ -36,6 +39,8 @@ enum Cmd {
     Sim(sim::Args),
     /// The Cassie model: `check` against MuJoCo, `show` its coordinates and motors.
     Model(model::Args),
+    /// The walking controller on a robot or simulator over Cassie's UDP protocol.
+    Run(run::Args),
 }
 
 /// Command-line usage errors as one line `mtc: error: ...` with exit 2, like every other bad input
@@ -74,6 +79,7 @@ fn main() -> ExitCode {
         Cmd::Sim(a) => sim::run(a),
         Cmd::Model(a) => model::run(a),
         Cmd::Mpc(a) => mpc::run(a),
+        Cmd::Run(a) => run::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

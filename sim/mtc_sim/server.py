@@ -7,7 +7,8 @@
 Bad input never stops the server: a datagram of the wrong size is dropped (counted ``bad_size``, no step,
 no reply); a command with NaN or infinite torques is ignored (counted ``bad_value``: the previous command is
 held, the step and the reply still happen, as the link's tick did); finite torques are clamped to the
-motor limits (counted ``clamped``). SIGINT/SIGTERM end the loop cleanly: the log is flushed, counters are
+motor limits (counted ``clamped``). ``progress`` > 0 writes ``mtc sim: t=T s`` on stderr every that many
+simulated seconds (``mtc sim run`` shows progress and an ETA from it). SIGINT/SIGTERM end the loop cleanly: the log is flushed, counters are
 printed on stderr as ``mtc sim: stats {json}``.
 """
 from __future__ import annotations
@@ -35,8 +36,10 @@ class _Stop(Exception):
 
 
 class Server:
-    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None):
+    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None, progress: float = 0.0):
         self.sim = sim
+        self.progress = progress  # simulated seconds between "mtc sim: t=..." lines on stderr (0: none)
+        self._next_progress = progress
         self.mode = mode
         self.duration = duration
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -91,6 +94,10 @@ class Server:
         self.sim.step(cmd)
         self.stats["physics_s"] += time.perf_counter() - t0
         self.stats["steps"] += 1
+        if self.progress > 0 and self.sim.d.time >= self._next_progress - 1e-9:
+            self._next_progress += self.progress
+            sys.stderr.write("mtc sim: t=%.1f s\n" % self.sim.d.time)
+            sys.stderr.flush()
         if self.duration is not None and self.sim.d.time >= self.duration - 1e-9:
             self.stop = True
 
@@ -105,10 +112,13 @@ class Server:
             else:
                 self._realtime()
         finally:
-            for s, h in old.items():
-                signal.signal(s, h)
+            # the log is written with our handlers still in place: a second SIGINT/SIGTERM while it
+            # is written only sets `stop` (nothing is blocking then), it does not kill the process
+            self._blocking = False
             self.sock.close()
             self.sim.close()
+            for s, h in old.items():
+                signal.signal(s, h)
             st = dict(self.stats)
             st["physics_us_per_step"] = 1e6 * st.pop("physics_s") / max(1, st["steps"])
             st["sim_time"] = self.sim.d.time

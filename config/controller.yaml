@@ -1,0 +1,95 @@
+# mtc run's controller configuration (docs/controller.md). Every key is `section: {field: value}`;
+# the names, meanings and units are those of mtc::controller::Config (runtime/controller/config.rs),
+# whose defaults are these numbers (tests/controller_config.rs checks they agree). Per-motor lists are
+# per leg: hip roll, hip yaw, hip pitch, knee, toe. `terrains: {NAME: {section: {field: value}}}`
+# overrides for one terrain.
+
+damping:
+  # Damping mode: joint-side motor damping (N m s/rad), per leg motor.
+  kd: [4.0, 4.0, 6.0, 6.0, 0.6]
+supervisor:
+  # Silence: no packet for this long (s) means damping (robot / `--realtime`).
+  silence_s: 0.010
+  # Consecutive bad packets (NaN, size, out of range) before damping.
+  bad_input_limit: 3.0
+  # Fall: pelvis tilt (rad, from vertical) beyond this.
+  fall_tilt_rad: 0.7
+  # Fall: pelvis height above the stance foot (m) below this.
+  fall_height_m: 0.55
+  # Torque blend after a mode switch or impact (s).
+  blend_s: 0.02
+stand:
+  # Stand: motor PD stiffness (N m/rad), per leg motor.
+  kp: [300.0, 150.0, 300.0, 300.0, 30.0]
+  # Stand: motor damping (N m s/rad) on the 2-tick encoder difference.
+  kd: [6.0, 4.0, 8.0, 8.0, 1.0]
+  # Stand: time to ramp the posture target from the entry pose to the nominal (s).
+  ramp_s: 1.0
+  # Stand: pelvis height PD (N/m, N s/m), a vertical force on the pelvis through both legs.
+  height_pd: [0.0, 0.0]
+  # Stand: CoM PD over the feet, `[kp_x, kd_x, kp_y, kd_y]` (N/m, N s/m).
+  com_pd: [1200.0, 120.0, 1200.0, 120.0]
+  # Stand: desired CoM relative to the feet's midpoint `[x, y]` (m; the keyframe's x is 0.0154).
+  com_offset: [0.0154, 0.0]
+  # Stand: pelvis roll and pitch PD (N m/rad, N m s/rad), a moment through both legs.
+  orientation_pd: [300.0, 20.0]
+  # Stand: desired pelvis pitch (rad; the keyframe's is 0.0425).
+  pitch: 0.0425
+  # Stand: pelvis yaw PD toward the yaw at entry (N m/rad, N m s/rad).
+  yaw_pd: [100.0, 10.0]
+  # Stand: desired pelvis height above the ground (m; the keyframe's is 0.9846).
+  height: 0.9846
+  # Stand: toe torque limit as a fraction of the foot's CoP window (|τ| <= c F_z l/2).
+  cop_margin: 0.85
+  # Stand: gravity compensation fraction (0: none, 1: the model's full static torques).
+  gravity: 1.0
+estimator:
+  # Estimator: vertical spring force (N) above which a foot is in contact.
+  contact_on_n: 100.0
+  # Estimator: vertical spring force (N) below which it leaves contact.
+  contact_off_n: 50.0
+  # Estimator: velocity process noise (m/s² per sqrt Hz, accelerometer).
+  accel_noise: 0.5
+  # Estimator: stance-leg kinematic velocity noise (m/s).
+  kin_noise: 0.05
+  # Estimator: angular-momentum Kalman filter process / measurement noise (N m s).
+  l_noise: [0.5, 2.0]
+  # Motor velocity low-pass cut-off after the 2-tick difference (Hz).
+  motor_velocity_hz: 150.0
+walk:
+  # Speed command: acceleration limit of the ramps (m/s²), x and y.
+  accel_limit: [0.5, 0.3]
+  # Walk/march: motor PD stiffness on the output-space IK targets (N m/rad), per leg motor.
+  kp: [800.0, 300.0, 800.0, 800.0, 30.0]
+  # Walk/march: motor damping (N m s/rad) toward the IK velocity of the references.
+  kd: [15.0, 8.0, 16.0, 16.0, 1.0]
+  # Walk/march: scale of each output's gait reference (order mtc::robot::OUTPUTS).
+  output_scale: [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.3, 1.0]
+  # Walk/march: offset of each output's reference (rad, m): torso pitch and r_c held at the stand's.
+  output_offset: [0.0425, 0.0, 0.0, 0.0, 0.87, 0.0, 0.0, 0.0, 0.0]
+  # Walk/march: weight of each output's error in the IK targets (1: full correction).
+  output_gain: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  # Walk/march: swing-foot height offset reached at the end of the step (m; < 0 reaches for the ground).
+  swing_z_end: -0.02
+  # Walk/march: weight shift before the first step `[fraction of the half stance width, s]`.
+  shift: [0.5, 1.5]
+  # Walk/march: largest IK correction per motor (rad).
+  max_correction: 0.4
+  # Walk/march: use the lateral foot-placement table for p_st_sw_y (1) or the gait's (0).
+  foot_placement: 1.0
+  # Walk: touchdown when the swing leg's vertical force exceeds this (N) after mid-step.
+  touchdown_n: 150.0
+  # Walk: touchdown is looked for from this phase on.
+  touchdown_phase: 0.6
+  # Walk: phase at which an impact is forced (time-out).
+  phase_timeout: 1.2
+  # Walk: sagittal foot-placement gain on the CoM speed error (m per m/s; Raibert/ALIP).
+  alip_gain: 0.3
+radio:
+  # Radio: |channel| below this reads as 0 (no override).
+  deadband: 0.05
+  # Radio: full stick speed (m/s), x and y.
+  velocity_max: [1.0, 0.3]
+
+terrains:
+  flat: {}
