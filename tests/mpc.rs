@@ -228,16 +228,20 @@ fn reduced_order_map_in_the_horizon() {
     let e = ((x_imp[0] - nl[0]).abs(), (x_imp[1] - nl[1]).abs());
     let d2 = d.0 * d.0 + (d.1 / 30.0) * (d.1 / 30.0); // theta and L/30 on a par (L about 30 theta)
     assert!(e.1 < 10.0 * d2, "x_imp {x_imp:?} vs eq. LAplus {nl:?} at {xk:?} (x_pre {x_pre:?})");
-    // theta line: second order, i.e. halving the step from x_pre quarters the error. (A fixed
-    // constant does not fit every orbit: eq. LAplus's theta line -acos((r- cos th - P^z)/r+) is a
-    // hyperbola in th with curvature ~1/|th+| at th = 0, where the optimized orbits impact.)
-    let half = [(x_pre[0] + xk[0]) / 2.0, (x_pre[1] + xk[1]) / 2.0];
-    let e_half = (p.map.apply(half)[0] - impact::reduced_order(half, &c.nominal)[0]).abs();
-    let ratio = e.0 / e_half;
+    // theta line: second order, i.e. halving the step from x_pre quarters the error, once the
+    // step is small enough for the quadratic term to dominate. (A fixed constant does not fit every
+    // orbit: eq. LAplus's theta line -acos((r- cos th - P^z)/r+) is a hyperbola in th with curvature
+    // ~1/|th+| at th = 0, where the optimized orbits impact, so at the full step higher orders can
+    // still be large: there only "at least second order" is asserted.)
+    let err_at = |h: f64| {
+        let x = [x_pre[0] + h * (xk[0] - x_pre[0]), x_pre[1] + h * (xk[1] - x_pre[1])];
+        (p.map.apply(x)[0] - impact::reduced_order(x, &c.nominal)[0]).abs()
+    };
+    let (e1, e2, e4, e8) = (err_at(1.0), err_at(0.5), err_at(0.25), err_at(0.125));
+    assert!((e.0 - e1).abs() <= 1e-12 * (1.0 + e1), "the full step is x_imp's error");
     assert!(
-        e.0 < 1e-12 || (3.0..5.5).contains(&ratio),
-        "theta error {} at {xk:?}, {e_half} at half the step: ratio {ratio}, not second order",
-        e.0
+        e1 < 1e-12 || (e1 / e2 >= 3.0 && (3.0..5.5).contains(&(e4 / e8))),
+        "theta errors {e1}, {e2}, {e4}, {e8} at steps 1, 1/2, 1/4, 1/8 from x_pre toward {xk:?}: not second order"
     );
 }
 
@@ -309,15 +313,18 @@ fn exhausted_budget_gives_a_feasible_clamped_result() {
 #[test]
 fn orbit_interpolates_across_the_velocity_grid() {
     let mut checked = 0;
-    for t in mtc::terrain::TERRAINS.iter().filter(|t| !t.axes.is_empty()) {
+    for t in mtc::terrain::TERRAINS.iter().filter(|t| t.gaits.len() >= 2) {
         let mut m = mtc::mpc::Mpc::new(t).unwrap();
-        let vs = t.axes[0].values;
+        // gaits[0] and gaits[1] are neighbours on the grid's last axis (row-major, last axis fastest)
         let (g0, g1) = (&t.gaits[0], &t.gaits[1]);
-        m.set_velocity([vs[0], 0.0]).unwrap();
+        let at = |g: &mtc::terrain::Gait| [g.velocity[0], g.velocity.get(1).copied().unwrap_or(0.0)];
+        let (v0, v1) = (at(g0), at(g1));
+        let mid = [0.5 * (v0[0] + v1[0]), 0.5 * (v0[1] + v1[1])];
+        m.set_velocity(v0).unwrap();
         assert_eq!(&m.orbit().rows, g0.orbit.table);
-        m.set_velocity([vs[0] - 5.0, 0.0]).unwrap();
+        m.set_velocity([v0[0] - 5.0, v0[1] - 5.0]).unwrap();
         assert_eq!(&m.orbit().rows, g0.orbit.table, "{}: clamped at the grid's edge", t.name);
-        m.set_velocity([0.5 * (vs[0] + vs[1]), 0.0]).unwrap();
+        m.set_velocity(mid).unwrap();
         for (i, r) in m.orbit().rows.iter().enumerate() {
             for c in 0..3 {
                 let want = 0.5 * (g0.orbit.table[i][c] + g1.orbit.table[i][c]);
@@ -331,7 +338,7 @@ fn orbit_interpolates_across_the_velocity_grid() {
         let differs = g0.orbit.table.iter().zip(g1.orbit.table.iter()).any(|(a, b)| (a[2] - b[2]).abs() > 1e-6);
         assert!(differs, "{}: the grid gaits' orbits are alike: nothing interpolated", t.name);
         assert_eq!(m.set_velocity([f64::NAN, 0.0]), Err(Fault::MpcBadInput));
-        assert_eq!(m.velocity(), [0.5 * (vs[0] + vs[1]), 0.0], "a refused command changes nothing");
+        assert_eq!(m.velocity(), mid, "a refused command changes nothing");
         checked += 1;
     }
     if std::env::var_os("MTC_TERRAINS").is_none() {
