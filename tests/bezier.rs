@@ -110,3 +110,24 @@ fn grid_weights_clamp_and_interpolate() {
     let w = weights_2d(&ax, &ay, 0.75, 9.0);
     assert!(w.clamped);
 }
+
+/// The phase is clamped to [0, 1] before evaluation (a late impact holds the end of the step,
+/// it does not extrapolate the curves): `eval_into` at 1.2 equals it at 1.0, at -0.3 at 0.0,
+/// and both ends are A's end coefficients (where the unclamped curve would be far off).
+#[test]
+fn eval_into_clamps_the_phase_to_the_step() {
+    let set = BezierSet::new(&A, 1, 5).unwrap();
+    let at = |s: f64| {
+        let mut out = [Eval::default(); 1];
+        assert!(set.eval_into(s, 0.4, &mut out));
+        out[0]
+    };
+    assert_eq!(at(1.2), at(1.0));
+    assert_eq!(at(7.0), at(1.0));
+    assert_eq!(at(-0.3), at(0.0));
+    assert!((at(1.2).y - A[5]).abs() < 1e-12 && (at(-0.3).y - A[0]).abs() < 1e-12);
+    // the unclamped curve really is elsewhere there (so the equalities above test the clamp)
+    assert!((direct(&A, 1.2) - A[5]).abs() > 0.1 && (direct(&A, -0.3) - A[0]).abs() > 0.1);
+    // derivatives are the end derivatives: y'(1) = 5 (a5 - a4), per second / 0.4
+    assert!((at(1.2).d1 - 5.0 * (1.9 + 0.4) / 0.4).abs() < 1e-9);
+}

@@ -221,3 +221,65 @@ fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
     std::thread::sleep(Duration::from_millis(40));
     assert!(link.timed_out(std::time::Instant::now()));
 }
+
+/// The decoder reads every drive's velocity and torque (and the joint encoders') at DESIGN.md's
+/// byte offsets: a datagram written byte by byte here (2-byte header, `cassie_out_t` with the leg
+/// blocks at 332 and 510, drives of 30 bytes: status u16, then f32 position +2, velocity +6,
+/// torque +10, ...; joint encoders at +150), with a distinct non-zero value in every field, so a
+/// swapped or shifted offset shows. Signs: DESIGN.md's wire convention (left hip yaw negated).
+#[test]
+fn decode_reads_drive_velocity_and_torque_at_the_design_offsets() {
+    let mut d = [0u8; 2 + 697];
+    d[0] = 3;
+    d[1] = 1;
+    let put = |d: &mut [u8], off: usize, v: f32| d[2 + off..2 + off + 4].copy_from_slice(&v.to_le_bytes());
+    put(&mut d, 195 + 4 * 8, 1.0); // radio channel 8: not safe torque off
+    put(&mut d, 306, 1.0); // orientation w
+    let vel = |leg: usize, i: usize| 0.5 + i as f32 + 10.0 * leg as f32; // rad/s
+    let tau = |leg: usize, i: usize| -(2.0 + 3.0 * i as f32) - 20.0 * leg as f32; // N m
+    for (leg, base) in [(0usize, 332usize), (1, 510)] {
+        for i in 0..5 {
+            let p = base + 30 * i;
+            d[2 + p..2 + p + 2].copy_from_slice(&0x0637u16.to_le_bytes());
+            put(&mut d, p + 2, 0.01 * i as f32); // position
+            put(&mut d, p + 6, vel(leg, i));
+            put(&mut d, p + 10, tau(leg, i));
+            put(&mut d, p + 14, 40.0); // drive temperature
+            put(&mut d, p + 18, 48.0); // DC link voltage
+            put(&mut d, p + 22, 100.0 + i as f32); // torque limit
+            put(&mut d, p + 26, 16.0 + i as f32); // gear ratio
+        }
+        put(&mut d, base + 150, 0.02); // shin position
+        put(&mut d, base + 154, 1.25 + leg as f32); // shin velocity
+        put(&mut d, base + 158, 1.4267); // tarsus position
+        put(&mut d, base + 162, -2.5 - leg as f32); // tarsus velocity
+        put(&mut d, base + 166, -1.5); // foot position
+        put(&mut d, base + 170, 7.0); // foot velocity
+    }
+    let (h, o) = unpack_out_datagram(&d).unwrap();
+    assert_eq!(h, Header { seq: 3, ack: 1 });
+    for (leg, l) in [&o.left_leg, &o.right_leg].into_iter().enumerate() {
+        for i in 0..5 {
+            let dr = &l.drives[i];
+            assert_eq!((dr.velocity, dr.torque), (vel(leg, i), tau(leg, i)), "leg {leg} drive {i}");
+            assert_eq!((dr.status_word, dr.position), (0x0637, 0.01 * i as f32), "leg {leg} drive {i}");
+            assert_eq!((dr.drive_temperature, dr.dc_link_voltage), (40.0, 48.0), "leg {leg} drive {i}");
+            assert_eq!((dr.torque_limit, dr.gear_ratio), (100.0 + i as f32, 16.0 + i as f32), "leg {leg} drive {i}");
+        }
+        assert_eq!((l.shin_velocity, l.tarsus_velocity, l.foot_velocity), (1.25 + leg as f32, -2.5 - leg as f32, 7.0));
+        assert_eq!((l.shin_position, l.tarsus_position, l.foot_position), (0.02, 1.4267, -1.5));
+    }
+    // and into model coordinates: motor rates at joints roll, yaw, pitch, knee, toe (0, 1, 2, 3, 6),
+    // torques in protocol order; the left hip yaw's sign flipped, everything else equal
+    let s = decode(&d).unwrap();
+    for leg in 0..2 {
+        for (i, j) in [0usize, 1, 2, 3, 6].into_iter().enumerate() {
+            let sign = if leg == 0 && i == 1 { -1.0 } else { 1.0 };
+            assert_eq!(s.qd[leg][j], sign * vel(leg, i) as f64, "leg {leg} joint {j} rate");
+            assert_eq!(s.torque[5 * leg + i], sign * tau(leg, i) as f64, "leg {leg} motor {i} torque");
+        }
+        assert_eq!(s.qd[leg][4], 1.25 + leg as f64, "shin rate");
+        assert_eq!(s.qd[leg][5], -2.5 - leg as f64, "tarsus rate");
+    }
+    assert!(!s.safe_torque_off);
+}

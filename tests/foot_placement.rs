@@ -342,6 +342,35 @@ fn placer_holds_the_last_good_placement_and_counts() {
     }
 }
 
+/// After a fault the held placement is put on the side of the *current* stance: a bad left-stance
+/// query after a good right-stance one returns the mirrored value (-|y_des|, the swing foot to
+/// the right), and the other way round; the magnitude is the last good one.
+#[test]
+fn placer_mirrors_the_held_placement_to_the_current_stance() {
+    use mtc::foot_placement::{Placer, Status};
+    for tr in mtc::terrain::TERRAINS {
+        let t = tr.name;
+        let mut p = Placer::new(tr).unwrap();
+        let right = Query { stance: Stance::Right, y: 0.1, ydot: -0.1, time_left: 0.2, vy: 0.0 };
+        let (g, s) = p.step(&right);
+        assert_eq!(s, Status::Ok, "{t}");
+        assert!(g.y_des > 0.05, "{t}: a right-stance placement is to the left: {}", g.y_des);
+        let (h, s) = p.step(&Query { stance: Stance::Left, y: f64::NAN, ..right });
+        assert_eq!(s, Status::Held(Fault::FootPlacementInput("y")), "{t}");
+        assert_eq!(h.y_des, -g.y_des, "{t}: held on the left stance's side (mirrored)");
+        assert_eq!((h.l_pred, h.l_des), (g.l_pred, g.l_des), "{t}: the rest is held as it was");
+        let left = Query { stance: Stance::Left, y: -0.1, ydot: 0.1, time_left: 0.2, vy: 0.0 };
+        let (g, s) = p.step(&left);
+        assert_eq!(s, Status::Ok, "{t}");
+        assert!(g.y_des < -0.05, "{t}: a left-stance placement is to the right: {}", g.y_des);
+        let (h, _) = p.step(&Query { stance: Stance::Right, time_left: f64::NAN, ..left });
+        assert_eq!(h.y_des, -g.y_des, "{t}: held on the right stance's side (mirrored)");
+        let (h, _) = p.step(&Query { stance: Stance::Left, time_left: f64::NAN, ..left });
+        assert_eq!(h.y_des, g.y_des, "{t}: same stance, same side");
+        assert_eq!(p.errors, 3, "{t}");
+    }
+}
+
 /// The placer interpolates the grid gaits' placements by the commanded velocity, as the direct
 /// method does with the same weights: on a library with a velocity grid, midway between two
 /// grid speeds it differs from both ends and matches the interpolated direct placements.

@@ -127,3 +127,19 @@ fn linearized_literal_is_the_printed_equations() {
     assert_eq!((a.m[0], a.m[1][0], a.c[0]), (k.m[0], k.m[1][0], k.c[0]));
     assert!((a.m[1][1] - 1.0).abs() == 0.0 && (k.m[1][1] - 1.0).abs() > 1e-3);
 }
+
+/// eq. LAplus's sign rule for θ⁺ (the arccos is in [0, π]): θ⁺ takes the sign of the nominal θ̄⁺,
+/// and is negative when θ̄⁺ is exactly 0, as runtime/impact.rs's doc promises. The magnitude is
+/// the arccos of eq. rcminuscos, computed here.
+#[test]
+fn theta_plus_sign_follows_the_nominal_and_is_negative_at_exactly_zero() {
+    let mut n = nominal();
+    let x = [n.minus.theta_c + 0.01, n.minus.l];
+    let mag = ((n.minus.r_c * x[0].cos() - n.p_st_sw[1]) / n.plus.r_c).acos();
+    assert!(mag > 1e-3, "the test needs a non-zero arccos: {mag}");
+    for (nominal_plus, want) in [(0.0, -mag), (-0.2, -mag), (1e-12, mag), (0.2, mag), (-0.0, -mag)] {
+        n.plus.theta_c = nominal_plus;
+        let th = reduced_order(x, &n)[0];
+        assert!((th - want).abs() < 1e-12, "nominal theta+ {nominal_plus}: theta+ {th}, want {want}");
+    }
+}

@@ -417,3 +417,29 @@ fn malformed_terrain_data_is_refused() {
         assert!(mtc::gait_table::GaitTable::new(t).is_err(), "{what}: GaitTable::new must refuse");
     }
 }
+
+/// Phase 1 (primal-dual active set) settles on its own within [`PDAS_ITERS`] sweeps on the random
+/// cases of every terrain, bounds active or not: the slower primal phase 2 is a fallback, not the
+/// normal path (a phase 1 that only almost works still gives right torques through phase 2, so
+/// only this count shows it). Counts the phase-2 fallbacks (a solve past `PDAS_ITERS` sweeps).
+#[test]
+fn first_phase_settles_within_its_budget_on_random_cases() {
+    use mtc::mpc::active_set::PDAS_ITERS;
+    let (mut total, mut fallbacks, mut at_upper, mut at_lower, mut max_sweeps) = (0, 0, 0, 0, 0);
+    for (i, name) in terrains().into_iter().enumerate() {
+        let mut mpc = Mpc::new(name).unwrap();
+        let count = if i == 0 { 600 } else { 150 };
+        for p in random_cases(mpc.consts(), count, 21 + i as u64) {
+            assert_eq!(mpc.core.solve(&p), Status::Optimal, "{name}");
+            let it = mpc.core.solver().iterations();
+            max_sweeps = max_sweeps.max(it);
+            fallbacks += usize::from(it > PDAS_ITERS);
+            at_upper += usize::from(mpc.core.tau().iter().any(|&t| t == p.u_max));
+            at_lower += usize::from(mpc.core.tau().iter().any(|&t| t == p.u_min));
+            total += 1;
+        }
+    }
+    eprintln!("{total} cases ({at_upper} at the upper bound, {at_lower} at the lower): {fallbacks} phase-2 fallbacks, max {max_sweeps} sweeps");
+    assert!(at_upper >= total / 20 && at_lower >= total / 20, "bounds barely active: {at_upper} upper, {at_lower} lower of {total}");
+    assert_eq!(fallbacks, 0, "phase 1 did not settle in {fallbacks} of {total} cases (max {max_sweeps} sweeps)");
+}

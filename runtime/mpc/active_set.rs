@@ -515,3 +515,87 @@ impl Solver {
         self.give_up(qp)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! White-box checks of the optimality test [`Solver::kkt_ok`] that phase 1 ends on: on its own
+    //! a loosened bound there changes no torque (phase 1's next set already keeps free inputs in
+    //! the bounds), so only a direct check shows it.
+    use super::*;
+    use crate::impact::Affine;
+
+    /// A QP with identity dynamics, no input effect, bounds `[lo, hi]` (the data the check reads).
+    fn qp(lo: f64, hi: f64) -> QpData {
+        QpData {
+            x0: [0.0; 2],
+            a: [[[1.0, 0.0], [0.0, 1.0]]; N],
+            b: [[0.0; 2]; N],
+            dt: [0.0; N],
+            r_c: [0.0; N],
+            x_des: [[0.0; 2]; N + 1],
+            x_imp_des: [0.0; 2],
+            k_imp: N,
+            map: Affine { m: [[1.0, 0.0], [0.0, 1.0]], c: [0.0; 2] },
+            u_min: lo,
+            u_max: hi,
+            q: [1.0; 2],
+            q_imp: [1.0; 2],
+            h: 1.0,
+            m: 30.0,
+            g: 9.81,
+        }
+    }
+
+    /// An iterate with every input free at 0, multipliers 0, `S_k = 0` (gradient scale 1).
+    fn iterate() -> Solver {
+        let mut s = Solver::new();
+        s.set = [0; N];
+        s.grad = [0.0; N];
+        s.tau = [0.0; N];
+        s
+    }
+
+    #[test]
+    fn free_inputs_pass_exactly_up_to_the_bounds() {
+        let q = qp(-20.0, 20.0);
+        assert!(iterate().kkt_ok(&q), "everything free at 0 inside [-20, 20]");
+        // (input, value, accepted): on the bound yes, 1e-6 N m past it no (the tolerance is
+        // 1e-11 (1 + 20) N m), nor 0.5 or 1.5 N m past it
+        let cases = [
+            (0, 20.0, true),
+            (N - 1, -20.0, true),
+            (1, 19.999_999, true),
+            (2, 20.0 + 1e-6, false),
+            (3, -20.0 - 1e-6, false),
+            (4, 20.5, false),
+            (5, -20.5, false),
+            (N - 1, 21.5, false),
+        ];
+        for (k, u, want) in cases {
+            let mut s = iterate();
+            s.tau[k] = u;
+            assert_eq!(s.kkt_ok(&q), want, "free input {k} at {u} N m in [-20, 20]");
+        }
+        // the same with asymmetric bounds (a tightened upper bound)
+        let q = qp(-30.0, 4.0);
+        let mut s = iterate();
+        s.tau[7] = 4.0 + 1e-6;
+        assert!(!s.kkt_ok(&q), "4 + 1e-6 N m above the upper bound 4");
+        s.tau[7] = 4.0;
+        assert!(s.kkt_ok(&q));
+    }
+
+    #[test]
+    fn inputs_at_a_bound_need_a_multiplier_of_the_right_sign() {
+        let q = qp(-20.0, 20.0);
+        // at the lower bound: the cost must not decrease when the input rises (grad >= 0)
+        // at the upper bound: nor when it falls (grad <= 0); tolerance 1e-11 x scale 1
+        for (set, grad, want) in [(-1, 5.0, true), (-1, 0.0, true), (-1, -1e-3, false), (1, -5.0, true), (1, 1e-3, false), (1, 0.0, true)] {
+            let mut s = iterate();
+            s.set[4] = set;
+            s.tau[4] = if set < 0 { -20.0 } else { 20.0 };
+            s.grad[4] = grad;
+            assert_eq!(s.kkt_ok(&q), want, "input at bound {set} with gradient {grad}");
+        }
+    }
+}
