@@ -75,6 +75,21 @@ fn weights_1d_and_bracket_off_the_midpoint() {
     assert!(!bracket(&ax, -1.0).2 && !bracket(&ax, 1.0).2);
     assert!(bracket(&ax, -1.0 - 1e-9).2 && bracket(&ax, 1.0 + 1e-9).2);
     assert!(bracket(&ax, f64::NAN).2);
+    // above the grid: the last cell (n - 2) at t = 1, every index inside the grid even where the
+    // weight is 0 (callers look every index up: the placer's and the MPC's tables)
+    assert_eq!(bracket(&ax, 3.0), (2, 1.0, true));
+    assert_eq!(bracket(&ax, 1.0), (2, 1.0, false));
+    let w = weights_1d(&ax, 3.0);
+    assert_eq!((w.index[0], w.index[1]), (2, 3));
+    let w = weights_2d(&ax, &[0.0, 0.5, 1.0], 5.0, 5.0);
+    assert!(w.index.iter().take(w.len).all(|&i| i < 12), "{w:?}");
+    assert_eq!(w.index, [2 * 3 + 1, 2 * 3 + 2, 3 * 3 + 1, 3 * 3 + 2]);
+    // a long axis, x in its last cells: the bracket walks all the way
+    let long = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+    for (x, i, t) in [(4.5, 4, 0.5), (5.25, 5, 0.25), (3.0, 3, 0.0), (0.75, 0, 0.75)] {
+        let (bi, bt, c) = bracket(&long, x);
+        assert!(bi == i && (bt - t).abs() < 1e-15 && !c, "x {x}: ({bi}, {bt}), want ({i}, {t})");
+    }
     // one-point axis: everything at index 0, clamped unless exactly on it
     assert_eq!(bracket(&[0.3], 0.3), (0, 0.0, false));
     assert_eq!(bracket(&[0.3], 0.4), (0, 0.0, true));

@@ -439,7 +439,9 @@ fn first_phase_settles_within_its_budget_on_random_cases() {
             total += 1;
         }
     }
-    eprintln!("{total} cases ({at_upper} at the upper bound, {at_lower} at the lower): {fallbacks} phase-2 fallbacks, max {max_sweeps} sweeps");
+    eprintln!(
+        "{total} cases ({at_upper} at the upper bound, {at_lower} at the lower): {fallbacks} phase-2 fallbacks, max {max_sweeps} sweeps"
+    );
     assert!(at_upper >= total / 20 && at_lower >= total / 20, "bounds barely active: {at_upper} upper, {at_lower} lower of {total}");
     assert_eq!(fallbacks, 0, "phase 1 did not settle in {fallbacks} of {total} cases (max {max_sweeps} sweeps)");
 }
