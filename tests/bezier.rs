@@ -131,3 +131,52 @@ fn eval_into_clamps_the_phase_to_the_step() {
     // derivatives are the end derivatives: y'(1) = 5 (a5 - a4), per second / 0.4
     assert!((at(1.2).d1 - 5.0 * (1.9 + 0.4) / 0.4).abs() < 1e-9);
 }
+
+/// Low degrees, where the derivative terms switch on (degree 0: none, 1: d1, 2: d2), and the
+/// highest degree the runtime evaluates (MAX_DEGREE = 20), against the definition.
+#[test]
+fn degrees_zero_one_two_and_the_maximum() {
+    let c = eval(&[0.7], 0.3);
+    assert_eq!((c.y, c.d1, c.d2), (0.7, 0.0, 0.0));
+    // y = (1-s) a0 + s a1: y' = a1 - a0, y'' = 0
+    let l = eval(&[0.5, 2.0], 0.25);
+    assert!((l.y - (0.75 * 0.5 + 0.25 * 2.0)).abs() < 1e-15 && (l.d1 - 1.5).abs() < 1e-15 && l.d2 == 0.0, "{l:?}");
+    // y = (1-s)^2 a0 + 2 s (1-s) a1 + s^2 a2: y' = 2 ((1-s)(a1-a0) + s(a2-a1)), y'' = 2 (a2 - 2 a1 + a0)
+    let (a0, a1, a2, s) = (1.0, -1.0, 4.0, 0.4);
+    let q = eval(&[a0, a1, a2], s);
+    let y = (1.0 - s) * (1.0 - s) * a0 + 2.0 * s * (1.0 - s) * a1 + s * s * a2;
+    assert!((q.y - y).abs() < 1e-14 && (q.d1 - 2.0 * ((1.0 - s) * (a1 - a0) + s * (a2 - a1))).abs() < 1e-14, "{q:?}");
+    assert!((q.d2 - 2.0 * (a2 - 2.0 * a1 + a0)).abs() < 1e-13, "{q:?}");
+    // degree 20 (21 coefficients) is evaluated, 21 is refused
+    let a: Vec<f64> = (0..=MAX_DEGREE).map(|j| ((j * 7) % 5) as f64 - 1.5).collect();
+    for k in 0..=10 {
+        let s = k as f64 / 10.0;
+        assert!((eval(&a, s).y - direct(&a, s)).abs() < 1e-10, "degree 20 at s={s}");
+    }
+    assert!(BezierSet::new(&a, 1, MAX_DEGREE).is_some());
+    assert!(BezierSet::new(&[0.0; MAX_DEGREE + 2], 1, MAX_DEGREE + 1).is_none());
+    // derivative coefficients of a constant: none; into an exactly long enough buffer: written
+    let mut d = [9.0; 2];
+    assert_eq!(derivative_coeffs(&[3.0], &mut d), 0);
+    assert_eq!(derivative_coeffs(&[1.0, 2.0, 4.0], &mut d), 2);
+    assert_eq!(d, [2.0 * 1.0, 2.0 * 2.0]);
+}
+
+/// A set of several outputs: row `i` is the `i`-th block of `degree + 1` coefficients, each
+/// output evaluated with its own row, an output buffer exactly `n_out` long is enough.
+#[test]
+fn sets_of_several_outputs_use_their_own_rows() {
+    let coeffs = [0.0, 1.0, 2.0, 10.0, 10.0, -10.0, 5.0, 4.0, 3.0];
+    let set = BezierSet::new(&coeffs, 3, 2).unwrap();
+    assert_eq!(set.row(1), &coeffs[3..6]);
+    assert_eq!(set.row(2), &coeffs[6..9]);
+    let mut out = [Eval::default(); 3];
+    assert!(set.eval_into(0.3, 0.5, &mut out));
+    for (i, o) in out.iter().enumerate() {
+        let r = &coeffs[3 * i..3 * i + 3];
+        assert!((o.y - direct(r, 0.3)).abs() < 1e-14, "output {i}: {} vs {}", o.y, direct(r, 0.3));
+    }
+    let mut short = [Eval::default(); 2];
+    assert!(!set.eval_into(0.3, 0.5, &mut short), "a buffer shorter than n_out is refused");
+    assert!(BezierSet::new(&coeffs, 2, 2).is_none() && BezierSet::new(&coeffs, 3, 3).is_none());
+}

@@ -143,3 +143,51 @@ fn theta_plus_sign_follows_the_nominal_and_is_negative_at_exactly_zero() {
         assert!((th - want).abs() < 1e-12, "nominal theta+ {nominal_plus}: theta+ {th}, want {want}");
     }
 }
+
+/// Stepping in place (θ̄⁺ = 0, so `r⁺ sin θ̄⁺ = 0`): eq. thetacPlusImpact's coefficient is
+/// degenerate and the θ line is the horizontal one, `M00 = r⁻ cos θ̄⁻ / (r⁺ cos θ̄⁺)`; just off
+/// the threshold (|r⁺ sin θ̄⁺| = 1e-5) it is eq. thetacPlusImpact's again.
+#[test]
+fn linearized_theta_line_when_stepping_in_place() {
+    let mut n = nominal();
+    n.plus.theta_c = 0.0;
+    let a = linearized(&n);
+    let want = n.minus.r_c * n.minus.theta_c.cos() / n.plus.r_c;
+    assert!((a.m[0][0] - want).abs() < 1e-12, "{} vs {want}", a.m[0][0]);
+    assert!((a.c[0] - (0.0 - want * n.minus.theta_c)).abs() < 1e-12, "the map passes through the nominal");
+    n.plus.theta_c = (1e-5 / n.plus.r_c).asin();
+    let a = linearized(&n);
+    let want = n.minus.r_c * n.minus.theta_c.sin() / 1e-5;
+    assert!((a.m[0][0] - want).abs() < 1e-6 * want.abs(), "{} vs {want}", a.m[0][0]);
+}
+
+/// The arccos argument of eq. LAplus is clamped to [-1, 1]: a pre-impact state whose geometry
+/// has no solution gives θ⁺ = 0 (not NaN).
+#[test]
+fn reduced_order_clamps_the_arccos_argument() {
+    let mut n = nominal();
+    n.plus.r_c = 0.5; // (r⁻ cos θ⁻ − P^z) / r⁺ ≈ 1.7 > 1
+    let x = reduced_order([n.minus.theta_c, n.minus.l], &n);
+    assert!(x[0] == 0.0 && x[1].is_finite(), "{x:?}");
+    n.p_st_sw[1] = 3.0; // ≈ -4.2 < -1: arccos(-1) = π, on the nominal's (negative) side
+    n.plus.theta_c = -0.1;
+    let x = reduced_order([n.minus.theta_c, n.minus.l], &n);
+    assert!((x[0] + std::f64::consts::PI).abs() < 1e-12, "{x:?}");
+}
+
+/// The impact state's helpers: `[θ_c, L]`, the five fields in order, `self + w other` field by
+/// field, and back from an array.
+#[test]
+fn impact_state_helpers_keep_the_field_order() {
+    use mtc::impact::ImpactState;
+    let a = ImpactState { theta_c: 0.1, l: 12.0, r_c: 0.9, rdot_c: -0.05, thetadot_c: 0.4 };
+    let b = ImpactState { theta_c: -0.2, l: 3.0, r_c: 0.1, rdot_c: 0.5, thetadot_c: -1.0 };
+    assert_eq!(a.x(), [0.1, 12.0]);
+    assert_eq!(a.to_array(), [0.1, 12.0, 0.9, -0.05, 0.4]);
+    assert_eq!(ImpactState::from([0.1, 12.0, 0.9, -0.05, 0.4]), a);
+    let c = a.add_scaled(0.5, &b).to_array();
+    let want = [0.1 - 0.1, 12.0 + 1.5, 0.9 + 0.05, -0.05 + 0.25, 0.4 - 0.5];
+    for (k, (x, y)) in c.iter().zip(want).enumerate() {
+        assert!((x - y).abs() < 1e-15, "field {k}: {x} vs {y}");
+    }
+}

@@ -90,6 +90,8 @@ fn weights_1d_and_bracket_off_the_midpoint() {
         let (bi, bt, c) = bracket(&long, x);
         assert!(bi == i && (bt - t).abs() < 1e-15 && !c, "x {x}: ({bi}, {bt}), want ({i}, {t})");
     }
+    assert_eq!(bracket(&long, 9.0), (5, 1.0, true), "above a 7-point axis: its last cell");
+    assert_eq!(bracket(&[0.0, 1.0, 2.0], 9.0), (1, 1.0, true), "above a 3-point axis: its last cell");
     // one-point axis: everything at index 0, clamped unless exactly on it
     assert_eq!(bracket(&[0.3], 0.3), (0, 0.0, false));
     assert_eq!(bracket(&[0.3], 0.4), (0, 0.0, true));
