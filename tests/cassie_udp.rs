@@ -283,3 +283,63 @@ fn decode_reads_drive_velocity_and_torque_at_the_design_offsets() {
     }
     assert!(!s.safe_torque_off);
 }
+
+/// `RobotState::check` at the edges of every range, DESIGN.md's numbers written here: joint
+/// ranges (robot convention) ± RANGE_MARGIN, joint speeds up to 100 rad/s, gyro 34.9 rad/s and
+/// accelerometer 157 m/s² saturation (+0.1 %), unit quaternion (norm within 0.1), radio in [-1, 1].
+#[test]
+fn check_accepts_up_to_each_range_edge_and_names_the_first_field_past_it() {
+    use mtc::Fault::OutOfRange;
+    let s0 = decode(&datagram(Header::default(), &standing_out())).unwrap();
+    assert_eq!(s0.check(), Ok(()));
+    let (m, e, pi4) = (RANGE_MARGIN, 1e-4, std::f64::consts::FRAC_PI_4);
+    // (leg, joint, model angle, expected): hip pitch [-0.8727, 1.3963] (model = wire), right hip
+    // roll [-0.3927, 0.2618] (mirrored), knee [-2.8623, -0.6458] (model = wire + pi/4), left hip
+    // yaw +-0.3927 (model = -wire)
+    let cases: [(usize, usize, f64, Result<(), mtc::Fault>); 10] = [
+        (0, 2, 1.3963 + m - e, Ok(())),
+        (0, 2, 1.3963 + m + e, Err(OutOfRange("left.hip_pitch"))),
+        (0, 2, -0.8727 - m + e, Ok(())),
+        (0, 2, -0.8727 - m - e, Err(OutOfRange("left.hip_pitch"))),
+        (1, 0, 0.2618 + m - e, Ok(())),
+        (1, 0, 0.2618 + m + e, Err(OutOfRange("right.hip_roll"))),
+        (1, 3, -0.6458 + m - e + pi4, Ok(())),
+        (1, 3, -0.6458 + m + e + pi4, Err(OutOfRange("right.knee"))),
+        (1, 3, -2.8623 - m - e + pi4, Err(OutOfRange("right.knee"))),
+        (0, 1, -(0.3927 + m + e), Err(OutOfRange("left.hip_yaw"))),
+    ];
+    for (leg, j, q, want) in cases {
+        let mut s = s0;
+        s.q[leg][j] = q;
+        assert_eq!(s.check(), want, "leg {leg} joint {j} at {q}");
+    }
+    for (v, want) in
+        [(100.0, Ok(())), (-100.0, Ok(())), (100.01, Err(OutOfRange("right.tarsus"))), (-100.01, Err(OutOfRange("right.tarsus")))]
+    {
+        let mut s = s0;
+        s.qd[1][5] = v;
+        assert_eq!(s.check(), want, "tarsus rate {v}");
+    }
+    for (k, f, want) in [(0.9995, 1, true), (1.0015, 1, false), (0.9995, -1, true), (1.0015, -1, false)] {
+        let mut s = s0;
+        s.gyro[2] = f as f64 * 34.9 * k;
+        assert_eq!(s.check().is_ok(), want, "gyro {}", s.gyro[2]);
+        assert!(want || s.check() == Err(OutOfRange("vector_nav.angular_velocity")));
+        let mut s = s0;
+        s.accel[0] = f as f64 * 157.0 * k;
+        assert_eq!(s.check().is_ok(), want, "accel {}", s.accel[0]);
+        assert!(want || s.check() == Err(OutOfRange("vector_nav.linear_acceleration")));
+    }
+    for (w, want) in [(1.09, true), (1.11, false), (0.91, true), (0.89, false)] {
+        let mut s = s0;
+        s.quat = [0.0, 0.0, w * 0.6, w * 0.8];
+        assert_eq!(s.check().is_ok(), want, "quaternion norm {w}");
+        assert!(want || s.check() == Err(OutOfRange("vector_nav.orientation")));
+    }
+    for (c, want) in [(1.0, true), (-1.0, true), (1.00001, false), (-1.00001, false)] {
+        let mut s = s0;
+        s.radio[15] = c;
+        assert_eq!(s.check().is_ok(), want, "radio {c}");
+        assert!(want || s.check() == Err(OutOfRange("radio.channel")));
+    }
+}
