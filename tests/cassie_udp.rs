@@ -288,6 +288,7 @@ fn decode_reads_drive_velocity_and_torque_at_the_design_offsets() {
 /// ranges (robot convention) ± RANGE_MARGIN, joint speeds up to 100 rad/s, gyro 34.9 rad/s and
 /// accelerometer 157 m/s² saturation (+0.1 %), unit quaternion (norm within 0.1), radio in [-1, 1].
 #[test]
+#[allow(clippy::approx_constant)] // DESIGN.md's hip yaw range, +-0.3927, as printed there
 fn check_accepts_up_to_each_range_edge_and_names_the_first_field_past_it() {
     use mtc::Fault::OutOfRange;
     let s0 = decode(&datagram(Header::default(), &standing_out())).unwrap();

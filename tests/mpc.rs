@@ -434,8 +434,8 @@ fn first_phase_settles_within_its_budget_on_random_cases() {
             let it = mpc.core.solver().iterations();
             max_sweeps = max_sweeps.max(it);
             fallbacks += usize::from(it > PDAS_ITERS);
-            at_upper += usize::from(mpc.core.tau().iter().any(|&t| t == p.u_max));
-            at_lower += usize::from(mpc.core.tau().iter().any(|&t| t == p.u_min));
+            at_upper += usize::from(mpc.core.tau().contains(&p.u_max));
+            at_lower += usize::from(mpc.core.tau().contains(&p.u_min));
             total += 1;
         }
     }
