@@ -181,13 +181,24 @@ fn reduced_order_clamps_the_arccos_argument() {
 fn impact_state_helpers_keep_the_field_order() {
     use mtc::impact::ImpactState;
     let a = ImpactState { theta_c: 0.1, l: 12.0, r_c: 0.9, rdot_c: -0.05, thetadot_c: 0.4 };
-    let b = ImpactState { theta_c: -0.2, l: 3.0, r_c: 0.1, rdot_c: 0.5, thetadot_c: -1.0 };
+    let b = ImpactState { theta_c: -0.2, l: 3.0, r_c: 0.1, rdot_c: 0.5, thetadot_c: -2.0 };
     assert_eq!(a.x(), [0.1, 12.0]);
     assert_eq!(a.to_array(), [0.1, 12.0, 0.9, -0.05, 0.4]);
     assert_eq!(ImpactState::from([0.1, 12.0, 0.9, -0.05, 0.4]), a);
-    let c = a.add_scaled(0.5, &b).to_array();
-    let want = [0.1 - 0.1, 12.0 + 1.5, 0.9 + 0.05, -0.05 + 0.25, 0.4 - 0.5];
+    // w = 0.25 and these fields: w * o differs from w + o, w / o, o / w in every field
+    let c = a.add_scaled(0.25, &b).to_array();
+    let want = [0.1 - 0.05, 12.0 + 0.75, 0.9 + 0.025, -0.05 + 0.125, 0.4 - 0.5];
     for (k, (x, y)) in c.iter().zip(want).enumerate() {
         assert!((x - y).abs() < 1e-15, "field {k}: {x} vs {y}");
     }
+}
+
+/// `Affine::apply` is `M x + c` with every entry of M (the impact maps have `M01 = 0`, so they
+/// cannot show a wrong first row): a full matrix, worked by hand.
+#[test]
+fn affine_apply_is_m_x_plus_c() {
+    let a = mtc::impact::Affine { m: [[1.0, 2.0], [3.0, 4.0]], c: [5.0, 6.0] };
+    // [1*7 + 2*8 + 5, 3*7 + 4*8 + 6]
+    assert_eq!(a.apply([7.0, 8.0]), [28.0, 59.0]);
+    assert_eq!(a.apply([0.0, 0.0]), [5.0, 6.0]);
 }
