@@ -431,3 +431,34 @@ fn malformed_views_and_models_give_errors_not_panics() {
         assert!(direct(&mm, &q).is_ok(), "{t}: zero sub-steps are taken as one");
     }
 }
+
+/// The pieces both methods share (so the lut-vs-direct comparisons cannot see a bug in them),
+/// against DESIGN.md's formulas worked by hand: `L_des = -m H v_y + ½ m H W l tanh(l T/2)`, the
+/// line solve `y = y1 + (L_des - L1)(y2 - y1)/(L2 - L1)`, the left-stance mirror, the NaN check.
+#[test]
+fn shared_formulas_by_hand() {
+    use mtc::foot_placement::{check, l_des, mirror, solve_line};
+    let (m, h, w, t, vy) = (30.0f64, 0.9f64, 0.2, 0.4, 0.3);
+    let l = (9.81 / h).sqrt();
+    let want = -m * h * vy + 0.5 * m * h * w * l * (l * t / 2.0).tanh();
+    assert!((l_des(m, h, l, w, t, vy) - want).abs() < 1e-12);
+    assert!((l_des(m, h, l, w, t, 0.0) - 27.0 * 0.2 * l * (0.2 * l).tanh() / 2.0).abs() < 1e-12);
+    // (0.1, 2) and (0.3, 6): L = 5 at 0.1 + 3 * 0.2 / 4 = 0.25
+    assert!((solve_line(0.1, 0.3, 2.0, 6.0, 5.0).unwrap() - 0.25).abs() < 1e-15);
+    assert!((solve_line(0.3, 0.1, 6.0, 2.0, 5.0).unwrap() - 0.25).abs() < 1e-15);
+    assert_eq!(solve_line(0.1, 0.3, 2.0, 2.0, 5.0), Err(Fault::FootPlacementDegenerate));
+    assert_eq!(solve_line(0.1, 0.3, 0.0, 1e-9, 5.0), Err(Fault::FootPlacementDegenerate), "|L2 - L1| <= 1e-9");
+    assert_eq!(solve_line(0.1, 0.3, 0.0, -1e-9, 5.0), Err(Fault::FootPlacementDegenerate));
+    assert!(solve_line(0.1, 0.3, 0.0, 2e-9, 5.0).is_ok() && solve_line(0.1, 0.3, 0.0, -2e-9, 5.0).is_ok());
+    assert_eq!(solve_line(0.1, 0.3, 2.0, f64::NAN, 5.0), Err(Fault::FootPlacementDegenerate));
+    assert_eq!(solve_line(0.1, 0.3, 2.0, 6.0, f64::INFINITY), Err(Fault::FootPlacementInput("y_des")));
+    let q = Query { stance: Stance::Left, y: 0.1, ydot: -0.2, time_left: 0.3, vy: 0.4 };
+    assert_eq!(mirror(&q), (-0.1, 0.2, -0.4, -1.0));
+    assert_eq!(mirror(&Query { stance: Stance::Right, ..q }), (0.1, -0.2, 0.4, 1.0));
+    assert_eq!(check(&q), Ok(()));
+    for (k, name) in ["y", "ydot", "time_left", "vy"].into_iter().enumerate() {
+        let mut b = q;
+        *[&mut b.y, &mut b.ydot, &mut b.time_left, &mut b.vy][k] = if k % 2 == 0 { f64::NAN } else { f64::NEG_INFINITY };
+        assert_eq!(check(&b), Err(Fault::FootPlacementInput(name)));
+    }
+}
