@@ -47,7 +47,7 @@ def test_list_mode_names_the_modules_and_counts_the_python_mutants():
 def test_token_mutator_on_a_toy_module(tmp_path):
     (tmp_path / "toy.py").write_text(TOY)
     (tmp_path / "test_toy.py").write_text(TOY_TEST)
-    r = run("--py-target", str(tmp_path / "toy.py"), "--py-tests", "test_toy.py", cwd=tmp_path)
+    r = run("--out", str(tmp_path / "out"), "--py-target", str(tmp_path / "toy.py"), "--py-tests", "test_toy.py", cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     lines = r.stdout.strip().splitlines()
     survivors = [l for l in lines if l.startswith("SURVIVOR")]
@@ -60,3 +60,9 @@ def test_token_mutator_on_a_toy_module(tmp_path):
     n_killed = int(killed.split("killed")[1].split()[0])
     assert n_killed >= 6 and abs(score - n_killed / (n_killed + 1)) < 1e-3, (killed, score)
     assert (tmp_path / "toy.py").read_text() == TOY, "the mutated file is restored"
+    # --iterate runs only what the last run did not kill, and counts the rest as killed
+    again = run("--out", str(tmp_path / "out"), "--iterate", "--py-target", str(tmp_path / "toy.py"), "--py-tests", "test_toy.py",
+                cwd=tmp_path)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert "toy: toy.py, 1 mutants" in again.stdout, again.stdout
+    assert again.stdout.strip().splitlines()[-1] == lines[-1]
