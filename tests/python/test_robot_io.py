@@ -54,3 +54,37 @@ def test_static_fields_of_the_packet():
     assert out.drives[:, :, 6].ravel() == pytest.approx(GEAR)
     # CiA 402 status word: (word & 0x6F) == 0x27 is "operation enabled"
     assert np.all((out.status_words & 0x6F) == 0x27)
+
+
+def test_static_fields_at_designs_offsets():
+    import struct
+    out = P.OutBuffer()
+    IO.fill_static(out)
+    b = bytes(out.buf)[P.HEADER_LEN:]
+    # DESIGN.md offsets: battery dataGood u8 120, stateOfCharge f32 121, voltage f32[12] 125;
+    # radio signal good u8 193, 194; vectorNav dataGood u8 259; isCalibrated u8 688
+    assert b[120] == 1 and b[193] == 1 and b[194] == 1 and b[259] == 1 and b[688] == 1, "healthy, calibrated robot"
+    soc = struct.unpack_from("<f", b, 121)[0]
+    assert 0.0 < soc <= 1.0, soc  # a fraction
+    cells = struct.unpack_from("<12f", b, 125)
+    assert all(3.3 <= v <= 4.2 for v in cells), cells  # Li-ion cells, neither flat nor overcharged
+    # every drive: a DC link voltage of a 48 V-class pack, a temperature below the derating range
+    for leg in range(2):
+        for d in range(5):
+            temp, volt = struct.unpack_from("<2f", b, (332, 510)[leg] + 30 * d + 14)
+            assert 40.0 <= volt <= 60.0 and 0.0 < temp < 80.0, (leg, d, temp, volt)
+
+
+def test_imu_bias_is_constant_small_and_scales_with_its_factor():
+    raw = lambda: np.array([0.0] * 6 + [1.0, 0.0, 0.0, 0.0])
+    reads = []
+    for factor in (1.0, 2.0):
+        imu = IO.Imu(noise=0.0, bias=factor, rng=np.random.default_rng(7))
+        a, b = imu.read(raw())[:6].copy(), imu.read(raw())[:6].copy()
+        assert np.array_equal(a, b), "a constant bias"
+        reads.append(a)
+    assert reads[1] == pytest.approx(2.0 * reads[0]) and np.all(reads[0] != 0.0)
+    # the simulator's documented BIAS_STD per unit: 0.002 rad/s (gyro), 0.05 m/s^2 (accel): within 5 sigma
+    assert np.all(np.abs(reads[0][:3]) < 5 * 0.002) and np.all(np.abs(reads[0][3:]) < 5 * 0.05)
+    imu = IO.Imu(noise=0.0, bias=0.0, rng=np.random.default_rng(7))
+    assert np.all(imu.read(raw())[:6] == 0.0), "no noise, no bias: the raw values"
