@@ -344,3 +344,95 @@ fn check_accepts_up_to_each_range_edge_and_names_the_first_field_past_it() {
         assert!(want || s.check() == Err(OutOfRange("radio.channel")));
     }
 }
+
+/// Every field of `cassie_out_t` set to its own value: it lands at DESIGN.md's byte offset
+/// (checked for every group, the last element of each array) and the payload unpacks to the
+/// same struct, so no field is packed or read at another's place.
+#[test]
+fn every_out_field_lands_at_its_design_offset_and_round_trips() {
+    let mut n = 0.0f32;
+    let mut next = || {
+        n += 1.0;
+        n
+    };
+    let mut o = CassieOut::default();
+    o.ether_cat_status.iter_mut().for_each(|x| *x = next() as i32);
+    o.ether_cat_notifications.iter_mut().for_each(|x| *x = -(next() as i32));
+    (o.task_execution_time, o.overload_counter, o.cpu_temperature) = (next(), next() as u32, next());
+    let b = &mut o.battery;
+    (b.data_good, b.state_of_charge) = (next() as u8, next());
+    b.voltage.iter_mut().for_each(|x| *x = next());
+    b.current = next();
+    b.temperature.iter_mut().for_each(|x| *x = next());
+    (o.radio.receiver_signal_good, o.radio.medulla_signal_good) = (next() as u8, next() as u8);
+    o.radio.channel.iter_mut().for_each(|x| *x = next() / 100.0);
+    let v = &mut o.vector_nav;
+    (v.data_good, v.vpe_status, v.pressure, v.temperature) = (next() as u8, next() as u16, next(), next());
+    v.magnetic_field.iter_mut().chain(&mut v.angular_velocity).chain(&mut v.linear_acceleration).for_each(|x| *x = next());
+    v.orientation.iter_mut().for_each(|x| *x = next());
+    let p = &mut o.pelvis;
+    (p.medulla_counter, p.medulla_cpu_load, p.bleeder_state) = (next() as u8, next() as u16, next() as u8);
+    (p.left_reed_switch_state, p.right_reed_switch_state, p.vtm_temperature) = (next() as u8, next() as u8, next());
+    for l in [&mut o.left_leg, &mut o.right_leg] {
+        for d in l.drives.iter_mut() {
+            d.status_word = next() as u16;
+            for f in [&mut d.position, &mut d.velocity, &mut d.torque, &mut d.drive_temperature, &mut d.dc_link_voltage] {
+                *f = next();
+            }
+            (d.torque_limit, d.gear_ratio) = (next(), next());
+        }
+        for f in [&mut l.shin_position, &mut l.shin_velocity, &mut l.tarsus_position, &mut l.tarsus_velocity, &mut l.foot_position] {
+            *f = next();
+        }
+        l.foot_velocity = next();
+        (l.medulla_counter, l.medulla_cpu_load, l.reed_switch_state) = (next() as u8, next() as u16, next() as u8);
+    }
+    o.is_calibrated = next() as u8;
+    o.messages.iter_mut().for_each(|x| *x = -(next() as i16));
+    let mut b = [0u8; OUT_LEN];
+    pack_out(&o, &mut b);
+    let f = |off: usize| f32::from_le_bytes(b[off..off + 4].try_into().unwrap());
+    let i = |off: usize| i32::from_le_bytes(b[off..off + 4].try_into().unwrap());
+    let h = |off: usize| u16::from_le_bytes(b[off..off + 2].try_into().unwrap());
+    assert_eq!((i(20), i(24 + 80)), (o.ether_cat_status[5], o.ether_cat_notifications[20]));
+    assert_eq!(
+        (f(108), u32::from_le_bytes(b[112..116].try_into().unwrap()), f(116)),
+        (o.task_execution_time, o.overload_counter, o.cpu_temperature)
+    );
+    let bt = &o.battery;
+    assert_eq!(
+        (b[120], f(121), f(125 + 44), f(173), f(177 + 12)),
+        (bt.data_good, bt.state_of_charge, bt.voltage[11], bt.current, bt.temperature[3])
+    );
+    assert_eq!((b[193], b[194], f(195 + 60)), (o.radio.receiver_signal_good, o.radio.medulla_signal_good, o.radio.channel[15]));
+    let vn = &o.vector_nav;
+    assert_eq!(
+        (b[259], h(260), f(262), f(266), f(270 + 8)),
+        (vn.data_good, vn.vpe_status, vn.pressure, vn.temperature, vn.magnetic_field[2])
+    );
+    assert_eq!((f(282 + 8), f(294 + 8), f(306 + 12)), (vn.angular_velocity[2], vn.linear_acceleration[2], vn.orientation[3]));
+    let pv = &o.pelvis;
+    assert_eq!(
+        (b[322], h(323), b[325], b[326], b[327], f(328)),
+        (
+            pv.medulla_counter,
+            pv.medulla_cpu_load,
+            pv.bleeder_state,
+            pv.left_reed_switch_state,
+            pv.right_reed_switch_state,
+            pv.vtm_temperature
+        )
+    );
+    for (base, l) in [(332, &o.left_leg), (510, &o.right_leg)] {
+        let d = &l.drives[4];
+        assert_eq!(
+            (h(base + 120), f(base + 120 + 2), f(base + 120 + 14), f(base + 120 + 18)),
+            (d.status_word, d.position, d.drive_temperature, d.dc_link_voltage)
+        );
+        assert_eq!((f(base + 150), f(base + 166), f(base + 170)), (l.shin_position, l.foot_position, l.foot_velocity));
+        assert_eq!((b[base + 174], h(base + 175), b[base + 177]), (l.medulla_counter, l.medulla_cpu_load, l.reed_switch_state));
+    }
+    assert_eq!((b[688], i16::from_le_bytes(b[689 + 6..697].try_into().unwrap())), (o.is_calibrated, o.messages[3]));
+    assert_eq!(unpack_out(&b).unwrap(), o);
+    assert_eq!(n as usize, 6 + 21 + 3 + 19 + 18 + 17 + 6 + 2 * (5 * 8 + 6 + 3) + 1 + 4, "every field got its own value");
+}
