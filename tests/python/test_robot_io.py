@@ -88,3 +88,18 @@ def test_imu_bias_is_constant_small_and_scales_with_its_factor():
     assert np.all(np.abs(reads[0][:3]) < 5 * 0.002) and np.all(np.abs(reads[0][3:]) < 5 * 0.05)
     imu = IO.Imu(noise=0.0, bias=0.0, rng=np.random.default_rng(7))
     assert np.all(imu.read(raw())[:6] == 0.0), "no noise, no bias: the raw values"
+
+
+def test_joint_to_model_is_designs_conversion_per_joint():
+    from mtc_sim import wire
+    # DESIGN.md: wire = sign * SDF + offset; knee offset -pi/4, tarsus +1.0123, the left hip yaw negated
+    # (joints in order hip roll, yaw, pitch, knee, shin, tarsus, foot)
+    for leg in (0, 1):
+        assert wire.joint_to_model(leg, 3, -1.2) == pytest.approx(-1.2 + math.pi / 4, abs=1e-12)
+        assert wire.joint_to_model(leg, 5, 1.4267) == pytest.approx(1.4267 - 1.0123, abs=1e-12)
+        assert wire.joint_to_model(leg, 2, 0.4973) == pytest.approx(0.4973, abs=1e-15)
+    assert wire.joint_to_model(0, 1, 0.2) == pytest.approx(-0.2) and wire.joint_to_model(1, 1, 0.2) == pytest.approx(0.2)
+    q = np.linspace(-1.0, 1.0, 16)
+    qw, vw = wire.to_wire(q, 2 * q)
+    back, vb = wire.to_model(qw, vw)
+    assert back == pytest.approx(q, abs=1e-12) and vb == pytest.approx(2 * q, abs=1e-12)
