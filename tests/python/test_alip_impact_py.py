@@ -97,3 +97,10 @@ def test_reduced_order_sign_and_clamp():
     zdot = -rm * math.sin(tm) * thd + rdm * math.cos(tm)
     _, L = impact.reduced_order(*args, plus["r_c"], P, M, -1.0)
     assert L == pytest.approx(lm - M * (P[1] * xdot - P[0] * zdot), rel=1e-14)
+
+
+def test_reduced_order_default_sign_is_negative():
+    # the default: theta_c+ < 0, the forward-walking case (the module doc)
+    minus, plus, P = nominal()
+    th, _ = impact.reduced_order(minus["theta_c"], minus["L"], minus["r_c"], minus["rdot_c"], plus["r_c"], P, M)
+    assert th < 0.0
