@@ -436,3 +436,21 @@ fn every_out_field_lands_at_its_design_offset_and_round_trips() {
     assert_eq!(unpack_out(&b).unwrap(), o);
     assert_eq!(n as usize, 6 + 21 + 3 + 19 + 18 + 17 + 6 + 2 * (5 * 8 + 6 + 3) + 1 + 4, "every field got its own value");
 }
+
+/// The decoded radio and calibration flags: a NaN radio channel reads as -1 (and a NaN channel 8
+/// is safe torque off), finite channels pass unchanged; `isCalibrated` non-zero is calibrated.
+#[test]
+fn decode_radio_nan_and_calibration_flag() {
+    let mut o = standing_out();
+    o.radio.channel[3] = f32::NAN;
+    o.radio.channel[4] = 0.25;
+    o.is_calibrated = 1;
+    let s = decode(&datagram(Header::default(), &o)).unwrap();
+    assert_eq!((s.radio[3], s.radio[4], s.radio[8]), (-1.0, 0.25, 1.0));
+    assert!(s.calibrated && !s.safe_torque_off);
+    o.radio.channel[RADIO_STO_CHANNEL] = f32::NAN;
+    o.is_calibrated = 0;
+    let s = decode(&datagram(Header::default(), &o)).unwrap();
+    assert_eq!(s.radio[RADIO_STO_CHANNEL], -1.0);
+    assert!(!s.calibrated && s.safe_torque_off);
+}
