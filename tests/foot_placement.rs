@@ -462,3 +462,46 @@ fn shared_formulas_by_hand() {
         assert_eq!(check(&b), Err(Fault::FootPlacementInput(name)));
     }
 }
+
+/// The table's bracket takes the uniform-spacing estimate and corrects it by one node (its guard
+/// against rounding). `Lut::new` accepts any strictly increasing axis, so an axis one node off
+/// uniform exercises both corrections: values of `y²` (not reproduced by extrapolating from a
+/// wrong cell) at y = 0.6 on [0, 0.9, 1] (estimate one too high) and y = 0.4 on [0, 0.1, 1]
+/// (one too low), interpolated by hand in the right cell.
+#[test]
+fn table_bracket_corrects_an_estimate_one_node_off() {
+    use mtc::foot_placement::lut::Lut;
+    let params = [30.0, 9.81, 0.4, 0.2, 0.9, 3.3, 0.18, 0.22, 100.0, 0.02, -0.5, 0.5, 0.0, 0.0, 0.0];
+    for (ax, y, want) in [([0.0, 0.9, 1.0], 0.6, 0.6 / 0.9 * 0.81), ([0.0, 0.1, 1.0], 0.4, 0.01 + (0.3 / 0.9) * (1.0 - 0.01))] {
+        let (ydot, tl) = ([0.0, 1.0], [0.0, 1.0]);
+        // [iy][iydot][it][channel]: L1 = y², L2 = 1 + y², L⁻ = 0
+        let mut data = Vec::new();
+        for yv in ax {
+            for _ in 0..4 {
+                data.extend([yv * yv, 1.0 + yv * yv, 0.0]);
+            }
+        }
+        let t = Lut::new([&ax, &ydot, &tl], &data, &params).expect("a valid view");
+        let (v, clamped) = t.interpolate(y, 0.5, 0.5);
+        assert!((v[0] - want).abs() < 1e-12 && (v[1] - 1.0 - want).abs() < 1e-12 && !clamped, "axis {ax:?} at {y}: {v:?}, want {want}");
+    }
+}
+
+/// The placer's accessors and blend: the table of each interpolated gait (none past the used
+/// ones), and every output (`y_des`, `L_pred`, `L_des`) the weighted sum of the tables' own.
+#[test]
+fn placer_tables_and_every_output_blended() {
+    use mtc::foot_placement::Placer;
+    for tr in mtc::terrain::TERRAINS {
+        let p = Placer::new(tr).unwrap();
+        let t0 = p.table(0).expect("the representative gait's table");
+        assert_eq!(t0.params, Lut::of(&tr.gaits[tr.representative()].footplace).unwrap().params, "{}", tr.name);
+        assert!(p.table(4).is_none());
+        let q = Query { stance: Stance::Right, y: 0.08, ydot: -0.15, time_left: 0.22, vy: 0.1 };
+        let got = p.place(&q).unwrap();
+        let own = lut(t0, &q).unwrap();
+        // at the representative command the weight is all on its gait
+        assert!((got.y_des - own.y_des).abs() < 1e-12 && (got.l_pred - own.l_pred).abs() < 1e-12, "{}", tr.name);
+        assert!((got.l_des - own.l_des).abs() < 1e-12 && own.l_pred != 0.0 && own.l_des != 0.0, "{}", tr.name);
+    }
+}
