@@ -482,6 +482,7 @@ fn table_bracket_corrects_an_estimate_one_node_off() {
             }
         }
         let t = Lut::new([&ax, &ydot, &tl], &data, &params).expect("a valid view");
+        assert_eq!(t.bytes(), 3 * 2 * 2 * 3 * 8, "3 x 2 x 2 nodes, 3 channels of f64");
         let (v, clamped) = t.interpolate(y, 0.5, 0.5);
         assert!((v[0] - want).abs() < 1e-12 && (v[1] - 1.0 - want).abs() < 1e-12 && !clamped, "axis {ax:?} at {y}: {v:?}, want {want}");
     }
