@@ -31,7 +31,7 @@ def test_safe_torque_off_zeroes_applied_and_reported_torque():
 
 def test_strength_scales_the_applied_torque_not_the_reported_one():
     cmd = np.array([10.0, -20.0, 30.0, -40.0, 5.0] * 2)
-    for strength in (0.5, 1.0, 1.5):
+    for strength in (0.0, 0.5, 1.0, 1.5, 2.0):
         mm = IO.MotorModel(delay_ticks=0, strength=strength)
         tau = mm.apply(cmd, np.zeros(10), False).copy()
         assert mm.reported == pytest.approx(cmd)
