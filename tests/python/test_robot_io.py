@@ -103,3 +103,12 @@ def test_joint_to_model_is_designs_conversion_per_joint():
     qw, vw = wire.to_wire(q, 2 * q)
     back, vb = wire.to_model(qw, vw)
     assert back == pytest.approx(q, abs=1e-12) and vb == pytest.approx(2 * q, abs=1e-12)
+
+
+def test_speed_limit_with_mixed_joint_speeds():
+    # some joints fast, some at rest: each joint gets its own envelope (the slow ones tau_max, not more)
+    mm = IO.MotorModel(delay_ticks=0)
+    w = np.array([0.0, 0.75, 0.0, 0.9, 0.2] * 2) * W0
+    got = mm.apply(np.full(10, 1000.0), w, False)
+    want = np.clip(2 * TAU_MAX * (1 - np.abs(w) / W0), 0.0, TAU_MAX)
+    assert got == pytest.approx(want, abs=1e-9)
