@@ -445,3 +445,13 @@ fn first_phase_settles_within_its_budget_on_random_cases() {
     assert!(at_upper >= total / 20 && at_lower >= total / 20, "bounds barely active: {at_upper} upper, {at_lower} lower of {total}");
     assert_eq!(fallbacks, 0, "phase 1 did not settle in {fallbacks} of {total} cases (max {max_sweeps} sweeps)");
 }
+
+/// The status names `mtc mpc solve` prints (documented on `Status::name`).
+#[test]
+fn status_names_are_the_printed_ones() {
+    assert_eq!(Status::Optimal.name(), "optimal");
+    assert_eq!(Status::BudgetExhausted.name(), "iteration_limit");
+    assert_eq!(Status::Failed(Fault::MpcInfeasible).name(), "infeasible");
+    assert_eq!(Status::Failed(Fault::MpcBadInput).name(), "bad_input");
+    assert_eq!(Status::Failed(Fault::MpcNumerical).name(), "numerical_error");
+}
