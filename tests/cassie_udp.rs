@@ -221,3 +221,236 @@ fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
     std::thread::sleep(Duration::from_millis(40));
     assert!(link.timed_out(std::time::Instant::now()));
 }
+
+/// The decoder reads every drive's velocity and torque (and the joint encoders') at DESIGN.md's
+/// byte offsets: a datagram written byte by byte here (2-byte header, `cassie_out_t` with the leg
+/// blocks at 332 and 510, drives of 30 bytes: status u16, then f32 position +2, velocity +6,
+/// torque +10, ...; joint encoders at +150), with a distinct non-zero value in every field, so a
+/// swapped or shifted offset shows. Signs: DESIGN.md's wire convention (left hip yaw negated).
+#[test]
+fn decode_reads_drive_velocity_and_torque_at_the_design_offsets() {
+    let mut d = [0u8; 2 + 697];
+    d[0] = 3;
+    d[1] = 1;
+    let put = |d: &mut [u8], off: usize, v: f32| d[2 + off..2 + off + 4].copy_from_slice(&v.to_le_bytes());
+    put(&mut d, 195 + 4 * 8, 1.0); // radio channel 8: not safe torque off
+    put(&mut d, 306, 1.0); // orientation w
+    let vel = |leg: usize, i: usize| 0.5 + i as f32 + 10.0 * leg as f32; // rad/s
+    let tau = |leg: usize, i: usize| -(2.0 + 3.0 * i as f32) - 20.0 * leg as f32; // N m
+    for (leg, base) in [(0usize, 332usize), (1, 510)] {
+        for i in 0..5 {
+            let p = base + 30 * i;
+            d[2 + p..2 + p + 2].copy_from_slice(&0x0637u16.to_le_bytes());
+            put(&mut d, p + 2, 0.01 * i as f32); // position
+            put(&mut d, p + 6, vel(leg, i));
+            put(&mut d, p + 10, tau(leg, i));
+            put(&mut d, p + 14, 40.0); // drive temperature
+            put(&mut d, p + 18, 48.0); // DC link voltage
+            put(&mut d, p + 22, 100.0 + i as f32); // torque limit
+            put(&mut d, p + 26, 16.0 + i as f32); // gear ratio
+        }
+        put(&mut d, base + 150, 0.02); // shin position
+        put(&mut d, base + 154, 1.25 + leg as f32); // shin velocity
+        put(&mut d, base + 158, 1.4267); // tarsus position
+        put(&mut d, base + 162, -2.5 - leg as f32); // tarsus velocity
+        put(&mut d, base + 166, -1.5); // foot position
+        put(&mut d, base + 170, 7.0); // foot velocity
+    }
+    let (h, o) = unpack_out_datagram(&d).unwrap();
+    assert_eq!(h, Header { seq: 3, ack: 1 });
+    for (leg, l) in [&o.left_leg, &o.right_leg].into_iter().enumerate() {
+        for i in 0..5 {
+            let dr = &l.drives[i];
+            assert_eq!((dr.velocity, dr.torque), (vel(leg, i), tau(leg, i)), "leg {leg} drive {i}");
+            assert_eq!((dr.status_word, dr.position), (0x0637, 0.01 * i as f32), "leg {leg} drive {i}");
+            assert_eq!((dr.drive_temperature, dr.dc_link_voltage), (40.0, 48.0), "leg {leg} drive {i}");
+            assert_eq!((dr.torque_limit, dr.gear_ratio), (100.0 + i as f32, 16.0 + i as f32), "leg {leg} drive {i}");
+        }
+        assert_eq!((l.shin_velocity, l.tarsus_velocity, l.foot_velocity), (1.25 + leg as f32, -2.5 - leg as f32, 7.0));
+        assert_eq!((l.shin_position, l.tarsus_position, l.foot_position), (0.02, 1.4267, -1.5));
+    }
+    // and into model coordinates: motor rates at joints roll, yaw, pitch, knee, toe (0, 1, 2, 3, 6),
+    // torques in protocol order; the left hip yaw's sign flipped, everything else equal
+    let s = decode(&d).unwrap();
+    for leg in 0..2 {
+        for (i, j) in [0usize, 1, 2, 3, 6].into_iter().enumerate() {
+            let sign = if leg == 0 && i == 1 { -1.0 } else { 1.0 };
+            assert_eq!(s.qd[leg][j], sign * vel(leg, i) as f64, "leg {leg} joint {j} rate");
+            assert_eq!(s.torque[5 * leg + i], sign * tau(leg, i) as f64, "leg {leg} motor {i} torque");
+        }
+        assert_eq!(s.qd[leg][4], 1.25 + leg as f64, "shin rate");
+        assert_eq!(s.qd[leg][5], -2.5 - leg as f64, "tarsus rate");
+    }
+    assert!(!s.safe_torque_off);
+}
+
+/// `RobotState::check` at the edges of every range, DESIGN.md's numbers written here: joint
+/// ranges (robot convention) ± RANGE_MARGIN, joint speeds up to 100 rad/s, gyro 34.9 rad/s and
+/// accelerometer 157 m/s² saturation (+0.1 %), unit quaternion (norm within 0.1), radio in [-1, 1].
+#[test]
+#[allow(clippy::approx_constant)] // DESIGN.md's hip yaw range, +-0.3927, as printed there
+fn check_accepts_up_to_each_range_edge_and_names_the_first_field_past_it() {
+    use mtc::Fault::OutOfRange;
+    let s0 = decode(&datagram(Header::default(), &standing_out())).unwrap();
+    assert_eq!(s0.check(), Ok(()));
+    let (m, e, pi4) = (RANGE_MARGIN, 1e-4, std::f64::consts::FRAC_PI_4);
+    // (leg, joint, model angle, expected): hip pitch [-0.8727, 1.3963] (model = wire), right hip
+    // roll [-0.3927, 0.2618] (mirrored), knee [-2.8623, -0.6458] (model = wire + pi/4), left hip
+    // yaw +-0.3927 (model = -wire)
+    let cases: [(usize, usize, f64, Result<(), mtc::Fault>); 10] = [
+        (0, 2, 1.3963 + m - e, Ok(())),
+        (0, 2, 1.3963 + m + e, Err(OutOfRange("left.hip_pitch"))),
+        (0, 2, -0.8727 - m + e, Ok(())),
+        (0, 2, -0.8727 - m - e, Err(OutOfRange("left.hip_pitch"))),
+        (1, 0, 0.2618 + m - e, Ok(())),
+        (1, 0, 0.2618 + m + e, Err(OutOfRange("right.hip_roll"))),
+        (1, 3, -0.6458 + m - e + pi4, Ok(())),
+        (1, 3, -0.6458 + m + e + pi4, Err(OutOfRange("right.knee"))),
+        (1, 3, -2.8623 - m - e + pi4, Err(OutOfRange("right.knee"))),
+        (0, 1, -(0.3927 + m + e), Err(OutOfRange("left.hip_yaw"))),
+    ];
+    for (leg, j, q, want) in cases {
+        let mut s = s0;
+        s.q[leg][j] = q;
+        assert_eq!(s.check(), want, "leg {leg} joint {j} at {q}");
+    }
+    for (v, want) in
+        [(100.0, Ok(())), (-100.0, Ok(())), (100.01, Err(OutOfRange("right.tarsus"))), (-100.01, Err(OutOfRange("right.tarsus")))]
+    {
+        let mut s = s0;
+        s.qd[1][5] = v;
+        assert_eq!(s.check(), want, "tarsus rate {v}");
+    }
+    for (k, f, want) in [(0.9995, 1, true), (1.0015, 1, false), (0.9995, -1, true), (1.0015, -1, false)] {
+        let mut s = s0;
+        s.gyro[2] = f as f64 * 34.9 * k;
+        assert_eq!(s.check().is_ok(), want, "gyro {}", s.gyro[2]);
+        assert!(want || s.check() == Err(OutOfRange("vector_nav.angular_velocity")));
+        let mut s = s0;
+        s.accel[0] = f as f64 * 157.0 * k;
+        assert_eq!(s.check().is_ok(), want, "accel {}", s.accel[0]);
+        assert!(want || s.check() == Err(OutOfRange("vector_nav.linear_acceleration")));
+    }
+    for (w, want) in [(1.09, true), (1.11, false), (0.91, true), (0.89, false)] {
+        let mut s = s0;
+        s.quat = [0.0, 0.0, w * 0.6, w * 0.8];
+        assert_eq!(s.check().is_ok(), want, "quaternion norm {w}");
+        assert!(want || s.check() == Err(OutOfRange("vector_nav.orientation")));
+    }
+    for (c, want) in [(1.0, true), (-1.0, true), (1.00001, false), (-1.00001, false)] {
+        let mut s = s0;
+        s.radio[15] = c;
+        assert_eq!(s.check().is_ok(), want, "radio {c}");
+        assert!(want || s.check() == Err(OutOfRange("radio.channel")));
+    }
+}
+
+/// Every field of `cassie_out_t` set to its own value: it lands at DESIGN.md's byte offset
+/// (checked for every group, the last element of each array) and the payload unpacks to the
+/// same struct, so no field is packed or read at another's place.
+#[test]
+fn every_out_field_lands_at_its_design_offset_and_round_trips() {
+    let mut n = 0.0f32;
+    let mut next = || {
+        n += 1.0;
+        n
+    };
+    let mut o = CassieOut::default();
+    o.ether_cat_status.iter_mut().for_each(|x| *x = next() as i32);
+    o.ether_cat_notifications.iter_mut().for_each(|x| *x = -(next() as i32));
+    (o.task_execution_time, o.overload_counter, o.cpu_temperature) = (next(), next() as u32, next());
+    let b = &mut o.battery;
+    (b.data_good, b.state_of_charge) = (next() as u8, next());
+    b.voltage.iter_mut().for_each(|x| *x = next());
+    b.current = next();
+    b.temperature.iter_mut().for_each(|x| *x = next());
+    (o.radio.receiver_signal_good, o.radio.medulla_signal_good) = (next() as u8, next() as u8);
+    o.radio.channel.iter_mut().for_each(|x| *x = next() / 100.0);
+    let v = &mut o.vector_nav;
+    (v.data_good, v.vpe_status, v.pressure, v.temperature) = (next() as u8, next() as u16, next(), next());
+    v.magnetic_field.iter_mut().chain(&mut v.angular_velocity).chain(&mut v.linear_acceleration).for_each(|x| *x = next());
+    v.orientation.iter_mut().for_each(|x| *x = next());
+    let p = &mut o.pelvis;
+    (p.medulla_counter, p.medulla_cpu_load, p.bleeder_state) = (next() as u8, next() as u16, next() as u8);
+    (p.left_reed_switch_state, p.right_reed_switch_state, p.vtm_temperature) = (next() as u8, next() as u8, next());
+    for l in [&mut o.left_leg, &mut o.right_leg] {
+        for d in l.drives.iter_mut() {
+            d.status_word = next() as u16;
+            for f in [&mut d.position, &mut d.velocity, &mut d.torque, &mut d.drive_temperature, &mut d.dc_link_voltage] {
+                *f = next();
+            }
+            (d.torque_limit, d.gear_ratio) = (next(), next());
+        }
+        for f in [&mut l.shin_position, &mut l.shin_velocity, &mut l.tarsus_position, &mut l.tarsus_velocity, &mut l.foot_position] {
+            *f = next();
+        }
+        l.foot_velocity = next();
+        (l.medulla_counter, l.medulla_cpu_load, l.reed_switch_state) = (next() as u8, next() as u16, next() as u8);
+    }
+    o.is_calibrated = next() as u8;
+    o.messages.iter_mut().for_each(|x| *x = -(next() as i16));
+    let mut b = [0u8; OUT_LEN];
+    pack_out(&o, &mut b);
+    let f = |off: usize| f32::from_le_bytes(b[off..off + 4].try_into().unwrap());
+    let i = |off: usize| i32::from_le_bytes(b[off..off + 4].try_into().unwrap());
+    let h = |off: usize| u16::from_le_bytes(b[off..off + 2].try_into().unwrap());
+    assert_eq!((i(20), i(24 + 80)), (o.ether_cat_status[5], o.ether_cat_notifications[20]));
+    assert_eq!(
+        (f(108), u32::from_le_bytes(b[112..116].try_into().unwrap()), f(116)),
+        (o.task_execution_time, o.overload_counter, o.cpu_temperature)
+    );
+    let bt = &o.battery;
+    assert_eq!(
+        (b[120], f(121), f(125 + 44), f(173), f(177 + 12)),
+        (bt.data_good, bt.state_of_charge, bt.voltage[11], bt.current, bt.temperature[3])
+    );
+    assert_eq!((b[193], b[194], f(195 + 60)), (o.radio.receiver_signal_good, o.radio.medulla_signal_good, o.radio.channel[15]));
+    let vn = &o.vector_nav;
+    assert_eq!(
+        (b[259], h(260), f(262), f(266), f(270 + 8)),
+        (vn.data_good, vn.vpe_status, vn.pressure, vn.temperature, vn.magnetic_field[2])
+    );
+    assert_eq!((f(282 + 8), f(294 + 8), f(306 + 12)), (vn.angular_velocity[2], vn.linear_acceleration[2], vn.orientation[3]));
+    let pv = &o.pelvis;
+    assert_eq!(
+        (b[322], h(323), b[325], b[326], b[327], f(328)),
+        (
+            pv.medulla_counter,
+            pv.medulla_cpu_load,
+            pv.bleeder_state,
+            pv.left_reed_switch_state,
+            pv.right_reed_switch_state,
+            pv.vtm_temperature
+        )
+    );
+    for (base, l) in [(332, &o.left_leg), (510, &o.right_leg)] {
+        let d = &l.drives[4];
+        assert_eq!(
+            (h(base + 120), f(base + 120 + 2), f(base + 120 + 14), f(base + 120 + 18)),
+            (d.status_word, d.position, d.drive_temperature, d.dc_link_voltage)
+        );
+        assert_eq!((f(base + 150), f(base + 166), f(base + 170)), (l.shin_position, l.foot_position, l.foot_velocity));
+        assert_eq!((b[base + 174], h(base + 175), b[base + 177]), (l.medulla_counter, l.medulla_cpu_load, l.reed_switch_state));
+    }
+    assert_eq!((b[688], i16::from_le_bytes(b[689 + 6..697].try_into().unwrap())), (o.is_calibrated, o.messages[3]));
+    assert_eq!(unpack_out(&b).unwrap(), o);
+    assert_eq!(n as usize, 6 + 21 + 3 + 19 + 18 + 17 + 6 + 2 * (5 * 8 + 6 + 3) + 1 + 4, "every field got its own value");
+}
+
+/// The decoded radio and calibration flags: a NaN radio channel reads as -1 (and a NaN channel 8
+/// is safe torque off), finite channels pass unchanged; `isCalibrated` non-zero is calibrated.
+#[test]
+fn decode_radio_nan_and_calibration_flag() {
+    let mut o = standing_out();
+    o.radio.channel[3] = f32::NAN;
+    o.radio.channel[4] = 0.25;
+    o.is_calibrated = 1;
+    let s = decode(&datagram(Header::default(), &o)).unwrap();
+    assert_eq!((s.radio[3], s.radio[4], s.radio[8]), (-1.0, 0.25, 1.0));
+    assert!(s.calibrated && !s.safe_torque_off);
+    o.radio.channel[RADIO_STO_CHANNEL] = f32::NAN;
+    o.is_calibrated = 0;
+    let s = decode(&datagram(Header::default(), &o)).unwrap();
+    assert_eq!(s.radio[RADIO_STO_CHANNEL], -1.0);
+    assert!(!s.calibrated && s.safe_torque_off);
+}

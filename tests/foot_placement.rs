@@ -342,6 +342,35 @@ fn placer_holds_the_last_good_placement_and_counts() {
     }
 }
 
+/// After a fault the held placement is put on the side of the *current* stance: a bad left-stance
+/// query after a good right-stance one returns the mirrored value (-|y_des|, the swing foot to
+/// the right), and the other way round; the magnitude is the last good one.
+#[test]
+fn placer_mirrors_the_held_placement_to_the_current_stance() {
+    use mtc::foot_placement::{Placer, Status};
+    for tr in mtc::terrain::TERRAINS {
+        let t = tr.name;
+        let mut p = Placer::new(tr).unwrap();
+        let right = Query { stance: Stance::Right, y: 0.1, ydot: -0.1, time_left: 0.2, vy: 0.0 };
+        let (g, s) = p.step(&right);
+        assert_eq!(s, Status::Ok, "{t}");
+        assert!(g.y_des > 0.05, "{t}: a right-stance placement is to the left: {}", g.y_des);
+        let (h, s) = p.step(&Query { stance: Stance::Left, y: f64::NAN, ..right });
+        assert_eq!(s, Status::Held(Fault::FootPlacementInput("y")), "{t}");
+        assert_eq!(h.y_des, -g.y_des, "{t}: held on the left stance's side (mirrored)");
+        assert_eq!((h.l_pred, h.l_des), (g.l_pred, g.l_des), "{t}: the rest is held as it was");
+        let left = Query { stance: Stance::Left, y: -0.1, ydot: 0.1, time_left: 0.2, vy: 0.0 };
+        let (g, s) = p.step(&left);
+        assert_eq!(s, Status::Ok, "{t}");
+        assert!(g.y_des < -0.05, "{t}: a left-stance placement is to the right: {}", g.y_des);
+        let (h, _) = p.step(&Query { stance: Stance::Right, time_left: f64::NAN, ..left });
+        assert_eq!(h.y_des, -g.y_des, "{t}: held on the right stance's side (mirrored)");
+        let (h, _) = p.step(&Query { stance: Stance::Left, time_left: f64::NAN, ..left });
+        assert_eq!(h.y_des, g.y_des, "{t}: same stance, same side");
+        assert_eq!(p.errors, 3, "{t}");
+    }
+}
+
 /// The placer interpolates the grid gaits' placements by the commanded velocity, as the direct
 /// method does with the same weights: on a library with a velocity grid, midway between two
 /// grid speeds it differs from both ends and matches the interpolated direct placements.
@@ -400,5 +429,80 @@ fn malformed_views_and_models_give_errors_not_panics() {
         let mut mm = m.clone();
         mm.n_euler = 0;
         assert!(direct(&mm, &q).is_ok(), "{t}: zero sub-steps are taken as one");
+    }
+}
+
+/// The pieces both methods share (so the lut-vs-direct comparisons cannot see a bug in them),
+/// against DESIGN.md's formulas worked by hand: `L_des = -m H v_y + ½ m H W l tanh(l T/2)`, the
+/// line solve `y = y1 + (L_des - L1)(y2 - y1)/(L2 - L1)`, the left-stance mirror, the NaN check.
+#[test]
+fn shared_formulas_by_hand() {
+    use mtc::foot_placement::{check, l_des, mirror, solve_line};
+    let (m, h, w, t, vy) = (30.0f64, 0.9f64, 0.2, 0.4, 0.3);
+    let l = (9.81 / h).sqrt();
+    let want = -m * h * vy + 0.5 * m * h * w * l * (l * t / 2.0).tanh();
+    assert!((l_des(m, h, l, w, t, vy) - want).abs() < 1e-12);
+    assert!((l_des(m, h, l, w, t, 0.0) - 27.0 * 0.2 * l * (0.2 * l).tanh() / 2.0).abs() < 1e-12);
+    // (0.1, 2) and (0.3, 6): L = 5 at 0.1 + 3 * 0.2 / 4 = 0.25
+    assert!((solve_line(0.1, 0.3, 2.0, 6.0, 5.0).unwrap() - 0.25).abs() < 1e-15);
+    assert!((solve_line(0.3, 0.1, 6.0, 2.0, 5.0).unwrap() - 0.25).abs() < 1e-15);
+    assert_eq!(solve_line(0.1, 0.3, 2.0, 2.0, 5.0), Err(Fault::FootPlacementDegenerate));
+    assert_eq!(solve_line(0.1, 0.3, 0.0, 1e-9, 5.0), Err(Fault::FootPlacementDegenerate), "|L2 - L1| <= 1e-9");
+    assert_eq!(solve_line(0.1, 0.3, 0.0, -1e-9, 5.0), Err(Fault::FootPlacementDegenerate));
+    assert!(solve_line(0.1, 0.3, 0.0, 2e-9, 5.0).is_ok() && solve_line(0.1, 0.3, 0.0, -2e-9, 5.0).is_ok());
+    assert_eq!(solve_line(0.1, 0.3, 2.0, f64::NAN, 5.0), Err(Fault::FootPlacementDegenerate));
+    assert_eq!(solve_line(0.1, 0.3, 2.0, 6.0, f64::INFINITY), Err(Fault::FootPlacementInput("y_des")));
+    let q = Query { stance: Stance::Left, y: 0.1, ydot: -0.2, time_left: 0.3, vy: 0.4 };
+    assert_eq!(mirror(&q), (-0.1, 0.2, -0.4, -1.0));
+    assert_eq!(mirror(&Query { stance: Stance::Right, ..q }), (0.1, -0.2, 0.4, 1.0));
+    assert_eq!(check(&q), Ok(()));
+    for (k, name) in ["y", "ydot", "time_left", "vy"].into_iter().enumerate() {
+        let mut b = q;
+        *[&mut b.y, &mut b.ydot, &mut b.time_left, &mut b.vy][k] = if k % 2 == 0 { f64::NAN } else { f64::NEG_INFINITY };
+        assert_eq!(check(&b), Err(Fault::FootPlacementInput(name)));
+    }
+}
+
+/// The table's bracket takes the uniform-spacing estimate and corrects it by one node (its guard
+/// against rounding). `Lut::new` accepts any strictly increasing axis, so an axis one node off
+/// uniform exercises both corrections: values of `y²` (not reproduced by extrapolating from a
+/// wrong cell) at y = 0.6 on [0, 0.9, 1] (estimate one too high) and y = 0.4 on [0, 0.1, 1]
+/// (one too low), interpolated by hand in the right cell.
+#[test]
+fn table_bracket_corrects_an_estimate_one_node_off() {
+    use mtc::foot_placement::lut::Lut;
+    let params = [30.0, 9.81, 0.4, 0.2, 0.9, 3.3, 0.18, 0.22, 100.0, 0.02, -0.5, 0.5, 0.0, 0.0, 0.0];
+    for (ax, y, want) in [([0.0, 0.9, 1.0], 0.6, 0.6 / 0.9 * 0.81), ([0.0, 0.1, 1.0], 0.4, 0.01 + (0.3 / 0.9) * (1.0 - 0.01))] {
+        let (ydot, tl) = ([0.0, 1.0], [0.0, 1.0]);
+        // [iy][iydot][it][channel]: L1 = y², L2 = 1 + y², L⁻ = 0
+        let mut data = Vec::new();
+        for yv in ax {
+            for _ in 0..4 {
+                data.extend([yv * yv, 1.0 + yv * yv, 0.0]);
+            }
+        }
+        let t = Lut::new([&ax, &ydot, &tl], &data, &params).expect("a valid view");
+        assert_eq!(t.bytes(), 3 * 2 * 2 * 3 * 8, "3 x 2 x 2 nodes, 3 channels of f64");
+        let (v, clamped) = t.interpolate(y, 0.5, 0.5);
+        assert!((v[0] - want).abs() < 1e-12 && (v[1] - 1.0 - want).abs() < 1e-12 && !clamped, "axis {ax:?} at {y}: {v:?}, want {want}");
+    }
+}
+
+/// The placer's accessors and blend: the table of each interpolated gait (none past the used
+/// ones), and every output (`y_des`, `L_pred`, `L_des`) the weighted sum of the tables' own.
+#[test]
+fn placer_tables_and_every_output_blended() {
+    use mtc::foot_placement::Placer;
+    for tr in mtc::terrain::TERRAINS {
+        let p = Placer::new(tr).unwrap();
+        let t0 = p.table(0).expect("the representative gait's table");
+        assert_eq!(t0.params, Lut::of(&tr.gaits[tr.representative()].footplace).unwrap().params, "{}", tr.name);
+        assert!(p.table(4).is_none());
+        let q = Query { stance: Stance::Right, y: 0.08, ydot: -0.15, time_left: 0.22, vy: 0.1 };
+        let got = p.place(&q).unwrap();
+        let own = lut(t0, &q).unwrap();
+        // at the representative command the weight is all on its gait
+        assert!((got.y_des - own.y_des).abs() < 1e-12 && (got.l_pred - own.l_pred).abs() < 1e-12, "{}", tr.name);
+        assert!((got.l_des - own.l_des).abs() < 1e-12 && own.l_pred != 0.0 && own.l_des != 0.0, "{}", tr.name);
     }
 }
