@@ -49,7 +49,7 @@ estimator:
   # Estimator: vertical spring force (N) below which it leaves contact.
   contact_off_n: 50.0
   # Estimator: velocity process noise (m/s² per sqrt Hz, accelerometer).
-  accel_noise: 0.5
+  accel_noise: 0.2
   # Estimator: stance-leg kinematic velocity noise (m/s).
   kin_noise: 0.05
   # Estimator: angular-momentum Kalman filter process / measurement noise (N m s).
@@ -60,17 +60,19 @@ walk:
   # Speed command: acceleration limit of the ramps (m/s²), x and y.
   accel_limit: [0.5, 0.3]
   # Walk/march: motor PD stiffness on the output-space IK targets (N m/rad), per leg motor.
-  kp: [800.0, 300.0, 800.0, 800.0, 30.0]
+  kp: [800.0, 300.0, 800.0, 500.0, 30.0]
   # Walk/march: motor damping (N m s/rad) toward the IK velocity of the references.
   kd: [15.0, 8.0, 16.0, 16.0, 1.0]
   # Walk/march: scale of each output's gait reference (order mtc::robot::OUTPUTS).
   output_scale: [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.3, 1.0]
-  # Walk/march: offset of each output's reference (rad, m): torso pitch and r_c held at the stand's.
-  output_offset: [0.0425, 0.0, 0.0, 0.0, 0.87, 0.0, 0.0, 0.0, 0.0]
-  # Walk/march: weight of each output's error in the IK targets (1: full correction).
-  output_gain: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  # Walk/march: offset of each output's reference (rad, m): torso pitch and r_c held at the stand's,
+  # the swing foot placed 3 cm ahead (p_st_sw_x; the bent-knee march drifts forward without it).
+  output_offset: [0.0425, 0.0, 0.0, 0.0, 0.87, 0.03, 0.0, 0.0, 0.0]
+  # Walk/march: weight of each output's error in the IK targets (1: full correction; torso roll
+  # and r_c softened: full r_c correction after touchdown bounces the robot off the ground).
+  output_gain: [1.0, 0.5, 1.0, 1.0, 0.3, 1.0, 1.0, 1.0, 1.0]
   # Walk/march: swing-foot height offset reached at the end of the step (m; < 0 reaches for the ground).
-  swing_z_end: -0.02
+  swing_z_end: -0.025
   # Walk/march: weight shift before the first step `[fraction of the half stance width, s]`.
   shift: [0.5, 1.5]
   # Walk/march: largest IK correction per motor (rad).
@@ -84,7 +86,7 @@ walk:
   # Walk: phase at which an impact is forced (time-out).
   phase_timeout: 1.2
   # Walk: sagittal foot-placement gain on the CoM speed error (m per m/s; Raibert/ALIP).
-  alip_gain: 0.3
+  alip_gain: 0.6
 radio:
   # Radio: |channel| below this reads as 0 (no override).
   deadband: 0.05
