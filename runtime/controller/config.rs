@@ -161,7 +161,7 @@ config! {
     /// Estimator: vertical spring force (N) below which it leaves contact.
     "estimator.contact_off_n" => contact_off_n: f64 = 50.0;
     /// Estimator: velocity process noise (m/s² per sqrt Hz, accelerometer).
-    "estimator.accel_noise" => accel_noise: f64 = 0.5;
+    "estimator.accel_noise" => accel_noise: f64 = 0.2;
     /// Estimator: stance-leg kinematic velocity noise (m/s).
     "estimator.kin_noise" => kin_noise: f64 = 0.05;
     /// Estimator: angular-momentum Kalman filter process / measurement noise (N m s).
@@ -171,17 +171,17 @@ config! {
     /// Speed command: acceleration limit of the ramps (m/s²), x and y.
     "walk.accel_limit" => walk_accel_limit: [f64; 2] = [0.5, 0.3];
     /// Walk/march: motor PD stiffness on the output-space IK targets (N m/rad), per leg motor.
-    "walk.kp" => walk_kp: [f64; 5] = [800.0, 300.0, 800.0, 800.0, 30.0];
+    "walk.kp" => walk_kp: [f64; 5] = [800.0, 300.0, 800.0, 500.0, 30.0];
     /// Walk/march: motor damping (N m s/rad) toward the IK velocity of the references.
     "walk.kd" => walk_kd: [f64; 5] = [15.0, 8.0, 16.0, 16.0, 1.0];
     /// Walk/march: scale of each output's gait reference (order mtc::robot::OUTPUTS).
     "walk.output_scale" => walk_output_scale: [f64; 9] = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.3, 1.0];
     /// Walk/march: offset of each output's reference (rad, m): torso pitch and r_c held at the stand's.
-    "walk.output_offset" => walk_output_offset: [f64; 9] = [0.0425, 0.0, 0.0, 0.0, 0.87, 0.0, 0.0, 0.0, 0.0];
+    "walk.output_offset" => walk_output_offset: [f64; 9] = [0.0425, 0.0, 0.0, 0.0, 0.87, 0.03, 0.0, 0.0, 0.0];
     /// Walk/march: weight of each output's error in the IK targets (1: full correction).
-    "walk.output_gain" => walk_output_gain: [f64; 9] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+    "walk.output_gain" => walk_output_gain: [f64; 9] = [1.0, 0.5, 1.0, 1.0, 0.3, 1.0, 1.0, 1.0, 1.0];
     /// Walk/march: swing-foot height offset reached at the end of the step (m; < 0 reaches for the ground).
-    "walk.swing_z_end" => walk_swing_z_end: f64 = -0.02;
+    "walk.swing_z_end" => walk_swing_z_end: f64 = -0.025;
     /// Walk/march: weight shift before the first step `[fraction of the half stance width, s]`.
     "walk.shift" => walk_shift: [f64; 2] = [0.5, 1.5];
     /// Walk/march: largest IK correction per motor (rad).
@@ -195,7 +195,7 @@ config! {
     /// Walk: phase at which an impact is forced (time-out).
     "walk.phase_timeout" => walk_phase_timeout: f64 = 1.2;
     /// Walk: sagittal foot-placement gain on the CoM speed error (m per m/s; Raibert/ALIP).
-    "walk.alip_gain" => walk_alip_gain: f64 = 0.3;
+    "walk.alip_gain" => walk_alip_gain: f64 = 0.6;
     /// Radio: |channel| below this reads as 0 (no override).
     "radio.deadband" => radio_deadband: f64 = 0.05;
     /// Radio: full stick speed (m/s), x and y.

@@ -60,16 +60,14 @@ def test_stands_3_s_without_falling_or_drifting(stand):
     print("stand 3 s: drift %.4f m, tick p99 %.0f us" % (r["drift_m"], r["tick_p99_us"]))
 
 
-@pytest.mark.xfail(reason="ctrl ad1e2b4: the estimated pelvis vx is noisy while standing (zero mean, std 0.069 m/s "
-                          "after 0.5 s, growing to +-0.1 m/s by 2-3 s; 0.031 m/s RMS at 2f3dcb7)", strict=False)
 def test_estimator_pelvis_velocity_while_standing(stand):
     e = stand["estimator_rms"]
     assert e["pelvis_vel"] < 0.05, e
 
 
-@pytest.mark.xfail(reason="on the re-optimized bent-knee gaits of issue 11 (config tuned on the old ones) the march "
-                   "drifts forward: 0.52 m in 4 s, and falls at 4.4 s of an 8 s run (0.18 m in 4 s on the old gaits)",
-                   strict=False)
+@pytest.mark.xfail(reason="re-tuned on the bent-knee gaits of issue 11 the march no longer falls (8 s, seeds 0-2, drift "
+                   "0.43 m; 4 s: drift 0.10 m) but makes 3 touchdowns, not 4, in its first 3 s: the 1.5 s weight "
+                   "shift puts the 4th at 4.018 s, and shorter shifts made the 8 s march fall", strict=False)
 def test_marches_4_s_without_falling(march):
     r = march
     assert r["mode_time_s"]["march"] > 0, "the controller never marched"
