@@ -62,7 +62,7 @@ OR IN CONNECTION WITH THE USE OR PERFORMANCE OF THIS SOFTWARE.
             <body name="left_knee" pos="0.1199999835 -3.583470198e-06 0.004500439358" quat="0.923879813 0.0003634675794 0.000149970558 -0.3826825532">
               <joint name="left_knee" type="hinge" axis="0 0 1" pos="0 0 0" range="-2.07694 0.13963" damping="1" armature="0.09344"/>
               <inertial pos="0.023 0.03207 -0.002181" mass="0.7578" fullinertia="0.001376 0.0010335 0.0021637 -0.00039744 -4.085e-05 -5.374e-05"/>
-              <body name="left_shin" pos="0.06067904129 0.04740927692 1.052126309e-07" quat="1 0 0 0">
+              <body name="left_shin" pos="0.06067904129 0.04740927692 1.05212631e-07" quat="1 0 0 0">
                 <joint name="left_shin" type="hinge" axis="0 0 1" pos="0 0 0" range="-0.34907 0.34907" damping="0.1" stiffness="1500" springref="0"/>
                 <inertial pos="0.18338 0.001169 0.0002123" mass="0.577" fullinertia="0.00035939 0.014728 0.014707 -0.00020981 2.266e-05 -1.2e-07"/>
                 <geom name="left_shin_collision" class="collision_left" type="capsule" fromto="6.975499639e-08 0.01 -0.0001751918764 0.4399999302 0.01 0.0001751918764" size="0.04"/>
@@ -112,7 +112,7 @@ OR IN CONNECTION WITH THE USE OR PERFORMANCE OF THIS SOFTWARE.
             <body name="right_knee" pos="0.1200000165 3.583470198e-06 -0.004499557789" quat="0.923879813 0.0003634675794 0.000149970558 -0.3826825532">
               <joint name="right_knee" type="hinge" axis="0 0 1" pos="0 0 0" range="-2.07694 0.13963" damping="1" armature="0.09344"/>
               <inertial pos="0.023 0.03207 0.002181" mass="0.7578" fullinertia="0.001376 0.0010335 0.0021637 -0.00039744 4.085e-05 5.374e-05"/>
-              <body name="right_shin" pos="0.06067904129 0.04740927692 1.052126309e-07" quat="1 0 0 0">
+              <body name="right_shin" pos="0.06067904129 0.04740927692 1.05212631e-07" quat="1 0 0 0">
                 <joint name="right_shin" type="hinge" axis="0 0 1" pos="0 0 0" range="-0.34907 0.34907" damping="0.1" stiffness="1500" springref="0"/>
                 <inertial pos="0.18338 0.001169 -0.0002123" mass="0.577" fullinertia="0.00035939 0.014728 0.014707 -0.00020981 -2.266e-05 1.2e-07"/>
                 <geom name="right_shin_collision" class="collision_right" type="capsule" fromto="6.975499639e-08 0.01 -0.0001751918764 0.4399999302 0.01 0.0001751918764" size="0.04"/>

@@ -37,7 +37,7 @@ int mtc_model_D_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *s
 #define mtc_model_D_SZ_ARG 6
 #define mtc_model_D_SZ_RES 13
 #define mtc_model_D_SZ_IW 0
-#define mtc_model_D_SZ_W 4660
+#define mtc_model_D_SZ_W 4656
 int mtc_model_Cqd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_Cqd_checkout(void);
 void mtc_model_Cqd_release(int mem);
@@ -55,7 +55,7 @@ int mtc_model_Cqd_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define mtc_model_Cqd_SZ_ARG 7
 #define mtc_model_Cqd_SZ_RES 13
 #define mtc_model_Cqd_SZ_IW 4
-#define mtc_model_Cqd_SZ_W 1673
+#define mtc_model_Cqd_SZ_W 1669
 int mtc_model_G(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_G_checkout(void);
 void mtc_model_G_release(int mem);
@@ -73,7 +73,7 @@ int mtc_model_G_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *s
 #define mtc_model_G_SZ_ARG 6
 #define mtc_model_G_SZ_RES 13
 #define mtc_model_G_SZ_IW 0
-#define mtc_model_G_SZ_W 1663
+#define mtc_model_G_SZ_W 1659
 int mtc_model_com(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_com_checkout(void);
 void mtc_model_com_release(int mem);
@@ -91,7 +91,7 @@ int mtc_model_com_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define mtc_model_com_SZ_ARG 6
 #define mtc_model_com_SZ_RES 13
 #define mtc_model_com_SZ_IW 0
-#define mtc_model_com_SZ_W 1534
+#define mtc_model_com_SZ_W 1530
 int mtc_model_com_vel(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_com_vel_checkout(void);
 void mtc_model_com_vel_release(int mem);
@@ -109,7 +109,7 @@ int mtc_model_com_vel_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define mtc_model_com_vel_SZ_ARG 7
 #define mtc_model_com_vel_SZ_RES 13
 #define mtc_model_com_vel_SZ_IW 4
-#define mtc_model_com_vel_SZ_W 1676
+#define mtc_model_com_vel_SZ_W 1672
 int mtc_model_feet(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_feet_checkout(void);
 void mtc_model_feet_release(int mem);
@@ -127,7 +127,7 @@ int mtc_model_feet_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define mtc_model_feet_SZ_ARG 6
 #define mtc_model_feet_SZ_RES 13
 #define mtc_model_feet_SZ_IW 0
-#define mtc_model_feet_SZ_W 1534
+#define mtc_model_feet_SZ_W 1530
 int mtc_model_springs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_springs_checkout(void);
 void mtc_model_springs_release(int mem);
@@ -145,7 +145,7 @@ int mtc_model_springs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define mtc_model_springs_SZ_ARG 7
 #define mtc_model_springs_SZ_RES 15
 #define mtc_model_springs_SZ_IW 21
-#define mtc_model_springs_SZ_W 1714
+#define mtc_model_springs_SZ_W 1710
 int mtc_model_contact_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_left_checkout(void);
 void mtc_model_contact_left_release(int mem);
@@ -163,7 +163,7 @@ int mtc_model_contact_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mtc_model_contact_left_SZ_ARG 7
 #define mtc_model_contact_left_SZ_RES 14
 #define mtc_model_contact_left_SZ_IW 21
-#define mtc_model_contact_left_SZ_W 2213
+#define mtc_model_contact_left_SZ_W 2214
 int mtc_model_outputs_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_left_checkout(void);
 void mtc_model_outputs_left_release(int mem);
@@ -181,7 +181,7 @@ int mtc_model_outputs_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mtc_model_outputs_left_SZ_ARG 8
 #define mtc_model_outputs_left_SZ_RES 15
 #define mtc_model_outputs_left_SZ_IW 36
-#define mtc_model_outputs_left_SZ_W 3189
+#define mtc_model_outputs_left_SZ_W 3185
 int mtc_model_momentum_left(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_left_checkout(void);
 void mtc_model_momentum_left_release(int mem);
@@ -199,7 +199,7 @@ int mtc_model_momentum_left_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_momentum_left_SZ_ARG 7
 #define mtc_model_momentum_left_SZ_RES 13
 #define mtc_model_momentum_left_SZ_IW 4
-#define mtc_model_momentum_left_SZ_W 3679
+#define mtc_model_momentum_left_SZ_W 3675
 int mtc_model_contact_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_contact_right_checkout(void);
 void mtc_model_contact_right_release(int mem);
@@ -217,7 +217,7 @@ int mtc_model_contact_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_contact_right_SZ_ARG 7
 #define mtc_model_contact_right_SZ_RES 14
 #define mtc_model_contact_right_SZ_IW 21
-#define mtc_model_contact_right_SZ_W 2243
+#define mtc_model_contact_right_SZ_W 2239
 int mtc_model_outputs_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_outputs_right_checkout(void);
 void mtc_model_outputs_right_release(int mem);
@@ -235,7 +235,7 @@ int mtc_model_outputs_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define mtc_model_outputs_right_SZ_ARG 8
 #define mtc_model_outputs_right_SZ_RES 15
 #define mtc_model_outputs_right_SZ_IW 36
-#define mtc_model_outputs_right_SZ_W 3168
+#define mtc_model_outputs_right_SZ_W 3164
 int mtc_model_momentum_right(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_momentum_right_checkout(void);
 void mtc_model_momentum_right_release(int mem);
@@ -253,7 +253,7 @@ int mtc_model_momentum_right_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define mtc_model_momentum_right_SZ_ARG 7
 #define mtc_model_momentum_right_SZ_RES 13
 #define mtc_model_momentum_right_SZ_IW 4
-#define mtc_model_momentum_right_SZ_W 3679
+#define mtc_model_momentum_right_SZ_W 3675
 int mtc_model_all(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int mtc_model_all_checkout(void);
 void mtc_model_all_release(int mem);
@@ -271,7 +271,7 @@ int mtc_model_all_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define mtc_model_all_SZ_ARG 8
 #define mtc_model_all_SZ_RES 32
 #define mtc_model_all_SZ_IW 36
-#define mtc_model_all_SZ_W 7534
+#define mtc_model_all_SZ_W 7530
 void mtc_model_casadi_version(int* major, int* minor, int* patch);
 int mtc_model_casadi_int_size(void);
 int mtc_model_casadi_real_size(void);

@@ -8,5 +8,5 @@
 #define MTC_MODEL_SZ_ARG 8
 #define MTC_MODEL_SZ_RES 32
 #define MTC_MODEL_SZ_IW 36
-#define MTC_MODEL_SZ_W 7608
+#define MTC_MODEL_SZ_W 7604
 #endif
