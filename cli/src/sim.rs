@@ -384,17 +384,22 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
     let mut stats = String::new();
     let _ = child.wait();
     let _ = err.read_to_string(&mut stats);
-    let physics = stats
+    let stats = stats
         .lines()
         .find_map(|l| l.strip_prefix("mtc sim: stats "))
         .and_then(|j| serde_json::from_str::<serde_json::Value>(j).ok())
-        .and_then(|v| v["physics_us_per_step"].as_f64());
+        .unwrap_or_default();
+    let (physics, cpu) = (stats["physics_us_per_step"].as_f64(), stats["cpu_us_per_step"].as_f64());
     rtt.sort_by(|a, b| a.total_cmp(b));
     let sim_time = a.steps as f64 * 0.0005;
     println!("scene: {}  steps: {}  simulated: {:.2} s  wall: {:.3} s", a.scene, a.steps, sim_time, wall);
     println!("round trip (send, step, reply): median {:.1} us, p99 {:.1} us", rtt[rtt.len() / 2] * 1e6, rtt[rtt.len() * 99 / 100] * 1e6);
     if let Some(p) = physics {
         println!("simulator step incl. sensors (server side): {p:.1} us, {:.0}% of the round trip", 100.0 * p * 1e-6 / rtt[rtt.len() / 2]);
+    }
+    if let Some(c) = cpu {
+        // CPU time, not wall time: less sensitive to the other processes of a shared machine
+        println!("cpu_us_per_step (simulator process, user + system, incl. its UDP calls): {c:.1}");
     }
     let st = link.stats();
     println!(

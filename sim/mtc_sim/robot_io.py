@@ -63,43 +63,47 @@ class MotorModel:
     def __init__(self, delay_ticks: int = R.TORQUE_DELAY_TICKS, strength: float = 1.0):
         self.n = max(0, int(delay_ticks))
         self.line = np.zeros((self.n + 1, P.NUM_MOTORS))
+        self._rows = list(self.line)  # the ring's slots as views, made once
         self.k = 0
         self.strength = float(strength)
         self.reported = np.zeros(P.NUM_MOTORS)
         self.tau = np.zeros(P.NUM_MOTORS)
         self._w = np.zeros(P.NUM_MOTORS)
+        self._slow = np.zeros(P.NUM_MOTORS, bool)
         self._slope = 2 * TAU_LIMIT / NO_LOAD_SPEED
         self._two_limit = 2 * TAU_LIMIT
         self._neg_limit = -TAU_LIMIT
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
         """The torque applied this tick (a buffer reused every call)."""
-        line = self.line
-        line[self.k] = cmd
-        self.k = (self.k + 1) % line.shape[0]
+        # per tick: a handful of ufunc calls on preallocated buffers (outputs passed positionally)
+        rows = self._rows
+        np.copyto(rows[self.k], cmd)
+        k = self.k = self.k + 1 if self.k < self.n else 0  # (k + 1) mod (n + 1)
         rep, tau = self.reported, self.tau
         if sto:
-            rep[:] = 0.0
-            tau[:] = 0.0
+            rep.fill(0.0)
+            tau.fill(0.0)
             return tau
-        old = line[self.k]  # the command from n ticks ago (the oldest slot)
+        old = rows[k]  # the command from n ticks ago (the oldest slot)
         lim = self._w
-        np.abs(w, out=lim)
-        if (lim <= FULL_TORQUE_SPEED).all():  # below every knee of the curve: the static limit only
+        np.absolute(w, lim)
+        np.less_equal(lim, FULL_TORQUE_SPEED, self._slow)
+        if np.count_nonzero(self._slow) == P.NUM_MOTORS:  # below every knee of the curve: the static limit only
             np.minimum(old, TAU_LIMIT, out=rep)
             np.maximum(rep, self._neg_limit, out=rep)
         else:  # limit = clamp(2 tau_max - (2 tau_max / w0) |w|, 0, tau_max)
-            np.multiply(lim, self._slope, out=lim)
-            np.subtract(self._two_limit, lim, out=lim)
+            np.multiply(lim, self._slope, lim)
+            np.subtract(self._two_limit, lim, lim)
             np.minimum(lim, TAU_LIMIT, out=lim)
             np.maximum(lim, 0.0, out=lim)
             np.minimum(old, lim, out=rep)
-            np.negative(lim, out=lim)
+            np.negative(lim, lim)
             np.maximum(rep, lim, out=rep)
         if self.strength == 1.0:
-            tau[:] = rep
+            np.copyto(tau, rep)
         else:
-            np.multiply(rep, self.strength, out=tau)
+            np.multiply(rep, self.strength, tau)
         return tau
 
 
@@ -120,15 +124,17 @@ def butterworth2(fc: float, dt: float):
 
 class Encoders:
     """Quantized positions and filtered velocities of the 16 channels (see the module doc), in the
-    robot's convention. ``read(q_model)`` -> (positions (16,), velocities (16,)), buffers reused."""
+    robot's convention. ``read(q_model)`` -> (positions (16,), velocities (16,)), buffers reused (``p``
+    and ``v`` when given: e.g. views into a larger buffer)."""
 
-    def __init__(self, dt: float):
+    def __init__(self, dt: float, p: np.ndarray | None = None, v: np.ndarray | None = None):
         self.dt = dt
         self.res = R.RESOLUTION.copy()
         self.inv_res = 1.0 / self.res
-        self.p = np.zeros(16)
-        self.v = np.zeros(16)
+        self.p = np.zeros(16) if p is None else p
+        self.v = np.zeros(16) if v is None else v
         self.hist = np.zeros((FIR_TAPS, 16))  # ring of quantized positions, newest at index t % 9
+        self._hist_rows = list(self.hist)
         self.t = 0
         h = fir_taps(dt)
         b0, b1, b2, a1, a2 = butterworth2(IIR_CUTOFF_HZ, dt)
@@ -139,31 +145,39 @@ class Encoders:
         taps = np.stack([h, c])  # (2, 9): drive FIR, joint IIR's position part
         # column j of W[t % 9]: the weights of the sample in ring slot j
         self.W = np.array([taps[:, (n - np.arange(FIR_TAPS)) % FIR_TAPS] for n in range(FIR_TAPS)])
+        self._W_rows = list(self.W)
         self._m = np.zeros((2, 16))
+        self._m_flat = self._m.reshape(32)
+        self._v_pick = np.r_[0:10, 16 + 10:32]  # v = FIR of the 10 drives, IIR position part of the 6 joints
         self.y = np.zeros((2, 6))  # the joint channels' last two outputs, ring (newest at t % 2)
+        self._y_rows = list(self.y)
         self.ay = np.array([[-a1, -a2], [-a2, -a1]])  # weights of ring slots (0, 1) when the newest is slot 0 / 1
+        self._ay_rows = list(self.ay)
+        self._ay_y = np.zeros(6)
+        self._yv = self.v[10:]
         self._first = True
 
     def read(self, q_model: np.ndarray):
         p, v = self.p, self.v
-        wire.to_wire(q_model, q_out=p)
-        p *= self.inv_res
-        np.rint(p, out=p)
-        p *= self.res
+        np.multiply(q_model, wire.SIGN, p)  # wire.to_wire: sign * q + offset
+        np.add(p, wire.OFFSET, p)
+        np.multiply(p, self.inv_res, p)
+        np.rint(p, p)
+        np.multiply(p, self.res, p)
         if self._first:  # at rest before the first sample
             self.hist[:] = p
             self._first = False
         t = self.t = self.t + 1
         j = t % FIR_TAPS
-        self.hist[j] = p
+        np.copyto(self._hist_rows[j], p)
         m = self._m
-        np.dot(self.W[j], self.hist, out=m)  # (2, 16): FIR on every channel, IIR taps on every channel
-        v[:10] = m[0, :10]
-        v[10:] = m[1, 10:]
+        np.dot(self._W_rows[j], self.hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
+        self._m_flat.take(self._v_pick, out=v)  # v[:10] = m[0, :10], v[10:] = m[1, 10:]
         k = t & 1
-        yv = v[10:]
-        yv += self.ay[1 - k] @ self.y  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
-        self.y[k] = yv
+        yv = self._yv
+        np.matmul(self._ay_rows[1 - k], self.y, self._ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
+        np.add(yv, self._ay_y, yv)
+        np.copyto(self._y_rows[k], yv)
         return p, v
 
 
@@ -187,10 +201,10 @@ class Imu:
         if self.noisy:
             n = self._n
             self.rng.standard_normal(out=n)
-            n *= self.std
-            x += n
+            np.multiply(n, self.std, n)
+            np.add(x, n, x)
         if self.biased:
-            x += self.bias
+            np.add(x, self.bias, x)
         np.minimum(x, self.sat, out=x)
         np.maximum(x, self._neg_sat, out=x)
         return raw10

@@ -17,6 +17,7 @@ import json
 import math
 import signal
 import socket
+import struct
 import sys
 import time
 
@@ -27,6 +28,8 @@ from . import robot_io as IO
 from .sim import Sim
 
 LIMITS = tuple(float(x) for x in IO.TAU_LIMIT)
+_MIN_LIMIT = min(LIMITS)
+_TORQUES = struct.Struct("<%df" % P.NUM_MOTORS)
 
 TIMEOUT_S = 0.010
 
@@ -62,30 +65,31 @@ class Server:
     def _accept(self, data: bytes, addr) -> bool:
         """Validates one datagram; updates the held command and the peer. False when dropped."""
         st = self.stats
-        cmd = P.parse_command(data)
-        if cmd is None:
+        if len(data) != P.USER_IN_DATAGRAM_LEN:
             st["bad_size"] += 1
             return False
         st["received"] += 1
         self.peer = addr
-        self.rx_seq = cmd[0]
-        tau = cmd[2:]
-        if not all(map(math.isfinite, tau)):
+        self.rx_seq = data[0]
+        tau = _TORQUES.unpack_from(data, P.HEADER_LEN + P.USER_IN_TORQUE)
+        if not math.isfinite(sum(tau)):  # float32 torques: a sum of finite ones is finite, NaN or inf is not
             st["bad_value"] += 1
             return True
         c = self.held
         c[:] = tau
-        if any(abs(x) > lim for x, lim in zip(tau, LIMITS)):
-            st["clamped"] += 1
-            np.clip(c, -IO.TAU_LIMIT, IO.TAU_LIMIT, out=c)
+        if max(tau) > _MIN_LIMIT or min(tau) < -_MIN_LIMIT:  # none above the smallest limit: none clamped
+            if any(abs(x) > lim for x, lim in zip(tau, LIMITS)):
+                st["clamped"] += 1
+                np.clip(c, -IO.TAU_LIMIT, IO.TAU_LIMIT, out=c)
         return True
 
     def _reply(self):
-        out = self.sim.out
-        out.set_header(self.seq, self.rx_seq)
+        buf = self.sim.out.buf  # the header: own sequence number, last one received
+        buf[0] = self.seq
+        buf[1] = self.rx_seq
         self.seq = (self.seq + 1) & 0xFF
         try:
-            self.sock.sendto(out.buf, self.peer)
+            self.sock.sendto(buf, self.peer)
         except OSError:
             pass
 
@@ -107,10 +111,12 @@ class Server:
             sys.stderr.write("mtc sim: serving %s on %s:%d (%s)\n" % (self.sim.o.scene, self.addr[0], self.addr[1],
                                                                      self.mode))
             sys.stderr.flush()
+            cpu0 = time.process_time()
             if self.mode == "lockstep":
                 self._lockstep()
             else:
                 self._realtime()
+            self.stats["cpu_s"] = time.process_time() - cpu0
         finally:
             # the log is written with our handlers still in place: a second SIGINT/SIGTERM while it
             # is written only sets `stop` (nothing is blocking then), it does not kill the process
@@ -121,6 +127,8 @@ class Server:
                 signal.signal(s, h)
             st = dict(self.stats)
             st["physics_us_per_step"] = 1e6 * st.pop("physics_s") / max(1, st["steps"])
+            if "cpu_s" in st:  # the process's CPU time (user + system) in the loop, per step
+                st["cpu_us_per_step"] = 1e6 * st.pop("cpu_s") / max(1, st["steps"])
             st["sim_time"] = self.sim.d.time
             sys.stderr.write("mtc sim: stats %s\n" % json.dumps(st))
             sys.stderr.flush()

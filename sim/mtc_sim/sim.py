@@ -67,7 +67,13 @@ class Sim:
         M.place(self.m, self.d, self.rob, o.clearance)
         self.dt = self.m.opt.timestep
         self.motors = IO.MotorModel(int(round(o.delay_ms * 1e-3 / self.dt)), self.perturbation.get("torque", 1.0))
-        self.enc = IO.Encoders(self.dt)
+        # the per-step packet values, float64, in one buffer: encoder positions (16) and velocities (16),
+        # drive torques (10), IMU (10); refresh_sensors writes them into the datagram in one scatter
+        self._stage = np.zeros(52)
+        self._stage32 = np.zeros(52, np.float32)
+        self._stage_bytes = self._stage32.view(np.uint8)
+        self.enc = IO.Encoders(self.dt, self._stage[0:16], self._stage[16:32])
+        self._st_tau, self._st_imu = self._stage[32:42], self._stage[42:52]
         self.rng = np.random.default_rng(o.seed + 1)
         self.imu = IO.Imu(o.noise, o.bias, self.rng)
         self.out = P.OutBuffer()
@@ -84,12 +90,14 @@ class Sim:
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
         self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
-        dr, lj = self.out.drives, self.out.leg_joints  # views into the packet, made once
-        self._v_pos, self._v_vel, self._v_tau = dr[:, :, 0], dr[:, :, 1], dr[:, :, 2]
-        self._v_jpos, self._v_jvel = lj[:, 0::2], lj[:, 1::2]
+        self._stage_to_packet = _packet_bytes(self.out)
         r = self.rob  # IMU gyro, accel, quat are contiguous in the packet (282, 294, 306 -> 282..322)
         self._imu = np.concatenate([np.arange(r.imu_gyro, r.imu_gyro + 3), np.arange(r.imu_accel, r.imu_accel + 3),
                                     np.arange(r.imu_quat, r.imu_quat + 4)])
+        d = self.d  # MjData's arrays are views on memory that lives as long as d: fetched once
+        self._qpos, self._qvel, self._qfrc, self._sensordata = d.qpos, d.qvel, d.qfrc_applied, d.sensordata
+        self._packet = np.frombuffer(self.out.buf, np.uint8)
+        self._sto_radio = self.out.radio[P.RADIO_STO_CHANNEL:P.RADIO_STO_CHANNEL + 1]
         self._push_on = False
         self.log = Log(log_path, self) if log_path else None
         self._state_k = None
@@ -121,16 +129,16 @@ class Sim:
         t = d.time
         self.cmd = wire.torque_to_model(cmd, out=self._cmd_model)
         sto = self.sto(t)
-        q16 = d.qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
-        self.applied = self.motors.apply(self.cmd, d.qvel[self._dm], sto)
-        d.qfrc_applied[self._dm] = self.applied
+        q16 = self._qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
+        self.applied = self.motors.apply(self.cmd, self._qvel[self._dm], sto)
+        self._qfrc[self._dm] = self.applied
         if self.o.pushes:
             self._pushes(t)
         if self.log is not None:
             self._state_k = (t, d.qpos.copy(), d.qvel.copy())
         mujoco.mj_step(self.m, d)  # sensors, contacts, kinematics of t_k; then integrates to t_k + dt
         self.steps += 1
-        self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if sto else 1.0
+        self._sto_radio[0] = -1.0 if sto else 1.0
         self.refresh_sensors(q16)
         if self.log is not None:
             self.log.record(self, sto)
@@ -138,16 +146,32 @@ class Sim:
     def refresh_sensors(self, q16):
         """Writes encoders, drive torques and the IMU into the packet (q16: model positions of the 16
         encoder channels; the IMU from MuJoCo's sensordata)."""
-        out = self.out
-        p, v = self.enc.read(q16)
-        self._v_pos[...] = p[:10].reshape(2, 5)
-        self._v_vel[...] = v[:10].reshape(2, 5)
-        self._v_tau[...] = wire.torque_to_wire(self.motors.reported).reshape(2, 5)
-        self._v_jpos[...] = p[10:].reshape(2, 3)
-        self._v_jvel[...] = v[10:].reshape(2, 3)
-        out.imu[:] = self.imu.read(self.d.sensordata[self._imu])
+        self.enc.read(q16)  # into stage[0:32]
+        wire.torque_to_wire(self.motors.reported, out=self._st_tau)
+        imu = self._st_imu
+        np.copyto(imu, self._sensordata[self._imu])
+        self.imu.read(imu)
+        np.copyto(self._stage32, self._stage)  # float64 -> float32 as the packet's fields take them
+        self._packet[self._stage_to_packet] = self._stage_bytes
 
     def close(self):
         if self.log is not None:
             self.log.save()
             self.log = None
+
+
+def _packet_bytes(out: P.OutBuffer) -> np.ndarray:
+    """Byte offsets in ``out.buf`` of the staged float32 values (Sim._stage's order: encoder positions,
+    velocities, drive torques, IMU), four per value: the stage's bytes scatter into the datagram in one go.
+    The offsets are those of OutBuffer's views (the layout from the JSON)."""
+    base = np.frombuffer(out.buf, np.uint8).ctypes.data
+
+    def offsets(view):  # byte offset of each element of a float32 view of out.buf
+        return (view.ctypes.data - base) + (np.indices(view.shape) * np.array(view.strides).reshape(
+            (-1,) + (1,) * view.ndim)).sum(axis=0).ravel()
+
+    dr, lj = out.drives, out.leg_joints
+    f = np.concatenate([offsets(dr[:, :, 0]), offsets(lj[:, 0::2]), offsets(dr[:, :, 1]), offsets(lj[:, 1::2]),
+                        offsets(dr[:, :, 2]), offsets(out.imu)])
+    assert f.size == 52 and np.unique(f).size == 52
+    return (f[:, None] + np.arange(4)).ravel()

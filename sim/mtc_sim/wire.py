@@ -40,12 +40,12 @@ TORQUE_SIGN = SIGN[:10].copy()
 
 def torque_to_model(tau_wire, out=None):
     """Commanded torques from the wire (robot convention) -> the model's (SDF) joints (sign ±1)."""
-    return np.multiply(tau_wire, TORQUE_SIGN, out=out)
+    return np.multiply(tau_wire, TORQUE_SIGN, out)
 
 
 def torque_to_wire(tau_model, out=None):
     """Model (SDF) joint torques -> the wire's convention (what the drives report)."""
-    return np.multiply(tau_model, TORQUE_SIGN, out=out)
+    return np.multiply(tau_model, TORQUE_SIGN, out)
 
 
 def to_model(q_wire, v_wire=None):
