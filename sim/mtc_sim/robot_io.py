@@ -58,13 +58,15 @@ def speed_limit(w: np.ndarray) -> np.ndarray:
 
 class MotorModel:
     """Delay line, torque limits, safe torque off, strength. ``apply(cmd, w, sto)`` -> applied torque (10,);
-    ``reported`` holds what the drives report (before the strength scale)."""
+    ``reported`` holds what the drives report (before the strength scale). A caller may instead write the
+    command into ``slot`` (the delay line's next slot, a view) and call ``tick(w, sto)``."""
 
     def __init__(self, delay_ticks: int = R.TORQUE_DELAY_TICKS, strength: float = 1.0):
         self.n = max(0, int(delay_ticks))
         self.line = np.zeros((self.n + 1, P.NUM_MOTORS))
         self._rows = list(self.line)  # the ring's slots as views, made once
         self.k = 0
+        self.slot = self._rows[0]
         self.strength = float(strength)
         self.reported = np.zeros(P.NUM_MOTORS)
         self.tau = np.zeros(P.NUM_MOTORS)
@@ -76,16 +78,20 @@ class MotorModel:
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
         """The torque applied this tick (a buffer reused every call)."""
-        # per tick: a handful of ufunc calls on preallocated buffers (outputs passed positionally)
-        rows = self._rows
-        np.copyto(rows[self.k], cmd)
+        np.copyto(self.slot, cmd)
+        return self.tick(w, sto)
+
+    def tick(self, w: np.ndarray, sto: bool) -> np.ndarray:
+        """:meth:`apply` with the command already in ``slot``. Returns ``tau``, or ``reported`` itself when
+        the strength is 1 (the same numbers); the caller must not write into it."""
+        # per tick a handful of ufunc calls on preallocated buffers (outputs passed positionally)
         k = self.k = self.k + 1 if self.k < self.n else 0  # (k + 1) mod (n + 1)
+        old = self.slot = self._rows[k]  # the command from n ticks ago (the oldest slot), overwritten next tick
         rep, tau = self.reported, self.tau
         if sto:
             rep.fill(0.0)
             tau.fill(0.0)
             return tau
-        old = rows[k]  # the command from n ticks ago (the oldest slot)
         lim = self._w
         np.absolute(w, lim)
         np.less_equal(lim, FULL_TORQUE_SPEED, self._slow)
@@ -101,9 +107,8 @@ class MotorModel:
             np.negative(lim, lim)
             np.maximum(rep, lim, out=rep)
         if self.strength == 1.0:
-            np.copyto(tau, rep)
-        else:
-            np.multiply(rep, self.strength, tau)
+            return rep
+        np.multiply(rep, self.strength, tau)
         return tau
 
 
@@ -197,7 +202,11 @@ class Imu:
 
     def read(self, raw10: np.ndarray) -> np.ndarray:
         """raw10 (a fresh array: modified in place) -> the 10 packet values."""
-        x = raw10[:6]
+        self.read6(raw10[:6])
+        return raw10
+
+    def read6(self, x: np.ndarray):
+        """Gyro and accelerometer (6,): noise, bias and saturation, in place."""
         if self.noisy:
             n = self._n
             self.rng.standard_normal(out=n)
@@ -207,7 +216,6 @@ class Imu:
             np.add(x, self.bias, x)
         np.minimum(x, self.sat, out=x)
         np.maximum(x, self._neg_sat, out=x)
-        return raw10
 
 
 def fill_static(out: P.OutBuffer):

@@ -68,7 +68,7 @@ class Sim:
         self.dt = self.m.opt.timestep
         self.motors = IO.MotorModel(int(round(o.delay_ms * 1e-3 / self.dt)), self.perturbation.get("torque", 1.0))
         # the per-step packet values, float64, in one buffer: encoder positions (16) and velocities (16),
-        # drive torques (10), IMU (10); refresh_sensors writes them into the datagram in one scatter
+        # drive torques (10), IMU (10: see _imu_stage); refresh_sensors writes them into the datagram in one scatter
         self._stage = np.zeros(52)
         self._stage32 = np.zeros(52, np.float32)
         self._stage_bytes = self._stage32.view(np.uint8)
@@ -84,18 +84,17 @@ class Sim:
             self.out.radio[int(ch)] = v
         self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if self.sto(0.0) else 1.0
         self.applied = np.zeros(P.NUM_MOTORS)
-        self.cmd = np.zeros(P.NUM_MOTORS)  # the received command in the model's joints
-        self._cmd_model = np.zeros(P.NUM_MOTORS)
+        self.cmd = self.motors.slot  # the received command in the model's joints (the delay line holds it)
         self.steps = 0
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
         self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
-        self._stage_to_packet = _packet_bytes(self.out)
-        r = self.rob  # IMU gyro, accel, quat are contiguous in the packet (282, 294, 306 -> 282..322)
-        self._imu = np.concatenate([np.arange(r.imu_gyro, r.imu_gyro + 3), np.arange(r.imu_accel, r.imu_accel + 3),
-                                    np.arange(r.imu_quat, r.imu_quat + 4)])
         d = self.d  # MjData's arrays are views on memory that lives as long as d: fetched once
-        self._qpos, self._qvel, self._qfrc, self._sensordata = d.qpos, d.qvel, d.qfrc_applied, d.sensordata
+        self._qpos, self._qvel, self._qfrc = d.qpos, d.qvel, d.qfrc_applied
+        self._imu_src, imu_order = _imu_stage(self.rob, d.sensordata)
+        self._stage_to_packet = _packet_bytes(self.out, imu_order)
+        g = 4 if imu_order[0] == "quat" else 0
+        self._imu_x = self._st_imu[g:g + 6]  # gyro (3) then accel (3)
         self._packet = np.frombuffer(self.out.buf, np.uint8)
         self._sto_radio = self.out.radio[P.RADIO_STO_CHANNEL:P.RADIO_STO_CHANNEL + 1]
         self._push_on = False
@@ -127,10 +126,11 @@ class Sim:
         the wire (the robot's joint convention; converted to the model's joints here)."""
         d = self.d
         t = d.time
-        self.cmd = wire.torque_to_model(cmd, out=self._cmd_model)
-        sto = self.sto(t)
+        mm = self.motors
+        self.cmd = wire.torque_to_model(cmd, out=mm.slot)  # into the delay line
+        sto = self._sto_const if self._sto_const is not None else self.sto(t)
         q16 = self._qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
-        self.applied = self.motors.apply(self.cmd, self._qvel[self._dm], sto)
+        self.applied = mm.tick(self._qvel[self._dm], sto)
         self._qfrc[self._dm] = self.applied
         if self.o.pushes:
             self._pushes(t)
@@ -148,9 +148,12 @@ class Sim:
         encoder channels; the IMU from MuJoCo's sensordata)."""
         self.enc.read(q16)  # into stage[0:32]
         wire.torque_to_wire(self.motors.reported, out=self._st_tau)
-        imu = self._st_imu
-        np.copyto(imu, self._sensordata[self._imu])
-        self.imu.read(imu)
+        src = self._imu_src
+        if isinstance(src, tuple):  # sensordata, indices of gyro, accel, quat
+            np.take(src[0], src[1], out=self._st_imu)
+        else:  # a view of sensordata's IMU block
+            np.copyto(self._st_imu, src)
+        self.imu.read6(self._imu_x)
         np.copyto(self._stage32, self._stage)  # float64 -> float32 as the packet's fields take them
         self._packet[self._stage_to_packet] = self._stage_bytes
 
@@ -160,10 +163,23 @@ class Sim:
             self.log = None
 
 
-def _packet_bytes(out: P.OutBuffer) -> np.ndarray:
+def _imu_stage(rob, sensordata):
+    """Where the stage's 10 IMU values come from: a view of sensordata when MuJoCo keeps the quaternion,
+    gyro and accelerometer in one block with gyro and accelerometer adjacent (one copy per step), else
+    (sensordata, indices of gyro, accel, quat). And the stage's order of the three."""
+    q, g, a = rob.imu_quat, rob.imu_gyro, rob.imu_accel
+    if a == g + 3 and q == g - 4:
+        return sensordata[q:q + 10], ["quat", "gyro", "accel"]
+    if a == g + 3 and q == a + 3:
+        return sensordata[g:g + 10], ["gyro", "accel", "quat"]
+    idx = np.concatenate([np.arange(g, g + 3), np.arange(a, a + 3), np.arange(q, q + 4)])
+    return (sensordata, idx), ["gyro", "accel", "quat"]
+
+
+def _packet_bytes(out: P.OutBuffer, imu_order) -> np.ndarray:
     """Byte offsets in ``out.buf`` of the staged float32 values (Sim._stage's order: encoder positions,
-    velocities, drive torques, IMU), four per value: the stage's bytes scatter into the datagram in one go.
-    The offsets are those of OutBuffer's views (the layout from the JSON)."""
+    velocities, drive torques, IMU in ``imu_order``), four per value: the stage's bytes scatter into the
+    datagram in one go. The offsets are those of OutBuffer's views (the layout from the JSON)."""
     base = np.frombuffer(out.buf, np.uint8).ctypes.data
 
     def offsets(view):  # byte offset of each element of a float32 view of out.buf
@@ -171,7 +187,8 @@ def _packet_bytes(out: P.OutBuffer) -> np.ndarray:
             (-1,) + (1,) * view.ndim)).sum(axis=0).ravel()
 
     dr, lj = out.drives, out.leg_joints
+    imu = {"gyro": out.gyro, "accel": out.accel, "quat": out.quat}
     f = np.concatenate([offsets(dr[:, :, 0]), offsets(lj[:, 0::2]), offsets(dr[:, :, 1]), offsets(lj[:, 1::2]),
-                        offsets(dr[:, :, 2]), offsets(out.imu)])
+                        offsets(dr[:, :, 2])] + [offsets(imu[k]) for k in imu_order])
     assert f.size == 52 and np.unique(f).size == 52
     return (f[:, None] + np.arange(4)).ravel()
