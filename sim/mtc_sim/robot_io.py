@@ -49,6 +49,7 @@ STATUS_OPERATION_ENABLED = 0x0637
 FIR_TAPS = 9
 IIR_CUTOFF_HZ = 100.0
 BIAS_STD = {"gyro": 0.002, "accel": 0.05}  # per unit of --bias (the simulator's choice)
+NOISE_BATCH = 256  # IMU noise drawn for this many ticks at a time (the same numbers as one draw per tick)
 
 
 def speed_limit(w: np.ndarray) -> np.ndarray:
@@ -152,8 +153,8 @@ class Encoders:
         self.W = np.array([taps[:, (n - np.arange(FIR_TAPS)) % FIR_TAPS] for n in range(FIR_TAPS)])
         self._W_rows = list(self.W)
         self._m = np.zeros((2, 16))
-        self._m_flat = self._m.reshape(32)
-        self._v_pick = np.r_[0:10, 16 + 10:32]  # v = FIR of the 10 drives, IIR position part of the 6 joints
+        self._m_drv, self._m_jnt = self._m[0, :10], self._m[1, 10:]
+        self._v_drv = self.v[:10]
         self.y = np.zeros((2, 6))  # the joint channels' last two outputs, ring (newest at t % 2)
         self._y_rows = list(self.y)
         self.ay = np.array([[-a1, -a2], [-a2, -a1]])  # weights of ring slots (0, 1) when the newest is slot 0 / 1
@@ -177,11 +178,11 @@ class Encoders:
         np.copyto(self._hist_rows[j], p)
         m = self._m
         np.dot(self._W_rows[j], self.hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
-        self._m_flat.take(self._v_pick, out=v)  # v[:10] = m[0, :10], v[10:] = m[1, 10:]
+        np.copyto(self._v_drv, self._m_drv)  # v[:10] = m[0, :10]: the drives' FIR
         k = t & 1
         yv = self._yv
         np.matmul(self._ay_rows[1 - k], self.y, self._ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
-        np.add(yv, self._ay_y, yv)
+        np.add(self._m_jnt, self._ay_y, yv)  # v[10:] = m[1, 10:] + ...: the joints' IIR
         np.copyto(self._y_rows[k], yv)
         return p, v
 
@@ -198,7 +199,11 @@ class Imu:
         self.rng = rng
         self.noisy = noise > 0
         self.biased = bias > 0
-        self._n = np.zeros(6)
+        # the noise of NOISE_BATCH ticks drawn and scaled at once: the same numbers, in the same order, as one
+        # standard_normal(6) per tick (the generator fills an array draw by draw; only the IMU draws from it)
+        self._noise = np.zeros((NOISE_BATCH, 6))
+        self._noise_rows = list(self._noise)
+        self._i = NOISE_BATCH
 
     def read(self, raw10: np.ndarray) -> np.ndarray:
         """raw10 (a fresh array: modified in place) -> the 10 packet values."""
@@ -208,10 +213,12 @@ class Imu:
     def read6(self, x: np.ndarray):
         """Gyro and accelerometer (6,): noise, bias and saturation, in place."""
         if self.noisy:
-            n = self._n
-            self.rng.standard_normal(out=n)
-            np.multiply(n, self.std, n)
-            np.add(x, n, x)
+            if self._i == NOISE_BATCH:
+                self.rng.standard_normal(out=self._noise)
+                np.multiply(self._noise, self.std, self._noise)
+                self._i = 0
+            np.add(x, self._noise_rows[self._i], x)
+            self._i += 1
         if self.biased:
             np.add(x, self.bias, x)
         np.minimum(x, self.sat, out=x)
