@@ -45,6 +45,7 @@ GEAR = R.GEAR
 TAU_LIMIT = R.TAU_LIMIT
 NO_LOAD_SPEED = R.NO_LOAD_SPEED
 FULL_TORQUE_SPEED = NO_LOAD_SPEED / 2  # joint rad/s up to which the full torque is available
+_ALL_TRUE = np.ones(len(NO_LOAD_SPEED), bool).tobytes()  # a bool array of the 10 motors, all True, as bytes
 STATUS_OPERATION_ENABLED = 0x0637
 FIR_TAPS = 9
 IIR_CUTOFF_HZ = 100.0
@@ -79,7 +80,7 @@ class MotorModel:
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
         """The torque applied this tick (a buffer reused every call)."""
-        np.copyto(self.slot, cmd)
+        self.slot[...] = cmd
         return self.tick(w, sto)
 
     def tick(self, w: np.ndarray, sto: bool) -> np.ndarray:
@@ -96,7 +97,7 @@ class MotorModel:
         lim = self._w
         np.absolute(w, lim)
         np.less_equal(lim, FULL_TORQUE_SPEED, self._slow)
-        if np.count_nonzero(self._slow) == P.NUM_MOTORS:  # below every knee of the curve: the static limit only
+        if self._slow.tobytes() == _ALL_TRUE:  # below every knee of the curve: the static limit only
             np.minimum(old, TAU_LIMIT, out=rep)
             np.maximum(rep, self._neg_limit, out=rep)
         else:  # limit = clamp(2 tau_max - (2 tau_max / w0) |w|, 0, tau_max)
@@ -175,15 +176,15 @@ class Encoders:
             self._first = False
         t = self.t = self.t + 1
         j = t % FIR_TAPS
-        np.copyto(self._hist_rows[j], p)
+        self._hist_rows[j][...] = p
         m = self._m
-        np.dot(self._W_rows[j], self.hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
-        np.copyto(self._v_drv, self._m_drv)  # v[:10] = m[0, :10]: the drives' FIR
+        self._W_rows[j].dot(self.hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
+        self._v_drv[...] = self._m_drv  # v[:10] = m[0, :10]: the drives' FIR
         k = t & 1
         yv = self._yv
         np.matmul(self._ay_rows[1 - k], self.y, self._ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
         np.add(self._m_jnt, self._ay_y, yv)  # v[10:] = m[1, 10:] + ...: the joints' IIR
-        np.copyto(self._y_rows[k], yv)
+        self._y_rows[k][...] = yv
         return p, v
 
 

@@ -92,6 +92,7 @@ class Sim:
         d = self.d  # MjData's arrays are views on memory that lives as long as d: fetched once
         self._qpos, self._qvel, self._qfrc = d.qpos, d.qvel, d.qfrc_applied
         self._imu_src, imu_order = _imu_stage(self.rob, d.sensordata)
+        self._imu_block = not isinstance(self._imu_src, tuple)
         self._stage_to_packet = _packet_bytes(self.out, imu_order)
         g = 4 if imu_order[0] == "quat" else 0
         self._imu_x = self._st_imu[g:g + 6]  # gyro (3) then accel (3)
@@ -127,7 +128,7 @@ class Sim:
         d = self.d
         t = d.time
         mm = self.motors
-        self.cmd = wire.torque_to_model(cmd, out=mm.slot)  # into the delay line
+        self.cmd = np.multiply(cmd, wire.TORQUE_SIGN, mm.slot)  # wire.torque_to_model, into the delay line
         sto = self._sto_const if self._sto_const is not None else self.sto(t)
         q16 = self._qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
         self.applied = mm.tick(self._qvel[self._dm], sto)
@@ -149,12 +150,12 @@ class Sim:
         self.enc.read(q16)  # into stage[0:32]
         wire.torque_to_wire(self.motors.reported, out=self._st_tau)
         src = self._imu_src
-        if isinstance(src, tuple):  # sensordata, indices of gyro, accel, quat
-            np.take(src[0], src[1], out=self._st_imu)
-        else:  # a view of sensordata's IMU block
-            np.copyto(self._st_imu, src)
+        if self._imu_block:  # a view of sensordata's IMU block
+            self._st_imu[...] = src
+        else:  # sensordata, indices of gyro, accel, quat
+            src[0].take(src[1], out=self._st_imu)
         self.imu.read6(self._imu_x)
-        np.copyto(self._stage32, self._stage)  # float64 -> float32 as the packet's fields take them
+        self._stage32[...] = self._stage  # float64 -> float32 as the packet's fields take them
         self._packet[self._stage_to_packet] = self._stage_bytes
 
     def close(self):
