@@ -389,13 +389,18 @@ fn bench_once(a: &BenchArgs) -> Result<f64> {
         .find_map(|l| l.strip_prefix("mtc sim: stats "))
         .and_then(|j| serde_json::from_str::<serde_json::Value>(j).ok())
         .unwrap_or_default();
-    let (physics, cpu) = (stats["physics_us_per_step"].as_f64(), stats["cpu_us_per_step"].as_f64());
+    let (physics, cpu, mj) =
+        (stats["physics_us_per_step"].as_f64(), stats["cpu_us_per_step"].as_f64(), stats["mj_step_us_per_step"].as_f64());
     rtt.sort_by(|a, b| a.total_cmp(b));
     let sim_time = a.steps as f64 * 0.0005;
     println!("scene: {}  steps: {}  simulated: {:.2} s  wall: {:.3} s", a.scene, a.steps, sim_time, wall);
     println!("round trip (send, step, reply): median {:.1} us, p99 {:.1} us", rtt[rtt.len() / 2] * 1e6, rtt[rtt.len() * 99 / 100] * 1e6);
     if let Some(p) = physics {
         println!("simulator step incl. sensors (server side): {p:.1} us, {:.0}% of the round trip", 100.0 * p * 1e-6 / rtt[rtt.len() / 2]);
+    }
+    if let (Some(p), Some(m)) = (physics, mj) {
+        // a ratio of two times measured in the same run: less sensitive to the machine's load than either
+        println!("of which mj_step {m:.1} us; step / mj_step: {:.2} (the motor, encoder and IMU models: {:.1} us)", p / m, p - m);
     }
     if let Some(c) = cpu {
         // CPU time, not wall time: less sensitive to the other processes of a shared machine

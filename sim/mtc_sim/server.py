@@ -127,6 +127,7 @@ class Server:
                 signal.signal(s, h)
             st = dict(self.stats)
             st["physics_us_per_step"] = 1e6 * st.pop("physics_s") / max(1, st["steps"])
+            st["mj_step_us_per_step"] = 1e6 * self.sim.mj_step_s / max(1, self.sim.steps)
             if "cpu_s" in st:  # the process's CPU time (user + system) in the loop, per step
                 st["cpu_us_per_step"] = 1e6 * st.pop("cpu_s") / max(1, st["steps"])
             st["sim_time"] = self.sim.d.time

@@ -11,6 +11,7 @@ the first step ``Sim.out`` holds the spawn state (the standing pose).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from time import perf_counter
 
 import mujoco
 import numpy as np
@@ -86,6 +87,7 @@ class Sim:
         self.applied = np.zeros(P.NUM_MOTORS)
         self.cmd = self.motors.slot  # the received command in the model's joints (the delay line holds it)
         self.steps = 0
+        self.mj_step_s = 0.0  # wall time spent in mj_step (s), for the server's stats
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
         self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
@@ -137,7 +139,9 @@ class Sim:
             self._pushes(t)
         if self.log is not None:
             self._state_k = (t, d.qpos.copy(), d.qvel.copy())
+        t0 = perf_counter()
         mujoco.mj_step(self.m, d)  # sensors, contacts, kinematics of t_k; then integrates to t_k + dt
+        self.mj_step_s += perf_counter() - t0
         self.steps += 1
         self._sto_radio[0] = -1.0 if sto else 1.0
         self.refresh_sensors(q16)
