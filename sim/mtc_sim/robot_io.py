@@ -48,6 +48,9 @@ FULL_TORQUE_SPEED = NO_LOAD_SPEED / 2  # joint rad/s up to which the full torque
 _ALL_TRUE = np.ones(len(NO_LOAD_SPEED), bool).tobytes()  # a bool array of the 10 motors, all True, as bytes
 STATUS_OPERATION_ENABLED = 0x0637
 FIR_TAPS = 9
+# the per-tick ufuncs, one global lookup each (the tick is a few dozen calls on small preallocated arrays)
+_abs, _add, _mul, _rint, _matmul, _le = np.absolute, np.add, np.multiply, np.rint, np.matmul, np.less_equal
+_min, _max = np.minimum, np.maximum
 IIR_CUTOFF_HZ = 100.0
 BIAS_STD = {"gyro": 0.002, "accel": 0.05}  # per unit of --bias (the simulator's choice)
 NOISE_BATCH = 256  # IMU noise drawn for this many ticks at a time (the same numbers as one draw per tick)
@@ -77,6 +80,8 @@ class MotorModel:
         self._slope = 2 * TAU_LIMIT / NO_LOAD_SPEED
         self._two_limit = 2 * TAU_LIMIT
         self._neg_limit = -TAU_LIMIT
+        self._hot = (self._rows, self._w, self._slow, self.reported, self.tau, self._slope, self._two_limit,
+                     self._neg_limit)  # what tick uses, fetched in one go
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
         """The torque applied this tick (a buffer reused every call)."""
@@ -86,31 +91,29 @@ class MotorModel:
     def tick(self, w: np.ndarray, sto: bool) -> np.ndarray:
         """:meth:`apply` with the command already in ``slot``. Returns ``tau``, or ``reported`` itself when
         the strength is 1 (the same numbers); the caller must not write into it."""
-        # per tick a handful of ufunc calls on preallocated buffers (outputs passed positionally)
+        rows, lim, slow, rep, tau, slope, two_limit, neg_limit = self._hot
         k = self.k = self.k + 1 if self.k < self.n else 0  # (k + 1) mod (n + 1)
-        old = self.slot = self._rows[k]  # the command from n ticks ago (the oldest slot), overwritten next tick
-        rep, tau = self.reported, self.tau
+        old = self.slot = rows[k]  # the command from n ticks ago (the oldest slot), overwritten next tick
         if sto:
             rep.fill(0.0)
             tau.fill(0.0)
             return tau
-        lim = self._w
-        np.absolute(w, lim)
-        np.less_equal(lim, FULL_TORQUE_SPEED, self._slow)
-        if self._slow.tobytes() == _ALL_TRUE:  # below every knee of the curve: the static limit only
-            np.minimum(old, TAU_LIMIT, out=rep)
-            np.maximum(rep, self._neg_limit, out=rep)
+        _abs(w, lim)
+        _le(lim, FULL_TORQUE_SPEED, slow)
+        if slow.tobytes() == _ALL_TRUE:  # below every knee of the curve: the static limit only
+            _min(old, TAU_LIMIT, out=rep)
+            _max(rep, neg_limit, out=rep)
         else:  # limit = clamp(2 tau_max - (2 tau_max / w0) |w|, 0, tau_max)
-            np.multiply(lim, self._slope, lim)
-            np.subtract(self._two_limit, lim, lim)
-            np.minimum(lim, TAU_LIMIT, out=lim)
-            np.maximum(lim, 0.0, out=lim)
-            np.minimum(old, lim, out=rep)
+            _mul(lim, slope, lim)
+            np.subtract(two_limit, lim, lim)
+            _min(lim, TAU_LIMIT, out=lim)
+            _max(lim, 0.0, out=lim)
+            _min(old, lim, out=rep)
             np.negative(lim, lim)
-            np.maximum(rep, lim, out=rep)
+            _max(rep, lim, out=rep)
         if self.strength == 1.0:
             return rep
-        np.multiply(rep, self.strength, tau)
+        _mul(rep, self.strength, tau)
         return tau
 
 
@@ -163,28 +166,29 @@ class Encoders:
         self._ay_y = np.zeros(6)
         self._yv = self.v[10:]
         self._first = True
+        self._hot = (self.p, self.v, self.inv_res, self.res, self.hist, self._hist_rows, self._W_rows, self._m,
+                     self._v_drv, self._m_drv, self.y, self._y_rows, self._ay_rows, self._ay_y, self._yv,
+                     self._m_jnt)  # what read uses, fetched in one go
 
     def read(self, q_model: np.ndarray):
-        p, v = self.p, self.v
-        np.multiply(q_model, wire.SIGN, p)  # wire.to_wire: sign * q + offset
-        np.add(p, wire.OFFSET, p)
-        np.multiply(p, self.inv_res, p)
-        np.rint(p, p)
-        np.multiply(p, self.res, p)
+        p, v, inv_res, res, hist, hist_rows, W_rows, m, v_drv, m_drv, y, y_rows, ay_rows, ay_y, yv, m_jnt = self._hot
+        _mul(q_model, wire.SIGN, p)  # wire.to_wire: sign * q + offset
+        _add(p, wire.OFFSET, p)
+        _mul(p, inv_res, p)
+        _rint(p, p)
+        _mul(p, res, p)
         if self._first:  # at rest before the first sample
-            self.hist[:] = p
+            hist[:] = p
             self._first = False
         t = self.t = self.t + 1
         j = t % FIR_TAPS
-        self._hist_rows[j][...] = p
-        m = self._m
-        self._W_rows[j].dot(self.hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
-        self._v_drv[...] = self._m_drv  # v[:10] = m[0, :10]: the drives' FIR
+        hist_rows[j][...] = p
+        W_rows[j].dot(hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
+        v_drv[...] = m_drv  # v[:10] = m[0, :10]: the drives' FIR
         k = t & 1
-        yv = self._yv
-        np.matmul(self._ay_rows[1 - k], self.y, self._ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
-        np.add(self._m_jnt, self._ay_y, yv)  # v[10:] = m[1, 10:] + ...: the joints' IIR
-        self._y_rows[k][...] = yv
+        _matmul(ay_rows[1 - k], y, ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
+        _add(m_jnt, ay_y, yv)  # v[10:] = m[1, 10:] + ...: the joints' IIR
+        y_rows[k][...] = yv
         return p, v
 
 
@@ -214,16 +218,17 @@ class Imu:
     def read6(self, x: np.ndarray):
         """Gyro and accelerometer (6,): noise, bias and saturation, in place."""
         if self.noisy:
-            if self._i == NOISE_BATCH:
+            i = self._i
+            if i == NOISE_BATCH:
                 self.rng.standard_normal(out=self._noise)
-                np.multiply(self._noise, self.std, self._noise)
-                self._i = 0
-            np.add(x, self._noise_rows[self._i], x)
-            self._i += 1
+                _mul(self._noise, self.std, self._noise)
+                i = 0
+            _add(x, self._noise_rows[i], x)
+            self._i = i + 1
         if self.biased:
-            np.add(x, self.bias, x)
-        np.minimum(x, self.sat, out=x)
-        np.maximum(x, self._neg_sat, out=x)
+            _add(x, self.bias, x)
+        _min(x, self.sat, out=x)
+        _max(x, self._neg_sat, out=x)
 
 
 def fill_static(out: P.OutBuffer):

@@ -24,6 +24,8 @@ from . import robot_io as IO
 from . import wire
 from .log import Log
 
+_mul = np.multiply
+
 
 @dataclass
 class Push:
@@ -100,6 +102,9 @@ class Sim:
         self._imu_x = self._st_imu[g:g + 6]  # gyro (3) then accel (3)
         self._packet = np.frombuffer(self.out.buf, np.uint8)
         self._sto_radio = self.out.radio[P.RADIO_STO_CHANNEL:P.RADIO_STO_CHANNEL + 1]
+        self._hot = (self._qpos, self._qvel, self._qfrc, self._q16, self._dm)  # what step uses, fetched in one go
+        self._hot_sensors = (self._st_tau, self._st_imu, self._imu_src, self._imu_x, self._stage, self._stage32,
+                             self._packet, self._stage_to_packet, self._stage_bytes)
         self._push_on = False
         self.log = Log(log_path, self) if log_path else None
         self._state_k = None
@@ -130,11 +135,12 @@ class Sim:
         d = self.d
         t = d.time
         mm = self.motors
-        self.cmd = np.multiply(cmd, wire.TORQUE_SIGN, mm.slot)  # wire.torque_to_model, into the delay line
+        qpos, qvel, qfrc, q16i, dm = self._hot
+        self.cmd = _mul(cmd, wire.TORQUE_SIGN, mm.slot)  # wire.torque_to_model, into the delay line
         sto = self._sto_const if self._sto_const is not None else self.sto(t)
-        q16 = self._qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
-        self.applied = mm.tick(self._qvel[self._dm], sto)
-        self._qfrc[self._dm] = self.applied
+        q16 = qpos[q16i]  # the encoders see the state the torque is applied to (t_k)
+        self.applied = mm.tick(qvel[dm], sto)
+        qfrc[dm] = self.applied
         if self.o.pushes:
             self._pushes(t)
         if self.log is not None:
@@ -151,16 +157,16 @@ class Sim:
     def refresh_sensors(self, q16):
         """Writes encoders, drive torques and the IMU into the packet (q16: model positions of the 16
         encoder channels; the IMU from MuJoCo's sensordata)."""
+        st_tau, st_imu, imu_src, imu_x, stage, stage32, packet, to_packet, stage_bytes = self._hot_sensors
         self.enc.read(q16)  # into stage[0:32]
-        wire.torque_to_wire(self.motors.reported, out=self._st_tau)
-        src = self._imu_src
+        _mul(self.motors.reported, wire.TORQUE_SIGN, st_tau)  # wire.torque_to_wire
         if self._imu_block:  # a view of sensordata's IMU block
-            self._st_imu[...] = src
+            st_imu[...] = imu_src
         else:  # sensordata, indices of gyro, accel, quat
-            src[0].take(src[1], out=self._st_imu)
-        self.imu.read6(self._imu_x)
-        self._stage32[...] = self._stage  # float64 -> float32 as the packet's fields take them
-        self._packet[self._stage_to_packet] = self._stage_bytes
+            imu_src[0].take(imu_src[1], out=st_imu)
+        self.imu.read6(imu_x)
+        stage32[...] = stage  # float64 -> float32 as the packet's fields take them
+        packet[to_packet] = stage_bytes
 
     def close(self):
         if self.log is not None:
