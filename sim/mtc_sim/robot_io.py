@@ -49,7 +49,7 @@ _ALL_TRUE = np.ones(len(NO_LOAD_SPEED), bool).tobytes()  # a bool array of the 1
 STATUS_OPERATION_ENABLED = 0x0637
 FIR_TAPS = 9
 # the per-tick ufuncs, one global lookup each (the tick is a few dozen calls on small preallocated arrays)
-_abs, _add, _mul, _rint, _matmul, _le = np.absolute, np.add, np.multiply, np.rint, np.matmul, np.less_equal
+_abs, _add, _mul, _rint, _le = np.absolute, np.add, np.multiply, np.rint, np.less_equal
 _min, _max = np.minimum, np.maximum
 IIR_CUTOFF_HZ = 100.0
 BIAS_STD = {"gyro": 0.002, "accel": 0.05}  # per unit of --bias (the simulator's choice)
@@ -186,7 +186,7 @@ class Encoders:
         W_rows[j].dot(hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
         v_drv[...] = m_drv  # v[:10] = m[0, :10]: the drives' FIR
         k = t & 1
-        _matmul(ay_rows[1 - k], y, ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
+        ay_rows[1 - k].dot(y, ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
         _add(m_jnt, ay_y, yv)  # v[10:] = m[1, 10:] + ...: the joints' IIR
         y_rows[k][...] = yv
         return p, v
