@@ -215,6 +215,7 @@ def check_output(args, out, err, tmp):
     elif sub == "bench sim":
         assert _last(out, "realtime_factor") > 0
         assert "lost replies: 0" in out, out
+        assert re.search(r"step / mj_step: [\d.]+", out) and re.search(r"cpu_us_per_step .*: [\d.]+", out), out
     elif sub == "sim scenes":
         names = list(json.loads(out)) if js else [l.split()[0] for l in out.splitlines() if l and not l[0].isspace()]
         assert {"flat", "stairs-hw"} <= set(names), names

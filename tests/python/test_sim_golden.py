@@ -143,6 +143,16 @@ def test_replies_equal_the_recording_bit_for_bit(case):
     assert got[-1].hex() == want["last"]
 
 
+def test_stats_line_splits_the_step(capsys):
+    # `mtc bench sim` reads these: the step with sensors, mj_step inside it, the loop's CPU time
+    run("plain")
+    line = [l for l in capsys.readouterr().err.splitlines() if l.startswith("mtc sim: stats ")]
+    st = json.loads(line[-1][len("mtc sim: stats "):])
+    assert st["steps"] == st["received"] > 0 and st["bad_size"] > 0
+    assert 0 < st["mj_step_us_per_step"] <= st["physics_us_per_step"]  # mj_step is timed inside the step
+    assert st["cpu_us_per_step"] >= 0
+
+
 def test_the_stand_in_exercises_every_branch():
     # the recording is only worth something if the run visits the branches it claims to
     replies = run("perturbed")
