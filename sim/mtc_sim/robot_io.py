@@ -45,10 +45,15 @@ GEAR = R.GEAR
 TAU_LIMIT = R.TAU_LIMIT
 NO_LOAD_SPEED = R.NO_LOAD_SPEED
 FULL_TORQUE_SPEED = NO_LOAD_SPEED / 2  # joint rad/s up to which the full torque is available
+_ALL_TRUE = np.ones(len(NO_LOAD_SPEED), bool).tobytes()  # a bool array of the 10 motors, all True, as bytes
 STATUS_OPERATION_ENABLED = 0x0637
 FIR_TAPS = 9
+# the per-tick ufuncs, one global lookup each (the tick is a few dozen calls on small preallocated arrays)
+_abs, _add, _mul, _rint, _le = np.absolute, np.add, np.multiply, np.rint, np.less_equal
+_min, _max = np.minimum, np.maximum
 IIR_CUTOFF_HZ = 100.0
 BIAS_STD = {"gyro": 0.002, "accel": 0.05}  # per unit of --bias (the simulator's choice)
+NOISE_BATCH = 256  # IMU noise drawn for this many ticks at a time (the same numbers as one draw per tick)
 
 
 def speed_limit(w: np.ndarray) -> np.ndarray:
@@ -58,48 +63,57 @@ def speed_limit(w: np.ndarray) -> np.ndarray:
 
 class MotorModel:
     """Delay line, torque limits, safe torque off, strength. ``apply(cmd, w, sto)`` -> applied torque (10,);
-    ``reported`` holds what the drives report (before the strength scale)."""
+    ``reported`` holds what the drives report (before the strength scale). A caller may instead write the
+    command into ``slot`` (the delay line's next slot, a view) and call ``tick(w, sto)``."""
 
     def __init__(self, delay_ticks: int = R.TORQUE_DELAY_TICKS, strength: float = 1.0):
         self.n = max(0, int(delay_ticks))
         self.line = np.zeros((self.n + 1, P.NUM_MOTORS))
+        self._rows = list(self.line)  # the ring's slots as views, made once
         self.k = 0
+        self.slot = self._rows[0]
         self.strength = float(strength)
         self.reported = np.zeros(P.NUM_MOTORS)
         self.tau = np.zeros(P.NUM_MOTORS)
         self._w = np.zeros(P.NUM_MOTORS)
+        self._slow = np.zeros(P.NUM_MOTORS, bool)
         self._slope = 2 * TAU_LIMIT / NO_LOAD_SPEED
         self._two_limit = 2 * TAU_LIMIT
         self._neg_limit = -TAU_LIMIT
+        self._hot = (self._rows, self._w, self._slow, self.reported, self.tau, self._slope, self._two_limit,
+                     self._neg_limit)  # what tick uses, fetched in one go
 
     def apply(self, cmd: np.ndarray, w: np.ndarray, sto: bool) -> np.ndarray:
         """The torque applied this tick (a buffer reused every call)."""
-        line = self.line
-        line[self.k] = cmd
-        self.k = (self.k + 1) % line.shape[0]
-        rep, tau = self.reported, self.tau
+        self.slot[...] = cmd
+        return self.tick(w, sto)
+
+    def tick(self, w: np.ndarray, sto: bool) -> np.ndarray:
+        """:meth:`apply` with the command already in ``slot``. Returns ``tau``, or ``reported`` itself when
+        the strength is 1 (the same numbers); the caller must not write into it."""
+        rows, lim, slow, rep, tau, slope, two_limit, neg_limit = self._hot
+        k = self.k = self.k + 1 if self.k < self.n else 0  # (k + 1) mod (n + 1)
+        old = self.slot = rows[k]  # the command from n ticks ago (the oldest slot), overwritten next tick
         if sto:
-            rep[:] = 0.0
-            tau[:] = 0.0
+            rep.fill(0.0)
+            tau.fill(0.0)
             return tau
-        old = line[self.k]  # the command from n ticks ago (the oldest slot)
-        lim = self._w
-        np.abs(w, out=lim)
-        if (lim <= FULL_TORQUE_SPEED).all():  # below every knee of the curve: the static limit only
-            np.minimum(old, TAU_LIMIT, out=rep)
-            np.maximum(rep, self._neg_limit, out=rep)
+        _abs(w, lim)
+        _le(lim, FULL_TORQUE_SPEED, slow)
+        if slow.tobytes() == _ALL_TRUE:  # below every knee of the curve: the static limit only
+            _min(old, TAU_LIMIT, out=rep)
+            _max(rep, neg_limit, out=rep)
         else:  # limit = clamp(2 tau_max - (2 tau_max / w0) |w|, 0, tau_max)
-            np.multiply(lim, self._slope, out=lim)
-            np.subtract(self._two_limit, lim, out=lim)
-            np.minimum(lim, TAU_LIMIT, out=lim)
-            np.maximum(lim, 0.0, out=lim)
-            np.minimum(old, lim, out=rep)
-            np.negative(lim, out=lim)
-            np.maximum(rep, lim, out=rep)
+            _mul(lim, slope, lim)
+            np.subtract(two_limit, lim, lim)
+            _min(lim, TAU_LIMIT, out=lim)
+            _max(lim, 0.0, out=lim)
+            _min(old, lim, out=rep)
+            np.negative(lim, lim)
+            _max(rep, lim, out=rep)
         if self.strength == 1.0:
-            tau[:] = rep
-        else:
-            np.multiply(rep, self.strength, out=tau)
+            return rep
+        _mul(rep, self.strength, tau)
         return tau
 
 
@@ -120,15 +134,17 @@ def butterworth2(fc: float, dt: float):
 
 class Encoders:
     """Quantized positions and filtered velocities of the 16 channels (see the module doc), in the
-    robot's convention. ``read(q_model)`` -> (positions (16,), velocities (16,)), buffers reused."""
+    robot's convention. ``read(q_model)`` -> (positions (16,), velocities (16,)), buffers reused (``p``
+    and ``v`` when given: e.g. views into a larger buffer)."""
 
-    def __init__(self, dt: float):
+    def __init__(self, dt: float, p: np.ndarray | None = None, v: np.ndarray | None = None):
         self.dt = dt
         self.res = R.RESOLUTION.copy()
         self.inv_res = 1.0 / self.res
-        self.p = np.zeros(16)
-        self.v = np.zeros(16)
+        self.p = np.zeros(16) if p is None else p
+        self.v = np.zeros(16) if v is None else v
         self.hist = np.zeros((FIR_TAPS, 16))  # ring of quantized positions, newest at index t % 9
+        self._hist_rows = list(self.hist)
         self.t = 0
         h = fir_taps(dt)
         b0, b1, b2, a1, a2 = butterworth2(IIR_CUTOFF_HZ, dt)
@@ -139,31 +155,40 @@ class Encoders:
         taps = np.stack([h, c])  # (2, 9): drive FIR, joint IIR's position part
         # column j of W[t % 9]: the weights of the sample in ring slot j
         self.W = np.array([taps[:, (n - np.arange(FIR_TAPS)) % FIR_TAPS] for n in range(FIR_TAPS)])
+        self._W_rows = list(self.W)
         self._m = np.zeros((2, 16))
+        self._m_drv, self._m_jnt = self._m[0, :10], self._m[1, 10:]
+        self._v_drv = self.v[:10]
         self.y = np.zeros((2, 6))  # the joint channels' last two outputs, ring (newest at t % 2)
+        self._y_rows = list(self.y)
         self.ay = np.array([[-a1, -a2], [-a2, -a1]])  # weights of ring slots (0, 1) when the newest is slot 0 / 1
+        self._ay_rows = list(self.ay)
+        self._ay_y = np.zeros(6)
+        self._yv = self.v[10:]
         self._first = True
+        self._hot = (self.p, self.v, self.inv_res, self.res, self.hist, self._hist_rows, self._W_rows, self._m,
+                     self._v_drv, self._m_drv, self.y, self._y_rows, self._ay_rows, self._ay_y, self._yv,
+                     self._m_jnt)  # what read uses, fetched in one go
 
     def read(self, q_model: np.ndarray):
-        p, v = self.p, self.v
-        wire.to_wire(q_model, q_out=p)
-        p *= self.inv_res
-        np.rint(p, out=p)
-        p *= self.res
+        p, v, inv_res, res, hist, hist_rows, W_rows, m, v_drv, m_drv, y, y_rows, ay_rows, ay_y, yv, m_jnt = self._hot
+        _mul(q_model, wire.SIGN, p)  # wire.to_wire: sign * q + offset
+        _add(p, wire.OFFSET, p)
+        _mul(p, inv_res, p)
+        _rint(p, p)
+        _mul(p, res, p)
         if self._first:  # at rest before the first sample
-            self.hist[:] = p
+            hist[:] = p
             self._first = False
         t = self.t = self.t + 1
         j = t % FIR_TAPS
-        self.hist[j] = p
-        m = self._m
-        np.dot(self.W[j], self.hist, out=m)  # (2, 16): FIR on every channel, IIR taps on every channel
-        v[:10] = m[0, :10]
-        v[10:] = m[1, 10:]
+        hist_rows[j][...] = p
+        W_rows[j].dot(hist, m)  # (2, 16): FIR on every channel, IIR taps on every channel
+        v_drv[...] = m_drv  # v[:10] = m[0, :10]: the drives' FIR
         k = t & 1
-        yv = v[10:]
-        yv += self.ay[1 - k] @ self.y  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
-        self.y[k] = yv
+        ay_rows[1 - k].dot(y, ay_y)  # slot 1-k holds y_(k-1), slot k holds y_(k-2)
+        _add(m_jnt, ay_y, yv)  # v[10:] = m[1, 10:] + ...: the joints' IIR
+        y_rows[k][...] = yv
         return p, v
 
 
@@ -179,21 +204,31 @@ class Imu:
         self.rng = rng
         self.noisy = noise > 0
         self.biased = bias > 0
-        self._n = np.zeros(6)
+        # the noise of NOISE_BATCH ticks drawn and scaled at once: the same numbers, in the same order, as one
+        # standard_normal(6) per tick (the generator fills an array draw by draw; only the IMU draws from it)
+        self._noise = np.zeros((NOISE_BATCH, 6))
+        self._noise_rows = list(self._noise)
+        self._i = NOISE_BATCH
 
     def read(self, raw10: np.ndarray) -> np.ndarray:
         """raw10 (a fresh array: modified in place) -> the 10 packet values."""
-        x = raw10[:6]
-        if self.noisy:
-            n = self._n
-            self.rng.standard_normal(out=n)
-            n *= self.std
-            x += n
-        if self.biased:
-            x += self.bias
-        np.minimum(x, self.sat, out=x)
-        np.maximum(x, self._neg_sat, out=x)
+        self.read6(raw10[:6])
         return raw10
+
+    def read6(self, x: np.ndarray):
+        """Gyro and accelerometer (6,): noise, bias and saturation, in place."""
+        if self.noisy:
+            i = self._i
+            if i == NOISE_BATCH:
+                self.rng.standard_normal(out=self._noise)
+                _mul(self._noise, self.std, self._noise)
+                i = 0
+            _add(x, self._noise_rows[i], x)
+            self._i = i + 1
+        if self.biased:
+            _add(x, self.bias, x)
+        _min(x, self.sat, out=x)
+        _max(x, self._neg_sat, out=x)
 
 
 def fill_static(out: P.OutBuffer):

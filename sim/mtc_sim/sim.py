@@ -11,6 +11,7 @@ the first step ``Sim.out`` holds the spawn state (the standing pose).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from time import perf_counter
 
 import mujoco
 import numpy as np
@@ -22,6 +23,8 @@ from . import robot as R
 from . import robot_io as IO
 from . import wire
 from .log import Log
+
+_mul = np.multiply
 
 
 @dataclass
@@ -67,7 +70,13 @@ class Sim:
         M.place(self.m, self.d, self.rob, o.clearance)
         self.dt = self.m.opt.timestep
         self.motors = IO.MotorModel(int(round(o.delay_ms * 1e-3 / self.dt)), self.perturbation.get("torque", 1.0))
-        self.enc = IO.Encoders(self.dt)
+        # the per-step packet values, float64, in one buffer: encoder positions (16) and velocities (16),
+        # drive torques (10), IMU (10: see _imu_stage); refresh_sensors writes them into the datagram in one scatter
+        self._stage = np.zeros(52)
+        self._stage32 = np.zeros(52, np.float32)
+        self._stage_bytes = self._stage32.view(np.uint8)
+        self.enc = IO.Encoders(self.dt, self._stage[0:16], self._stage[16:32])
+        self._st_tau, self._st_imu = self._stage[32:42], self._stage[42:52]
         self.rng = np.random.default_rng(o.seed + 1)
         self.imu = IO.Imu(o.noise, o.bias, self.rng)
         self.out = P.OutBuffer()
@@ -78,18 +87,24 @@ class Sim:
             self.out.radio[int(ch)] = v
         self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if self.sto(0.0) else 1.0
         self.applied = np.zeros(P.NUM_MOTORS)
-        self.cmd = np.zeros(P.NUM_MOTORS)  # the received command in the model's joints
-        self._cmd_model = np.zeros(P.NUM_MOTORS)
+        self.cmd = self.motors.slot  # the received command in the model's joints (the delay line holds it)
         self.steps = 0
+        self.mj_step_s = 0.0  # wall time spent in mj_step (s), for the server's stats
         self._qm = self.rob.motor_qadr
         self._dm = self.rob.motor_dadr
         self._q16 = np.concatenate([self._qm, self.rob.enc_qadr.ravel()])
-        dr, lj = self.out.drives, self.out.leg_joints  # views into the packet, made once
-        self._v_pos, self._v_vel, self._v_tau = dr[:, :, 0], dr[:, :, 1], dr[:, :, 2]
-        self._v_jpos, self._v_jvel = lj[:, 0::2], lj[:, 1::2]
-        r = self.rob  # IMU gyro, accel, quat are contiguous in the packet (282, 294, 306 -> 282..322)
-        self._imu = np.concatenate([np.arange(r.imu_gyro, r.imu_gyro + 3), np.arange(r.imu_accel, r.imu_accel + 3),
-                                    np.arange(r.imu_quat, r.imu_quat + 4)])
+        d = self.d  # MjData's arrays are views on memory that lives as long as d: fetched once
+        self._qpos, self._qvel, self._qfrc = d.qpos, d.qvel, d.qfrc_applied
+        self._imu_src, imu_order = _imu_stage(self.rob, d.sensordata)
+        self._imu_block = not isinstance(self._imu_src, tuple)
+        self._stage_to_packet = _packet_bytes(self.out, imu_order)
+        g = 4 if imu_order[0] == "quat" else 0
+        self._imu_x = self._st_imu[g:g + 6]  # gyro (3) then accel (3)
+        self._packet = np.frombuffer(self.out.buf, np.uint8)
+        self._sto_radio = self.out.radio[P.RADIO_STO_CHANNEL:P.RADIO_STO_CHANNEL + 1]
+        self._hot = (self._qpos, self._qvel, self._qfrc, self._q16, self._dm)  # what step uses, fetched in one go
+        self._hot_sensors = (self._st_tau, self._st_imu, self._imu_src, self._imu_x, self._stage, self._stage32,
+                             self._packet, self._stage_to_packet, self._stage_bytes)
         self._push_on = False
         self.log = Log(log_path, self) if log_path else None
         self._state_k = None
@@ -119,18 +134,22 @@ class Sim:
         the wire (the robot's joint convention; converted to the model's joints here)."""
         d = self.d
         t = d.time
-        self.cmd = wire.torque_to_model(cmd, out=self._cmd_model)
-        sto = self.sto(t)
-        q16 = d.qpos[self._q16]  # the encoders see the state the torque is applied to (t_k)
-        self.applied = self.motors.apply(self.cmd, d.qvel[self._dm], sto)
-        d.qfrc_applied[self._dm] = self.applied
+        mm = self.motors
+        qpos, qvel, qfrc, q16i, dm = self._hot
+        self.cmd = _mul(cmd, wire.TORQUE_SIGN, mm.slot)  # wire.torque_to_model, into the delay line
+        sto = self._sto_const if self._sto_const is not None else self.sto(t)
+        q16 = qpos[q16i]  # the encoders see the state the torque is applied to (t_k)
+        self.applied = mm.tick(qvel[dm], sto)
+        qfrc[dm] = self.applied
         if self.o.pushes:
             self._pushes(t)
         if self.log is not None:
             self._state_k = (t, d.qpos.copy(), d.qvel.copy())
+        t0 = perf_counter()
         mujoco.mj_step(self.m, d)  # sensors, contacts, kinematics of t_k; then integrates to t_k + dt
+        self.mj_step_s += perf_counter() - t0
         self.steps += 1
-        self.out.radio[P.RADIO_STO_CHANNEL] = -1.0 if sto else 1.0
+        self._sto_radio[0] = -1.0 if sto else 1.0
         self.refresh_sensors(q16)
         if self.log is not None:
             self.log.record(self, sto)
@@ -138,16 +157,49 @@ class Sim:
     def refresh_sensors(self, q16):
         """Writes encoders, drive torques and the IMU into the packet (q16: model positions of the 16
         encoder channels; the IMU from MuJoCo's sensordata)."""
-        out = self.out
-        p, v = self.enc.read(q16)
-        self._v_pos[...] = p[:10].reshape(2, 5)
-        self._v_vel[...] = v[:10].reshape(2, 5)
-        self._v_tau[...] = wire.torque_to_wire(self.motors.reported).reshape(2, 5)
-        self._v_jpos[...] = p[10:].reshape(2, 3)
-        self._v_jvel[...] = v[10:].reshape(2, 3)
-        out.imu[:] = self.imu.read(self.d.sensordata[self._imu])
+        st_tau, st_imu, imu_src, imu_x, stage, stage32, packet, to_packet, stage_bytes = self._hot_sensors
+        self.enc.read(q16)  # into stage[0:32]
+        _mul(self.motors.reported, wire.TORQUE_SIGN, st_tau)  # wire.torque_to_wire
+        if self._imu_block:  # a view of sensordata's IMU block
+            st_imu[...] = imu_src
+        else:  # sensordata, indices of gyro, accel, quat
+            imu_src[0].take(imu_src[1], out=st_imu)
+        self.imu.read6(imu_x)
+        stage32[...] = stage  # float64 -> float32 as the packet's fields take them
+        packet[to_packet] = stage_bytes
 
     def close(self):
         if self.log is not None:
             self.log.save()
             self.log = None
+
+
+def _imu_stage(rob, sensordata):
+    """Where the stage's 10 IMU values come from: a view of sensordata when MuJoCo keeps the quaternion,
+    gyro and accelerometer in one block with gyro and accelerometer adjacent (one copy per step), else
+    (sensordata, indices of gyro, accel, quat). And the stage's order of the three."""
+    q, g, a = rob.imu_quat, rob.imu_gyro, rob.imu_accel
+    if a == g + 3 and q == g - 4:
+        return sensordata[q:q + 10], ["quat", "gyro", "accel"]
+    if a == g + 3 and q == a + 3:
+        return sensordata[g:g + 10], ["gyro", "accel", "quat"]
+    idx = np.concatenate([np.arange(g, g + 3), np.arange(a, a + 3), np.arange(q, q + 4)])
+    return (sensordata, idx), ["gyro", "accel", "quat"]
+
+
+def _packet_bytes(out: P.OutBuffer, imu_order) -> np.ndarray:
+    """Byte offsets in ``out.buf`` of the staged float32 values (Sim._stage's order: encoder positions,
+    velocities, drive torques, IMU in ``imu_order``), four per value: the stage's bytes scatter into the
+    datagram in one go. The offsets are those of OutBuffer's views (the layout from the JSON)."""
+    base = np.frombuffer(out.buf, np.uint8).ctypes.data
+
+    def offsets(view):  # byte offset of each element of a float32 view of out.buf
+        return (view.ctypes.data - base) + (np.indices(view.shape) * np.array(view.strides).reshape(
+            (-1,) + (1,) * view.ndim)).sum(axis=0).ravel()
+
+    dr, lj = out.drives, out.leg_joints
+    imu = {"gyro": out.gyro, "accel": out.accel, "quat": out.quat}
+    f = np.concatenate([offsets(dr[:, :, 0]), offsets(lj[:, 0::2]), offsets(dr[:, :, 1]), offsets(lj[:, 1::2]),
+                        offsets(dr[:, :, 2])] + [offsets(imu[k]) for k in imu_order])
+    assert f.size == 52 and np.unique(f).size == 52
+    return (f[:, None] + np.arange(4)).ravel()
