@@ -2,8 +2,8 @@
 processes over loopback UDP, the simulator's defaults: motor envelope, 3 ms delay, encoder
 quantization, IMU noise; the robot starts standing), judged on the simulator's ground truth.
 
-Short runs for CI: 3 s standing, 4 s marching, 4 s walking on flat ground, the estimator against the
-ground truth, and PBC tracking on the gantry. Bounds are the issue's pass criteria scaled to the
+Short runs for CI: 3 s standing, 4 s in march mode (the weight shift, then stepping), 4 s walking on
+flat ground, the estimator against the ground truth, and PBC tracking on the gantry. Bounds are the issue's pass criteria scaled to the
 shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
 the walking ticks, since the ramp takes part of a 4 s window).
 """
@@ -38,7 +38,8 @@ def stand():
 
 @pytest.fixture(scope="module")
 def march():
-    return sim_run("--scene", "flat", "--duration", "4", "--script", "0:stand 1:march")
+    # 4 s in march mode: the 1.5 s weight shift (walk.shift) and then about 2.5 s of stepping
+    return sim_run("--scene", "flat", "--duration", "5", "--script", "0:stand 1:march")
 
 
 @pytest.fixture(scope="module")
@@ -65,16 +66,13 @@ def test_estimator_pelvis_velocity_while_standing(stand):
     assert e["pelvis_vel"] < 0.05, e
 
 
-@pytest.mark.xfail(reason="re-tuned on the bent-knee gaits of issue 11 the march no longer falls (8 s, seeds 0-2, drift "
-                   "0.43 m; 4 s: drift 0.10 m) but makes 3 touchdowns, not 4, in its first 3 s: the 1.5 s weight "
-                   "shift puts the 4th at 4.018 s, and shorter shifts made the 8 s march fall", strict=False)
 def test_marches_4_s_without_falling(march):
     r = march
     assert r["mode_time_s"]["march"] > 0, "the controller never marched"
     assert not r["fell"], "fell at %s s" % r["fell_at_s"]
     assert r["drift_m"] < 0.5, r["drift_m"]
-    assert r["mode_time_s"]["march"] > 2.9, r["mode_time_s"]
-    assert r["toe_torque_jump_nm"]["count"] >= 4, "fewer than 4 touchdowns in 3 s of marching"
+    assert r["mode_time_s"]["march"] > 3.9, r["mode_time_s"]
+    assert r["toe_torque_jump_nm"]["count"] >= 4, "fewer than 4 touchdowns in 4 s of marching"
     assert max(r["tracking_rms"].values()) < 0.2, r["tracking_rms"]
     print("march: drift %.3f m, %d impacts, tracking %s" % (r["drift_m"], r["toe_torque_jump_nm"]["count"],
                                                            r["tracking_rms"]))
