@@ -87,6 +87,17 @@ walk:
   phase_timeout: 1.2
   # Walk: sagittal foot-placement gain on the CoM speed error (m per m/s; Raibert/ALIP).
   alip_gain: 0.6
+  # Walk/march: sagittal placement of p_st_sw_x: 1 the ALIP one-step-ahead law (L at the end of the
+  # next step reaches m H v_x), 0 the gait's plus `alip_gain` times the speed error.
+  sagittal: 1.0
+  # Walk/march: velocity correction per metre of pelvis position error against the reference (the
+  # entry position plus the integrated command), x and y (1/s).
+  position_gain: [0.5, 0.5]
+  # Walk/march: largest velocity correction from the position error (m/s).
+  position_max: 0.2
+  # Walk/march: stance toe torque `c u_g + k (L_des - L_y)` within the CoP window: the static torque's
+  # fraction c and the angular-momentum gain k (N m per N m s), `[c, k]`.
+  toe: [0.7, 1.0]
 radio:
   # Radio: |channel| below this reads as 0 (no override).
   deadband: 0.05

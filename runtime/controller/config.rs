@@ -196,6 +196,17 @@ config! {
     "walk.phase_timeout" => walk_phase_timeout: f64 = 1.2;
     /// Walk: sagittal foot-placement gain on the CoM speed error (m per m/s; Raibert/ALIP).
     "walk.alip_gain" => walk_alip_gain: f64 = 0.6;
+    /// Walk/march: sagittal placement of p_st_sw_x: 1 the ALIP one-step-ahead law (L at the end of
+    /// the next step reaches m H v_x), 0 the gait's plus `walk.alip_gain` times the speed error.
+    "walk.sagittal" => walk_sagittal: f64 = 1.0;
+    /// Walk/march: velocity correction per metre of pelvis position error against the reference
+    /// (the entry position plus the integrated command), x and y (1/s).
+    "walk.position_gain" => walk_position_gain: [f64; 2] = [0.5, 0.5];
+    /// Walk/march: largest velocity correction from the position error (m/s).
+    "walk.position_max" => walk_position_max: f64 = 0.2;
+    /// Walk/march: stance toe torque `c u_g + k (L_des - L_y)` within the CoP window: the static
+    /// torque's fraction `c` and the angular-momentum gain `k` (N m per N m s), `[c, k]`.
+    "walk.toe" => walk_toe: [f64; 2] = [0.7, 1.0];
     /// Radio: |channel| below this reads as 0 (no override).
     "radio.deadband" => radio_deadband: f64 = 0.05;
     /// Radio: full stick speed (m/s), x and y.

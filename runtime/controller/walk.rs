@@ -7,20 +7,25 @@
 //!   each output scaled and offset (`walk.output_scale`, `walk.output_offset`: today's gaits
 //!   walk on near-straight legs with a 0.35 m swing height and a rolling torso), `p^y`
 //!   toward the lateral foot-placement table's `y_des` (`mtc::foot_placement::Placer`), `p^x`
-//!   by `walk.alip_gain` times the CoM speed error (sagittal placement).
+//!   toward the sagittal ALIP placement ([`sagittal_placement`], `walk.sagittal`; or the gait's
+//!   plus `walk.alip_gain` times the CoM speed error). Both aim at the commanded velocity plus
+//!   `walk.position_gain` times the pelvis position error against a reference that starts at
+//!   the end of the weight shift and integrates the command (bounded drift when marching).
 //! - Constrained kinematics: with the stance foot (5), its roll about the line locked (1) and
 //!   the four springs (4) held, `A qd = 0`; the independent rates are the 10 motors,
 //!   `qd_D = -A_D⁻¹ A_I qd_I`, so `ẏ = J_I qd_I` (9 x 10).
 //! - IK: `δ = J_9⁻¹ (y_d - y)` over the nine motors other than the stance toe, each clamped
 //!   to `walk.max_correction`; `τ = K_P δ + K_D (J_9⁻¹ ẏ_d - qd_m) + u_g` per motor
 //!   (collocated, decoupled), `u_g` the single-support static torques (least squares).
-//! - Stance toe: the static torque within the foot's CoP window (the MPC is not wired in yet).
+//! - Stance toe: `walk.toe`: a fraction of the static torque plus `k (L_des - L_y)` within the
+//!   foot's CoP window (the MPC is not wired in yet).
 //! - Impact: the swing leg's spring force above `walk.touchdown_n` after mid-step, or
 //!   `s > walk.phase_timeout`: the stance switches, the estimator relabels.
 use super::{Config, EstimateReport};
 use crate::foot_placement::{Placer, Query};
 use crate::gait_table::{GaitTable, NUM_OUTPUTS};
 use crate::model::{self, Dynamics, VecQ, NQ, NU};
+use crate::estimator::G;
 use crate::terrain::Terrain;
 use crate::Stance;
 use nalgebra::{SMatrix, SVector};
@@ -80,6 +85,22 @@ pub fn constrained(d: &Dynamics, st: Stance) -> Option<SMatrix<f64, 9, 10>> {
     j.iter().all(|x| x.is_finite()).then_some(j)
 }
 
+/// Sagittal one-step-ahead ALIP placement (DESIGN.md, Gong and Grizzle's closed form, constant
+/// `H`): the CoM `x` (m) and `L` (N m s, about the stance contact, +y) now, `time_left` and the
+/// step time `period` (s), the desired `L` at the end of the next step `l_des`; the stance-to-swing
+/// `p_x` (m) whose next step ends at `l_des` (`None` on non-finite input).
+pub fn sagittal_placement(x: f64, l: f64, h: f64, m: f64, time_left: f64, period: f64, l_des: f64) -> Option<f64> {
+    let w = (G / h).sqrt();
+    let mhw = m * h * w;
+    let (c1, s1) = ((w * time_left).cosh(), (w * time_left).sinh());
+    let x_minus = c1 * x + s1 / mhw * l; // x_f = cosh(l T) x_c + sinh(l T) L/(m H l)
+    let l_minus = mhw * s1 * x + c1 * l; // L_f = m H l sinh(l T) x_c + cosh(l T) L
+    let (c2, s2) = ((w * period).cosh(), (w * period).sinh());
+    // L_end = m H l sinh(l T) (x⁻ - p) + cosh(l T) L⁻ = l_des, solved for p (x⁺ = x⁻ - p, L⁺ = L⁻)
+    let p = x_minus + (c2 * l_minus - l_des) / (mhw * s2);
+    (p.is_finite() && mhw * s2 > 0.0).then_some(p)
+}
+
 /// Single-support static torques: least squares of `B u + Jᵀ λ = bias` under the stance foot
 /// and the springs (the lateral roll is not balanced statically: the residual).
 pub fn single_support_torques(d: &Dynamics, st: Stance) -> Option<[f64; NU]> {
@@ -132,6 +153,10 @@ pub struct Walk {
     shifting: bool,
     velocity: [f64; 2],
     gravity: [f64; NU],
+    mass: f64,
+    /// Reference pelvis position `[x, y]` (m, W) and the time it was last advanced (s).
+    pos_ref: [f64; 2],
+    t_ref: f64,
 }
 
 impl Walk {
@@ -149,6 +174,9 @@ impl Walk {
             shifting: true,
             velocity: [0.0; 2],
             gravity: [0.0; NU],
+            mass: model::info().total_mass,
+            pos_ref: [0.0; 2],
+            t_ref: 0.0,
         })
     }
 
@@ -198,6 +226,29 @@ impl Walk {
         self.shifting = other.shifting;
         self.e0 = other.e0;
         self.need_e0 = true;
+        self.pos_ref = other.pos_ref;
+        self.t_ref = other.t_ref;
+    }
+
+    /// The velocity to aim at: the command plus the position error's correction, clamped to
+    /// `walk.position_max`; advances the reference by the command (held within reach).
+    fn aim(&mut self, cfg: &Config, e: &EstimateReport, t: f64) -> [f64; 2] {
+        let dt = (t - self.t_ref).clamp(0.0, 0.01);
+        self.t_ref = t;
+        let mut v = self.velocity;
+        for (k, vk) in v.iter_mut().enumerate() {
+            let (gain, vmax) = (cfg.walk_position_gain[k % 2], cfg.walk_position_max.max(0.0));
+            let pos = e.pelvis_pos[k % 3];
+            let r = &mut self.pos_ref[k % 2];
+            *r += *vk * dt;
+            let reach = if gain > 0.0 { vmax / gain } else { 0.0 };
+            *r = pos + (*r - pos).clamp(-reach, reach);
+            let c = (gain * (*r - pos)).clamp(-vmax, vmax);
+            if c.is_finite() {
+                *vk += c;
+            }
+        }
+        v
     }
 
     /// One tick (after the weight shift).
@@ -219,6 +270,11 @@ impl Walk {
             self.shifting = false;
             self.t_step = t;
             self.need_e0 = true;
+            // the reference: the pelvis less the weight shift's lateral offset (the feet's midpoint)
+            let st = crate::estimator::foot_mid(d, self.stance);
+            let mid = (crate::estimator::foot_mid(d, Stance::Left) + crate::estimator::foot_mid(d, Stance::Right)) * 0.5;
+            self.pos_ref = [e.pelvis_pos[0], e.pelvis_pos[1] - cfg.walk_shift[0] * (st.y - mid.y)];
+            self.t_ref = t;
         }
         let mut out = WalkOut { stance: self.stance, ..WalkOut::default() };
         let period = self.gait.step_time(self.stance);
@@ -239,6 +295,7 @@ impl Walk {
             out.stance = self.stance;
         }
         let st = self.stance;
+        let aim = self.aim(cfg, e, t);
         let j = constrained(d, st)?;
         if let Some(g) = single_support_torques(d, st) {
             self.gravity = g;
@@ -263,7 +320,7 @@ impl Walk {
         if cfg.walk_foot_placement > 0.5 {
             if let Some(p) = self.placer.as_mut() {
                 let time_left = ((1.0 - s) * period).max(0.0);
-                let q = Query { stance: st, y: e.com_rel[1], ydot: e.com_vel[1], time_left, vy: self.velocity[1] };
+                let q = Query { stance: st, y: e.com_rel[1], ydot: e.com_vel[1], time_left, vy: aim[1] };
                 let (pl, status) = p.step(&q);
                 out.footplace_held = matches!(status, crate::foot_placement::Status::Held(_));
                 let end = self.gait.eval(st, 1.0).ok()?;
@@ -273,9 +330,20 @@ impl Walk {
                 }
             }
         }
-        // sagittal placement (ALIP / Raibert term): step further along the speed error
-        if cfg.walk_alip_gain != 0.0 {
-            let ev_x = e.com_vel[0] - self.velocity[0];
+        // sagittal placement: the ALIP one-step-ahead law toward L_y = m H v_x (DESIGN.md)
+        if cfg.walk_sagittal > 0.5 {
+            let h = e.com_rel[2].max(0.3);
+            let time_left = ((1.0 - s) * period).max(0.0);
+            let l_des = self.mass * h * aim[0];
+            if let (Some(p), Ok(end)) = (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), self.gait.eval(st, 1.0)) {
+                if let Some(ex) = end.get(P_X) {
+                    let nominal = cfg.walk_output_scale[P_X] * ex.y + cfg.walk_output_offset[P_X];
+                    yd[P_X] += smooth(s) * (p - nominal).clamp(-0.4, 0.4);
+                }
+            }
+        } else if cfg.walk_alip_gain != 0.0 {
+            // Raibert term: step further along the speed error
+            let ev_x = e.com_vel[0] - aim[0];
             if ev_x.is_finite() {
                 yd[P_X] += smooth(s) * (cfg.walk_alip_gain * ev_x).clamp(-0.4, 0.4);
             }
@@ -333,8 +401,12 @@ impl Walk {
         let half = 0.5 * (toe_p - heel_p).norm() + crate::estimator::FOOT_RADIUS;
         let fz = e.contact_force.get(st.index()).copied().unwrap_or(0.0).max(0.0);
         let lim = cfg.stand_cop_margin * fz * half;
+        let l_des = self.mass * e.com_rel[2] * aim[0];
+        let [c_static, k_l] = cfg.walk_toe;
+        let fb = k_l * (l_des - e.l[1]);
         if let Some(o) = tau.get_mut(toe) {
-            *o = self.gravity.get(toe).copied().unwrap_or(0.0).clamp(-lim, lim);
+            let u = c_static * self.gravity.get(toe).copied().unwrap_or(0.0) + if fb.is_finite() { fb } else { 0.0 };
+            *o = u.clamp(-lim, lim);
         }
         out.tau = tau;
         for k in 0..NUM_OUTPUTS {
