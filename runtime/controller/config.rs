@@ -207,6 +207,10 @@ config! {
     /// Walk/march: stance toe torque `c u_g + k (L_des - L_y)` within the CoP window: the static
     /// torque's fraction `c` and the angular-momentum gain `k` (N m per N m s), `[c, k]`.
     "walk.toe" => walk_toe: [f64; 2] = [0.7, 1.0];
+    /// Walk/march: pelvis yaw hold: the stance hip yaw's reference turns the pelvis back by this
+    /// fraction of the yaw error (against the yaw at entry), the swing hip yaw's lands the swing
+    /// foot at the entry yaw by this fraction, `[stance, swing]`.
+    "walk.yaw_gain" => walk_yaw_gain: [f64; 2] = [0.0, 0.5];
     /// Radio: |channel| below this reads as 0 (no override).
     "radio.deadband" => radio_deadband: f64 = 0.05;
     /// Radio: full stick speed (m/s), x and y.

@@ -279,7 +279,7 @@ impl Controller {
                 if let Some(w) = this.as_mut() {
                     match (from, other) {
                         (Mode::March | Mode::Walk, Some(o)) => w.continue_from(o),
-                        _ => w.enter(t, Stance::Left),
+                        _ => w.enter(t, Stance::Left, self.est.report().rpy[2]),
                     }
                 }
                 if !matches!(from, Mode::March | Mode::Walk) {

@@ -36,6 +36,8 @@ const INDEP: [usize; 10] = [6, 7, 8, 9, 12, 13, 14, 15, 16, 19];
 const DEP: [usize; 10] = [0, 1, 2, 3, 4, 5, 10, 11, 17, 18];
 
 /// Output indices (`mtc::robot::OUTPUTS`).
+const STANCE_YAW: usize = 2;
+const SWING_YAW: usize = 3;
 const P_X: usize = 5;
 const P_Y: usize = 6;
 const P_Z: usize = 7;
@@ -157,6 +159,8 @@ pub struct Walk {
     /// Reference pelvis position `[x, y]` (m, W) and the time it was last advanced (s).
     pos_ref: [f64; 2],
     t_ref: f64,
+    /// Pelvis yaw at entry (rad).
+    yaw_ref: f64,
 }
 
 impl Walk {
@@ -177,11 +181,13 @@ impl Walk {
             mass: model::info().total_mass,
             pos_ref: [0.0; 2],
             t_ref: 0.0,
+            yaw_ref: 0.0,
         })
     }
 
-    /// Enters at `t` (from standing): first the weight shift onto `first` stance.
-    pub fn enter(&mut self, t: f64, first: Stance) {
+    /// Enters at `t` (from standing, pelvis yaw `yaw`): first the weight shift onto `first` stance.
+    pub fn enter(&mut self, t: f64, first: Stance, yaw: f64) {
+        self.yaw_ref = if yaw.is_finite() { yaw } else { 0.0 };
         self.stance = first;
         self.t_enter = t;
         self.t_step = t;
@@ -228,6 +234,7 @@ impl Walk {
         self.need_e0 = true;
         self.pos_ref = other.pos_ref;
         self.t_ref = other.t_ref;
+        self.yaw_ref = other.yaw_ref;
     }
 
     /// The velocity to aim at: the command plus the position error's correction, clamped to
@@ -315,6 +322,17 @@ impl Walk {
             }
             yd[k] = v;
             yd_dot[k] = dv;
+        }
+        // yaw hold: a foot's yaw is the pelvis yaw plus its hip yaw; the stance hip turns the
+        // pelvis back toward the entry yaw, the swing foot lands at it
+        let e_yaw = (e.rpy[2] - self.yaw_ref).sin().asin();
+        if e_yaw.is_finite() {
+            let [k_st, k_sw] = cfg.walk_yaw_gain;
+            if k_st > 0.0 {
+                // the stance foot's yaw y + ψ is fixed: y_d = y + k (ψ - ψ_0) turns ψ toward ψ_0
+                yd[STANCE_YAW] = y[STANCE_YAW] + (k_st * e_yaw).clamp(-0.3, 0.3);
+            }
+            yd[SWING_YAW] += (-k_sw * e_yaw).clamp(-0.3, 0.3);
         }
         // lateral placement: toward the table's y_des over the step
         if cfg.walk_foot_placement > 0.5 {
