@@ -2,9 +2,9 @@
 processes over loopback UDP, the simulator's defaults: motor envelope, 3 ms delay, encoder
 quantization, IMU noise; the robot starts standing), judged on the simulator's ground truth.
 
-Short runs for CI: 3 s standing, 4 s in march mode (the weight shift, then stepping), 4 s walking on
-flat ground, the estimator against the ground truth, and PBC tracking on the gantry. Bounds are the issue's pass criteria scaled to the
-shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
+Short runs for CI on flat ground: 3 s standing, 4 s in march mode (the weight shift, then stepping),
+4 s walking after 2 s of march, the estimator against the ground truth, and PBC tracking on the
+gantry. Bounds are the issue's pass criteria scaled to the shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
 the walking ticks, since the ramp takes part of a 4 s window).
 """
 import json
@@ -24,13 +24,6 @@ def sim_run(*args, timeout=600):
     return json.loads(p.stdout)
 
 
-#: Walking is experimental in the controller (branch ctrl ad1e2b4: marching 4 s passes, walking at
-#: 0.5 m/s falls about 1.5 s after it starts). Its tests are written to the issue's
-#: criteria and marked as expected failures (reported as xfail, never as passed; an XPASS tells the
-#: marker can go) until the controller walks.
-GAIT_WIP = pytest.mark.xfail(reason="walking falls in the controller yet (ctrl ad1e2b4)", strict=False)
-
-
 @pytest.fixture(scope="module")
 def stand():
     return sim_run("--scene", "flat", "--duration", "3", "--script", "0:stand")
@@ -44,7 +37,8 @@ def march():
 
 @pytest.fixture(scope="module")
 def walk():
-    return sim_run("--scene", "flat", "--duration", "4", "--script", "0:stand 1:walk 0.5,0")
+    # 4 s in walk mode after 2 s of march (the weight shift and stepping in place), as the campaign row
+    return sim_run("--scene", "flat", "--duration", "7", "--script", "0:stand 1:march 3:walk 0.5,0")
 
 
 def test_stands_3_s_without_falling_or_drifting(stand):
@@ -78,7 +72,6 @@ def test_marches_4_s_without_falling(march):
                                                            r["tracking_rms"]))
 
 
-@GAIT_WIP
 def test_walks_4_s_at_half_a_metre_per_second(walk):
     r = walk
     assert r["mode_time_s"]["walk"] > 0, "the controller never walked"
@@ -89,7 +82,6 @@ def test_walks_4_s_at_half_a_metre_per_second(walk):
     print("walk: %.3f m, %.3f m/s vs %.3f" % (r["distance_m"], r["mean_speed_mps"], r["commanded_speed_mps"]))
 
 
-@GAIT_WIP
 def test_estimator_against_ground_truth_while_walking(walk):
     assert walk["mode_time_s"]["walk"] > 0, "the controller never walked"
     e = walk["estimator_rms"]
