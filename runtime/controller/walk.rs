@@ -22,10 +22,10 @@
 //! - Impact: the swing leg's spring force above `walk.touchdown_n` after mid-step, or
 //!   `s > walk.phase_timeout`: the stance switches, the estimator relabels.
 use super::{Config, EstimateReport};
+use crate::estimator::G;
 use crate::foot_placement::{Placer, Query};
 use crate::gait_table::{GaitTable, NUM_OUTPUTS};
 use crate::model::{self, Dynamics, VecQ, NQ, NU};
-use crate::estimator::G;
 use crate::terrain::Terrain;
 use crate::Stance;
 use nalgebra::{SMatrix, SVector};
@@ -243,13 +243,14 @@ impl Walk {
         let dt = (t - self.t_ref).clamp(0.0, 0.01);
         self.t_ref = t;
         let mut v = self.velocity;
-        for (k, vk) in v.iter_mut().enumerate() {
-            let (gain, vmax) = (cfg.walk_position_gain[k % 2], cfg.walk_position_max.max(0.0));
-            let pos = e.pelvis_pos[k % 3];
-            let r = &mut self.pos_ref[k % 2];
+        let vmax = cfg.walk_position_max.max(0.0);
+        for (((vk, r), &gain), &pos) in v.iter_mut().zip(self.pos_ref.iter_mut()).zip(&cfg.walk_position_gain).zip(&e.pelvis_pos) {
             *r += *vk * dt;
             let reach = if gain > 0.0 { vmax / gain } else { 0.0 };
             *r = pos + (*r - pos).clamp(-reach, reach);
+            if !r.is_finite() {
+                *r = pos;
+            }
             let c = (gain * (*r - pos)).clamp(-vmax, vmax);
             if c.is_finite() {
                 *vk += c;
@@ -353,7 +354,9 @@ impl Walk {
             let h = e.com_rel[2].max(0.3);
             let time_left = ((1.0 - s) * period).max(0.0);
             let l_des = self.mass * h * aim[0];
-            if let (Some(p), Ok(end)) = (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), self.gait.eval(st, 1.0)) {
+            if let (Some(p), Ok(end)) =
+                (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), self.gait.eval(st, 1.0))
+            {
                 if let Some(ex) = end.get(P_X) {
                     let nominal = cfg.walk_output_scale[P_X] * ex.y + cfg.walk_output_offset[P_X];
                     yd[P_X] += smooth(s) * (p - nominal).clamp(-0.4, 0.4);
