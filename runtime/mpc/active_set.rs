@@ -517,6 +517,9 @@ impl Solver {
 }
 
 #[cfg(test)]
+mod phase2_tests;
+
+#[cfg(test)]
 mod tests {
     //! White-box checks of the optimality test [`Solver::kkt_ok`] that phase 1 ends on: on its own
     //! a loosened bound there changes no torque (phase 1's next set already keeps free inputs in
