@@ -143,8 +143,28 @@ fn generated_stage_data_matches_alip_zoh_and_grid() {
                 let tm = if k < kimp { tnow + t0 + 0.5 * qp.dt()[k] } else { t0 - tc + 0.5 * qp.dt()[k] };
                 let want = mpc.core.orbit().at(tm.clamp(0.0, c.t_step))[0];
                 assert!((qp.r_c()[k] - want).abs() < 1e-9, "{name} t_imp {t_imp}: r_c[{k}] {} vs orbit {want}", qp.r_c()[k]);
+                // x_des of node k is the orbit's [θ_c, L] at the node's time (this step's up to
+                // the impact, the next step's after it)
+                let tn = if k <= kimp { tnow + t0 } else { t0 - tc };
+                let want = mpc.core.orbit().at(tn.clamp(0.0, c.t_step));
+                for i in 0..2 {
+                    let d = (qp.x_des()[k][i] - want[i + 1]).abs();
+                    assert!(
+                        d < 1e-9 * (1.0 + want[i + 1].abs()),
+                        "{name} t_imp {t_imp}: x_des[{k}][{i}] {} vs orbit {}",
+                        qp.x_des()[k][i],
+                        want[i + 1]
+                    );
+                }
                 t0 += qp.dt()[k];
             }
+            let want = mpc.core.orbit().at((if kimp == n { tnow + t0 } else { t0 - tc }).clamp(0.0, c.t_step));
+            for i in 0..2 {
+                assert!((qp.x_des()[n][i] - want[i + 1]).abs() < 1e-9 * (1.0 + want[i + 1].abs()), "{name} t_imp {t_imp}: x_des[N][{i}]");
+            }
+            // the weights, bounds, start and map of the parameters and constants, as given
+            assert_eq!((qp.q(), qp.q_imp(), qp.h(), qp.m(), qp.g()), (c.q, c.q_imp, c.h, c.m, c.g), "{name}: constants");
+            assert_eq!((qp.u_min(), qp.u_max(), qp.x0(), qp.map()), (p.u_min, p.u_max, [p.theta_c, p.l], p.map), "{name}: parameters");
         }
     }
 }
@@ -334,6 +354,10 @@ fn orbit_interpolates_across_the_velocity_grid() {
         let c = *m.consts();
         assert!((c.t_step - 0.5 * (g0.step_time + g1.step_time)).abs() < 1e-15);
         assert!((c.nominal.minus.l - 0.5 * (g0.orbit.minus.l + g1.orbit.minus.l)).abs() < 1e-12);
+        // the mass and gravity of the stage model (eq. newALIP) and of the nominal: averaged too
+        assert!((c.m - 0.5 * (g0.orbit.mass + g1.orbit.mass)).abs() <= 1e-12 * c.m, "{}: mass {}", t.name, c.m);
+        assert!((c.nominal.m - c.m).abs() <= 1e-12 * c.m, "{}: nominal mass {}", t.name, c.nominal.m);
+        assert!((c.g - 0.5 * (g0.orbit.g + g1.orbit.g)).abs() <= 1e-12 * c.g, "{}: gravity {}", t.name, c.g);
         assert_eq!(c.linearized, impact::linearized(&c.nominal));
         let differs = g0.orbit.table.iter().zip(g1.orbit.table.iter()).any(|(a, b)| (a[2] - b[2]).abs() > 1e-6);
         assert!(differs, "{}: the grid gaits' orbits are alike: nothing interpolated", t.name);
@@ -461,4 +485,50 @@ fn status_names_are_the_printed_ones() {
     assert_eq!(Status::Failed(Fault::MpcInfeasible).name(), "infeasible");
     assert_eq!(Status::Failed(Fault::MpcBadInput).name(), "bad_input");
     assert_eq!(Status::Failed(Fault::MpcNumerical).name(), "numerical_error");
+}
+
+/// The orbit table's grid is numpy's `linspace(0, T, ORBIT_GRID)`: node `i` at `i (T / (G − 1))`,
+/// the last one exactly `T`; at every node the interpolation returns that row exactly (also
+/// for step times where `(G − 1) (T / (G − 1))` rounds away from `T`).
+#[test]
+fn orbit_table_returns_its_rows_exactly_at_the_linspace_nodes() {
+    use mtc::mpc::problem::OrbitTable;
+    use mtc::terrain::ORBIT_GRID;
+    let g = (ORBIT_GRID - 1) as f64;
+    let mut rows = [[0.0; 3]; ORBIT_GRID];
+    for (i, r) in rows.iter_mut().enumerate() {
+        let x = i as f64;
+        *r = [1.0 + 0.5 * x, x * x, -3.0 * x];
+    }
+    let mut rounded = 0;
+    for j in 0..200 {
+        let t_step = 0.3 + 0.0037 * j as f64;
+        rounded += usize::from(g * (t_step / g) != t_step);
+        let o = OrbitTable { t_step, rows };
+        for i in 0..ORBIT_GRID {
+            let t = if i + 1 == ORBIT_GRID { t_step } else { i as f64 * (t_step / g) };
+            assert_eq!(o.at(t), rows[i], "T = {t_step}: node {i} at t = {t}");
+        }
+    }
+    assert!(rounded > 10, "only {rounded} step times where the last node differs from (G - 1) step");
+}
+
+/// Stage data that is not finite (an orbit with r_c = 0 gives an infinite ALIP frequency, a NaN
+/// in the table a NaN target) is refused by `fill` with `MpcNumerical`, not handed to a solver.
+#[test]
+fn non_finite_stage_data_is_refused() {
+    use mtc::mpc::problem::QpData;
+    let mut mpc = mtc::mpc::Mpc::new(mtc::terrain::TERRAINS[0]).unwrap();
+    let (c, orbit) = (*mpc.consts(), *mpc.orbit());
+    let p = mpc.params(0.0, 0.0, 0.5 * c.t_step, ImpactMap::Linearized, None);
+    let mut qp = QpData::new(&c);
+    assert_eq!(qp.fill(&c, &orbit, &p), Ok(()));
+    for (col, v, what) in [(0, 0.0, "r_c = 0"), (0, f64::NAN, "r_c NaN"), (1, f64::NAN, "theta_c NaN"), (2, f64::INFINITY, "L inf")] {
+        let mut bad = orbit;
+        for r in bad.rows.iter_mut() {
+            r[col] = v;
+        }
+        assert_eq!(qp.fill(&c, &bad, &p), Err(Fault::MpcNumerical), "{what}");
+    }
+    assert!(mpc.eval_data(&p).is_ok());
 }

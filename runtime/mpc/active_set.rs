@@ -517,7 +517,7 @@ impl Solver {
 }
 
 #[cfg(test)]
-mod phase2_tests;
+mod dense_tests;
 
 #[cfg(test)]
 mod tests {

@@ -1,9 +1,10 @@
-//! White-box tests of phase 2 (the primal active-set fallback, [`Solver::primal_active_set`]).
-//! Phase 1 settles before it on every case the integration tests make, so here phase 2 is
-//! entered directly, from chosen start points, on the terrain's QPs with tight torque bounds.
-//! The reference is independent of the solver: eq. QP's cost by simulation, its gradient by
-//! central differences (exact for a quadratic up to round-off) and the KKT conditions of the
-//! box-constrained QP on them; and, the QP being strictly convex, the same torques as phase 1.
+//! White-box tests of the active-set phases against eq. QP computed densely: the cost by
+//! simulation, its gradient by central differences (exact for a quadratic up to round-off) and
+//! the KKT conditions of the box-constrained QP on them, independent of the Riccati sweeps.
+//! Phase 2 (the primal active-set fallback, [`Solver::primal_active_set`]) is entered directly
+//! from chosen start points on the terrain's QPs with tight torque bounds, since phase 1 settles
+//! before it on every case the integration tests make; the QP being strictly convex, it must
+//! give phase 1's torques. Phase 1's update rule is checked on a QP with one effective input.
 use super::*;
 use crate::impact::ImpactMap;
 use crate::mpc::Mpc;
@@ -227,4 +228,89 @@ fn phase_two_under_a_budget_descends_through_feasible_iterates() {
     }
     eprintln!("{cut} budget-limited phase-2 runs, {decreased} lowered the cost");
     assert!(cut >= 100 && decreased >= cut / 4, "{cut} budget-limited runs, {decreased} descents");
+}
+
+/// Identity dynamics and map, impact at the last node; only input `j` moves the state
+/// (`b_j = [0.02, 1]`): eq. QP is one-dimensional in `u_j` (every other input's optimum is 0).
+fn single_input_qp(j: usize, lo: f64, hi: f64) -> QpData {
+    let mut b = [[0.0; 2]; N];
+    b[j] = [0.02, 1.0];
+    QpData {
+        x0: [0.1, -2.0],
+        a: [[[1.0, 0.0], [0.0, 1.0]]; N],
+        b,
+        dt: [0.0; N],
+        r_c: [0.0; N],
+        x_des: [[0.0, 3.0]; N + 1],
+        x_imp_des: [0.0, 3.0],
+        k_imp: N,
+        map: crate::impact::Affine { m: [[1.0, 0.0], [0.0, 1.0]], c: [0.0; 2] },
+        u_min: lo,
+        u_max: hi,
+        q: [200.0, 1.0],
+        q_imp: [2000.0, 10.0],
+        h: 0.01,
+        m: 30.0,
+        g: 9.81,
+    }
+}
+
+/// Phase 1's next set comes from the Newton step `u_k − g_k / (2 S_k)` on each input (`2 S_k`
+/// the cost's curvature in `u_k`, the later inputs re-optimized). On a QP with one effective
+/// input that step is exact, so a warm start from the wrong bound needs one sweep to free the
+/// input (or move it to the right bound) and one to confirm: two sweeps, from either side.
+#[test]
+fn one_newton_step_frees_an_input_held_at_the_wrong_bound() {
+    let j = 10;
+    let wide = single_input_qp(j, -10.0, 10.0);
+    let e = |u: f64| {
+        let mut t = [0.0; N];
+        t[j] = u;
+        cost(&wide, &t)
+    };
+    // eq. QP along u_j: J(u) = J(0) + J'(0) u + J''/2 u², from three exact samples
+    let (d1, d2) = ((e(1.0) - e(-1.0)) / 2.0, e(1.0) - 2.0 * e(0.0) + e(-1.0));
+    let u_star = -d1 / d2;
+    assert!(u_star > 1.0 && u_star < 9.0 && d2 > 20.0, "u* = {u_star}, curvature {d2}: want inside [-10, 10], far from 1");
+    // (upper bound, optimum, sweeps from free, from the upper bound, from the lower bound)
+    for (hi, want, sweeps) in [(10.0, u_star, [1, 2, 2]), (u_star - 1.0, u_star - 1.0, [2, 1, 2])] {
+        let qp = single_input_qp(j, -10.0, hi);
+        for (from, sweeps) in [(0i8, sweeps[0]), (1, sweeps[1]), (-1, sweeps[2])] {
+            let mut s = Solver::new();
+            s.set = [0; N];
+            s.set[j] = from;
+            s.warm = true;
+            let st = s.solve_with(&qp, true, FULL_BUDGET);
+            let what = format!("bounds [-10, {hi}], input {j} starting at bound {from}");
+            assert_eq!(st, Status::Optimal, "{what}");
+            assert!((s.tau[j] - want).abs() <= 1e-9 * (1.0 + want.abs()), "{what}: tau = {} want {want}", s.tau[j]);
+            assert!(s.tau.iter().enumerate().all(|(k, &u)| k == j || u.abs() <= 1e-12), "{what}: other inputs not 0");
+            assert_eq!(s.iterations, sweeps, "{what}: sweeps");
+        }
+    }
+}
+
+/// Phase 2 on the one-input QP: the inputs that do not move the state sit at their optimum 0
+/// from the first step on (a zero step for them while input `j` is still moving or blocked),
+/// and the result is phase 1's, from every start.
+#[test]
+fn phase_two_leaves_inputs_with_a_zero_step_alone() {
+    let j = 10;
+    for hi in [10.0, 3.0] {
+        let qp = single_input_qp(j, -10.0, hi);
+        let mut cold = Solver::new();
+        assert_eq!(cold.solve(&qp), Status::Optimal);
+        assert_kkt(&qp, &cold.tau, "phase 1");
+        for uj in [0.0, -10.0, 10.0, 2.0] {
+            let mut start = [0.0; N];
+            start[j] = uj;
+            let what = format!("bounds [-10, {hi}], start u_{j} = {uj}");
+            let (s, st) = phase2(&qp, &start, FULL_BUDGET);
+            assert_eq!(st, Status::Optimal, "{what}");
+            assert_kkt(&qp, &s.tau, &what);
+            for k in 0..N {
+                assert!((s.tau[k] - cold.tau[k]).abs() <= 1e-9, "{what}: tau[{k}] {} vs phase 1's {}", s.tau[k], cold.tau[k]);
+            }
+        }
+    }
 }
