@@ -358,6 +358,11 @@ fn orbit_interpolates_across_the_velocity_grid() {
         assert!((c.m - 0.5 * (g0.orbit.mass + g1.orbit.mass)).abs() <= 1e-12 * c.m, "{}: mass {}", t.name, c.m);
         assert!((c.nominal.m - c.m).abs() <= 1e-12 * c.m, "{}: nominal mass {}", t.name, c.nominal.m);
         assert!((c.g - 0.5 * (g0.orbit.g + g1.orbit.g)).abs() <= 1e-12 * c.g, "{}: gravity {}", t.name, c.g);
+        for i in 0..2 {
+            let want = 0.5 * (g0.orbit.p_st_sw[i] + g1.orbit.p_st_sw[i]);
+            assert!((c.nominal.p_st_sw[i] - want).abs() <= 1e-12, "{}: p_st_sw[{i}] {} vs {want}", t.name, c.nominal.p_st_sw[i]);
+        }
+        assert_eq!((m.name(), m.terrain().name), (t.name, t.name));
         assert_eq!(c.linearized, impact::linearized(&c.nominal));
         let differs = g0.orbit.table.iter().zip(g1.orbit.table.iter()).any(|(a, b)| (a[2] - b[2]).abs() > 1e-6);
         assert!(differs, "{}: the grid gaits' orbits are alike: nothing interpolated", t.name);
@@ -485,6 +490,11 @@ fn status_names_are_the_printed_ones() {
     assert_eq!(Status::Failed(Fault::MpcInfeasible).name(), "infeasible");
     assert_eq!(Status::Failed(Fault::MpcBadInput).name(), "bad_input");
     assert_eq!(Status::Failed(Fault::MpcNumerical).name(), "numerical_error");
+    // only the optimum and the budget's feasible result may be applied
+    assert!(Status::Optimal.usable() && Status::BudgetExhausted.usable());
+    for f in [Fault::MpcInfeasible, Fault::MpcBadInput, Fault::MpcNumerical] {
+        assert!(!Status::Failed(f).usable(), "{f:?}");
+    }
 }
 
 /// The orbit table's grid is numpy's `linspace(0, T, ORBIT_GRID)`: node `i` at `i (T / (G − 1))`,

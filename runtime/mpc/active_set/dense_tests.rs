@@ -25,7 +25,8 @@ impl Rng {
 }
 
 /// `count` QPs of the first terrain around its orbit, torque bounds of 2-40 N m (some
-/// asymmetric) so that many inputs sit at a bound, and a few with the default bounds.
+/// asymmetric) or a box narrower than 1 N m so that many inputs sit at a bound, and a few with
+/// the default bounds.
 fn terrain_qps(count: usize, seed: u64) -> Vec<QpData> {
     let terrain = TERRAINS.first().copied().expect("a terrain is compiled in");
     let mut mpc = Mpc::new(terrain).expect("the terrain's MPC");
@@ -39,7 +40,11 @@ fn terrain_qps(count: usize, seed: u64) -> Vec<QpData> {
             let theta = tp + (tm - tp) * frac + r.range(-0.15, 0.15);
             let l = lp + (lm - lp) * frac + r.range(-10.0, 10.0);
             let mut p = mpc.params(theta, l, t_imp, ImpactMap::Linearized, None);
-            if i % 5 != 4 {
+            if i % 5 == 3 {
+                // a box narrower than 1 N m, off zero
+                p.u_min = r.range(-1.0, 0.5);
+                p.u_max = p.u_min + r.range(0.1, 0.9);
+            } else if i % 5 != 4 {
                 p.u_min = -r.range(2.0, 40.0);
                 p.u_max = r.range(2.0, 40.0);
             }
@@ -209,6 +214,10 @@ fn phase_two_under_a_budget_descends_through_feasible_iterates() {
                 let at_bound = s.tau.iter().filter(|&&u| u == qp.u_min || u == qp.u_max).count();
                 assert!(s.tau.iter().all(|&u| u >= qp.u_min && u <= qp.u_max), "{what}: budget {budget}: outside the bounds");
                 assert_eq!(s.active(), at_bound, "{what}: budget {budget}: active set vs inputs at a bound");
+                for k in 0..N {
+                    let side = if s.tau[k] == qp.u_min { -1 } else { i8::from(s.tau[k] == qp.u_max) };
+                    assert_eq!(s.set[k], side, "{what}: budget {budget}: input {k} at {} kept as bound {}", s.tau[k], s.set[k]);
+                }
                 let mut x = qp.x0;
                 for k in 0..N {
                     assert_eq!(s.x[k], x, "{what}: budget {budget}: x[{k}] is not the simulation");
@@ -312,5 +321,40 @@ fn phase_two_leaves_inputs_with_a_zero_step_alone() {
                 assert!((s.tau[k] - cold.tau[k]).abs() <= 1e-9, "{what}: tau[{k}] {} vs phase 1's {}", s.tau[k], cold.tau[k]);
             }
         }
+    }
+}
+
+/// A solve that fails (empty or non-finite bounds, a non-positive or NaN weight H, a non-finite
+/// state, a non-convex cost) leaves no usable
+/// result: the torques are zeroed and the warm start forgets the last active set.
+#[test]
+fn a_failed_solve_zeroes_the_torques_and_forgets_the_set() {
+    let good = single_input_qp(10, -10.0, 3.0);
+    let mut bad = [(); 9].map(|_| good.clone());
+    bad[0].u_min = 5.0;
+    bad[1].h = 0.0;
+    bad[2].h = f64::NAN;
+    bad[3].x0 = [f64::NAN, 0.0];
+    bad[4].u_min = f64::NAN;
+    bad[5].u_max = f64::INFINITY;
+    bad[6].x0 = [0.0, f64::NEG_INFINITY];
+    // negative state weights: the cost is not convex in u_10 (2 S_10 < 0), no minimum
+    bad[7].q = [-200.0, -1.0];
+    bad[7].q_imp = [-2000.0, -10.0];
+    // a finite state so large that the costates overflow: no finite torques
+    bad[8].x0 = [1e306, 1e306];
+    let mut want = [Fault::MpcBadInput; 9];
+    want[0] = Fault::MpcInfeasible;
+    want[7] = Fault::MpcNumerical;
+    want[8] = Fault::MpcNumerical;
+    for (qp, f) in bad.iter().zip(want) {
+        let mut s = Solver::new();
+        assert_eq!(s.solve(&good), Status::Optimal);
+        assert_eq!((s.tau[10], s.active(), s.warm), (3.0, 1, true), "the good solve: input 10 at its upper bound");
+        let st = s.solve_with(qp, true, FULL_BUDGET);
+        assert_eq!(st, Status::Failed(f));
+        assert!(!st.usable());
+        assert!(s.tau.iter().all(|&u| u == 0.0), "{f:?}: torques not zeroed");
+        assert!(!s.warm, "{f:?}: the active set is still offered to a warm start");
     }
 }
