@@ -300,8 +300,8 @@ fn one_newton_step_frees_an_input_held_at_the_wrong_bound() {
 }
 
 /// Phase 2 on the one-input QP: the inputs that do not move the state sit at their optimum 0
-/// from the first step on (a zero step for them while input `j` is still moving or blocked),
-/// and the result is phase 1's, from every start.
+/// from the first step on (a zero step for them while input `j` is still moving or blocked):
+/// the result is phase 1's from every start, and every iterate on the way is feasible.
 #[test]
 fn phase_two_leaves_inputs_with_a_zero_step_alone() {
     let j = 10;
@@ -310,15 +310,23 @@ fn phase_two_leaves_inputs_with_a_zero_step_alone() {
         let mut cold = Solver::new();
         assert_eq!(cold.solve(&qp), Status::Optimal);
         assert_kkt(&qp, &cold.tau, "phase 1");
-        for uj in [0.0, -10.0, 10.0, 2.0] {
-            let mut start = [0.0; N];
+        // the other inputs start at 0 of either sign: one of them is bit for bit their optimum
+        // (`-0 b e / S`), so their step is exactly +0
+        for (uj, z) in [0.0, -10.0, 10.0, 2.0].into_iter().flat_map(|u| [(u, 0.0), (u, -0.0)]) {
+            let mut start = [z; N];
             start[j] = uj;
-            let what = format!("bounds [-10, {hi}], start u_{j} = {uj}");
+            let what = format!("bounds [-10, {hi}], start u_{j} = {uj}, the others {z:?}");
             let (s, st) = phase2(&qp, &start, FULL_BUDGET);
             assert_eq!(st, Status::Optimal, "{what}");
             assert_kkt(&qp, &s.tau, &what);
             for k in 0..N {
                 assert!((s.tau[k] - cold.tau[k]).abs() <= 1e-9, "{what}: tau[{k}] {} vs phase 1's {}", s.tau[k], cold.tau[k]);
+            }
+            // and every iterate on the way is feasible (a budget-limited result)
+            for budget in 1..s.iterations {
+                let (b, st) = phase2(&qp, &start, budget);
+                assert_eq!(st, Status::BudgetExhausted, "{what}: budget {budget}");
+                assert!(b.tau.iter().all(|&u| u >= qp.u_min && u <= qp.u_max), "{what}: budget {budget}: {:?}", b.tau);
             }
         }
     }
