@@ -181,6 +181,8 @@ fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
     robot.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
     let mut link = Link::connect("127.0.0.1:0", robot.local_addr().unwrap(), Duration::from_millis(30)).unwrap();
     let ctrl = link.local_addr().unwrap();
+    assert_eq!(link.stats().delay_mean(), 0.0, "no answer yet: mean round trip 0");
+    assert!(matches!(link.poll(), Ok(None)), "nothing waiting: no datagram, no fault");
     let o = standing_out();
     let mut rx = [0u8; 128];
     // the controller sends first; the robot answers the sender of the command
@@ -196,6 +198,9 @@ fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
     robot.send_to(&datagram(Header { seq: 10, ack: 0 }, &o), ctrl).unwrap();
     let s = *link.receive(Duration::from_secs(2)).unwrap();
     assert_eq!(s.header.seq, 10);
+    assert_eq!(link.state().header.seq, 10, "the state is the last valid datagram's");
+    let q = *link.seq();
+    assert_eq!((q.next_seq, q.last_received, q.received_any, q.gaps), (1, 10, true, 0));
     assert!((s.q[0][3] - (-1.1997f32 as f64 + std::f64::consts::FRAC_PI_4)).abs() < 1e-12);
     let st = *link.stats();
     assert_eq!(st.faults.of(Fault::ForeignSender), 1);
@@ -209,6 +214,13 @@ fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
     assert_eq!(link.stats().lost, 2);
     assert_eq!(link.stats().stale, 1, "the second answer carried ack 0 after command 1 was sent");
     assert_eq!(link.stats().received, 2);
+    assert_eq!(link.stats().faults.of(Fault::Socket), 0, "waiting for a datagram is not a socket fault");
+    // the mean round trip of the two answers: between the smallest and the largest
+    let st = *link.stats();
+    let first = st.delay_sum - st.delay_last;
+    assert!(st.delay_mean() > 0.0 && st.delay_mean() <= st.delay_max, "mean {} max {}", st.delay_mean(), st.delay_max);
+    assert!(st.delay_mean() >= first.min(st.delay_last), "mean {} below both round trips", st.delay_mean());
+    assert!((st.delay_mean() - 0.5 * st.delay_sum).abs() <= 1e-15, "mean of two");
     // an out-of-range reading is kept (the supervisor decides) but counted
     let mut far = o;
     far.left_leg.drives[KNEE].position = 1.0;
@@ -216,6 +228,17 @@ fn link_accepts_only_the_robot_and_tracks_sequence_loss_and_delay() {
     link.receive(Duration::from_secs(2)).unwrap();
     assert_eq!(link.range(), Err(Fault::OutOfRange("left.knee")));
     assert_eq!(link.stats().faults.of(Fault::OutOfRange("")), 1);
+    assert_eq!(link.stats().stale, 1, "this answer acknowledged the last command (1)");
+    // poll: the next datagram without blocking (it is on its way: polled until it is there)
+    robot.send_to(&datagram(Header { seq: 15, ack: 1 }, &o), ctrl).unwrap();
+    let t = std::time::Instant::now();
+    let mut got = None;
+    while got.is_none() && t.elapsed() < Duration::from_secs(2) {
+        got = link.poll().unwrap().map(|s| s.header.seq);
+    }
+    assert_eq!(got, Some(15));
+    assert!(matches!(link.poll(), Ok(None)));
+    assert_eq!(link.seq().last_received, 15);
     // silence: a receive timeout, and the link timeout after 30 ms
     assert_eq!(link.receive(Duration::from_millis(3)).unwrap_err(), Fault::Timeout);
     std::thread::sleep(Duration::from_millis(40));
@@ -453,4 +476,24 @@ fn decode_radio_nan_and_calibration_flag() {
     let s = decode(&datagram(Header::default(), &o)).unwrap();
     assert_eq!(s.radio[RADIO_STO_CHANNEL], -1.0);
     assert!(!s.calibrated && s.safe_torque_off);
+}
+
+/// The link's timeout counts from the first command until an answer: a link that has sent and
+/// heard nothing is timed out once the timeout has passed (and not before), one that never sent
+/// is not.
+#[test]
+fn link_times_out_after_a_command_without_answer() {
+    use mtc::link::Link;
+    let robot = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let mut slow = Link::connect("127.0.0.1:0", robot.local_addr().unwrap(), Duration::from_secs(3600)).unwrap();
+    let mut fast = Link::connect("127.0.0.1:0", robot.local_addr().unwrap(), Duration::from_millis(1)).unwrap();
+    std::thread::sleep(Duration::from_millis(5));
+    assert!(!fast.timed_out(std::time::Instant::now()), "nothing sent yet: no timeout");
+    let cmd = Command::default();
+    slow.send(&cmd).unwrap();
+    fast.send(&cmd).unwrap();
+    std::thread::sleep(Duration::from_millis(5));
+    let now = std::time::Instant::now();
+    assert!(fast.timed_out(now), "5 ms after the command, timeout 1 ms");
+    assert!(!slow.timed_out(now), "5 ms after the command, timeout 1 h");
 }
