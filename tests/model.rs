@@ -275,6 +275,9 @@ fn non_finite_input_is_an_error_not_a_panic() {
     let mut c = VecQ::zeros();
     assert_eq!(model::coriolis(&mut ws, &q, &qd, &mut c), Err(ModelError::ModelInput));
     assert_eq!(model::com(&mut ws, &VecQ::repeat(f64::NEG_INFINITY)), Err(ModelError::ModelInput));
+    // finite inputs whose outputs overflow (Coriolis terms ~ qd², qd = 1e200): an output error
+    let q0 = config(&mut Lcg(5));
+    assert_eq!(model::coriolis(&mut ws, &q0, &VecQ::repeat(1e200), &mut c), Err(ModelError::ModelOutput));
     // the error leaves a usable workspace
     q[9] = -1.0;
     assert!(model::gravity(&mut ws, &q, &mut c).is_ok());
