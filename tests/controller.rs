@@ -234,3 +234,57 @@ fn config_fields_set_by_name() {
     assert!(cfg.set("stand.nope", &[1.0]).is_err());
     assert!(cfg.set("supervisor.blend_s", &[f64::NAN]).is_err());
 }
+
+/// The radio's overrides (runtime/supervisor.rs module doc): channels 0/1 scale the speed limits,
+/// channel 6 picks damping (< -0.5) or, above 0.5, stand / walk (channel 7 > 0.5) / march
+/// (channel 7 < -0.5); a channel inside the deadband (or NaN) overrides nothing.
+#[test]
+fn radio_overrides_mode_and_speed_outside_the_deadband() {
+    use mtc::supervisor::{radio_override, RADIO_GAIT, RADIO_MODE, RADIO_VX, RADIO_VY};
+    let mut cfg = Config::default();
+    cfg.set("radio.velocity_max", &[2.0, 0.3]).unwrap(); // no factor of 1: a product shows
+    let cmd = UserCommand { mode: Mode::Stand, velocity: [0.2, -0.1] };
+    let with = |ch: &[(usize, f64)]| {
+        let mut s = RobotState::default();
+        for &(k, v) in ch {
+            s.radio[k] = v;
+        }
+        radio_override(&cmd, &s, &cfg)
+    };
+    assert_eq!(with(&[]), cmd, "all channels 0: the command as given");
+    let small = 0.5 * cfg.radio_deadband;
+    assert_eq!(with(&[(RADIO_VX, small), (RADIO_VY, -small), (RADIO_MODE, -small)]), cmd, "inside the deadband");
+    assert_eq!(with(&[(RADIO_VX, f64::NAN), (RADIO_MODE, f64::NAN)]), cmd, "NaN reads 0");
+    let v = with(&[(RADIO_VX, 0.5), (RADIO_VY, -0.25)]).velocity;
+    assert!((v[0] - 0.5 * cfg.radio_velocity_max[0]).abs() < 1e-12 && (v[1] + 0.25 * cfg.radio_velocity_max[1]).abs() < 1e-12, "{v:?}");
+    let mode = |m: f64, g: f64| with(&[(RADIO_MODE, m), (RADIO_GAIT, g)]).mode;
+    assert_eq!(mode(-0.8, 0.0), Mode::Damping);
+    assert_eq!(mode(-0.3, 0.0), Mode::Stand, "between -0.5 and 0.5: the command's mode");
+    assert_eq!(mode(-0.5, 0.0), Mode::Stand, "exactly -0.5 is not below it");
+    assert_eq!(mode(0.5, 0.9), Mode::Stand, "exactly 0.5 is not above it");
+    assert_eq!(mode(0.8, 0.0), Mode::Stand);
+    assert_eq!(mode(0.8, 0.9), Mode::Walk);
+    assert_eq!(mode(0.8, 0.5), Mode::Stand, "gait exactly 0.5: stand");
+    assert_eq!(mode(0.8, -0.9), Mode::March);
+    assert_eq!(mode(0.8, -0.5), Mode::Stand, "gait exactly -0.5: stand");
+    let walk = UserCommand { mode: Mode::Walk, velocity: [0.0; 2] };
+    let mut s = RobotState::default();
+    s.radio[RADIO_MODE] = 0.8;
+    assert_eq!(radio_override(&walk, &s, &cfg).mode, Mode::Stand, "mode switch up, gait centred: stand over the command's walk");
+}
+
+/// A good packet ends a streak of bad ones: the limit counts bad packets in a row.
+#[test]
+fn a_good_packet_resets_the_bad_streak() {
+    use mtc::supervisor::Supervisor;
+    let cfg = Config::default();
+    let mut sup = Supervisor::default();
+    assert!(cfg.bad_input_limit >= 2.0);
+    for _ in 0..(cfg.bad_input_limit as u32 - 1) {
+        assert!(!sup.bad(&cfg));
+    }
+    sup.good();
+    assert_eq!(sup.bad_streak, 0);
+    assert!(!sup.bad(&cfg), "one bad packet after a good one does not latch");
+    assert_eq!(sup.latch, DampingReason::None);
+}
