@@ -184,7 +184,6 @@ fn phase_two_alone_reaches_the_kkt_point_and_phase_one_s_torques() {
             runs += 1;
         }
     }
-    eprintln!("{runs} phase-2 runs, {bound_total} inputs at a bound in the results, {dropped} dropped bounds, max {most_sweeps} sweeps");
     assert!(bound_total >= runs * 5, "bounds barely active: {bound_total} in {runs} runs");
     assert!(dropped >= runs / 4, "only {dropped} of {runs} runs freed an input");
 }
@@ -235,7 +234,6 @@ fn phase_two_under_a_budget_descends_through_feasible_iterates() {
             }
         }
     }
-    eprintln!("{cut} budget-limited phase-2 runs, {decreased} lowered the cost");
     assert!(cut >= 100 && decreased >= cut / 4, "{cut} budget-limited runs, {decreased} descents");
 }
 
