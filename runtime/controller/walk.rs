@@ -335,14 +335,16 @@ impl Walk {
             }
             yd[SWING_YAW] += (-k_sw * e_yaw).clamp(-0.3, 0.3);
         }
+        // both placements measure from the gait's outputs at the end of the step
+        let end = self.gait.eval(st, 1.0);
+        let time_left = ((1.0 - s) * period).max(0.0);
         // lateral placement: toward the table's y_des over the step
         if cfg.walk_foot_placement > 0.5 {
             if let Some(p) = self.placer.as_mut() {
-                let time_left = ((1.0 - s) * period).max(0.0);
                 let q = Query { stance: st, y: e.com_rel[1], ydot: e.com_vel[1], time_left, vy: aim[1] };
                 let (pl, status) = p.step(&q);
                 out.footplace_held = matches!(status, crate::foot_placement::Status::Held(_));
-                let end = self.gait.eval(st, 1.0).ok()?;
+                let end = end.as_ref().ok()?;
                 let b = smooth(s);
                 if let Some(e_py) = end.get(P_Y) {
                     yd[P_Y] += b * (pl.y_des - e_py.y);
@@ -352,11 +354,8 @@ impl Walk {
         // sagittal placement: the ALIP one-step-ahead law toward L_y = m H v_x (DESIGN.md)
         if cfg.walk_sagittal > 0.5 {
             let h = e.com_rel[2].max(0.3);
-            let time_left = ((1.0 - s) * period).max(0.0);
             let l_des = self.mass * h * aim[0];
-            if let (Some(p), Ok(end)) =
-                (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), self.gait.eval(st, 1.0))
-            {
+            if let (Some(p), Ok(end)) = (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), end.as_ref()) {
                 if let Some(ex) = end.get(P_X) {
                     let nominal = cfg.walk_output_scale[P_X] * ex.y + cfg.walk_output_offset[P_X];
                     yd[P_X] += smooth(s) * (p - nominal).clamp(-0.4, 0.4);
