@@ -179,6 +179,14 @@ class Log:
             out[k] = out[k].astype(bool)
         return out
 
+    def patch_cmd(self, cmd):
+        """The received command of the last row, when it arrived after its step (Sim.step_ahead)."""
+        self.cur["torque_cmd"][self.i - 1] = cmd
+
+    def drop_last(self):
+        """Removes the last row (a step made ahead whose command never came)."""
+        self.i -= 1
+
     def save(self):
         """Writes the log (atomically). Safe to call more than once."""
         arr = self.arrays()

@@ -1,6 +1,9 @@
 """The UDP server: Cassie's robot side of the link.
 
-* lockstep: each valid command datagram -> one 0.5 ms physics step -> one reply (deterministic);
+* lockstep: each valid command datagram -> one 0.5 ms physics step -> one reply (deterministic). With the
+  robot's torque delay the step is made before its command arrives (``Sim.step_ahead``: the torque of
+  step k is command k - 6), so the reply leaves as soon as the command is in and the next step runs while
+  the controller computes: same bytes, the two processes overlap instead of taking turns;
 * realtime: steps at 2 kHz on the wall clock, holds the last command, zeroes it after 10 ms without one,
   and sends a ``cassie_out_t`` every step to the sender of the last valid packet.
 
@@ -39,8 +42,10 @@ class _Stop(Exception):
 
 
 class Server:
-    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None, progress: float = 0.0):
+    def __init__(self, sim: Sim, bind: tuple, mode: str, duration: float | None = None, progress: float = 0.0,
+                 step_ahead: bool = True):
         self.sim = sim
+        self.step_ahead = step_ahead  # lockstep: step before the command arrives when the torque delay allows
         self.progress = progress  # simulated seconds between "mtc sim: t=..." lines on stderr (0: none)
         self._next_progress = progress
         self.mode = mode
@@ -51,6 +56,7 @@ class Server:
         self.peer = None
         self.stop = False
         self._blocking = False
+        self._last = False  # the step just made reaches --duration
         self.seq = 0
         self.rx_seq = 0
         self.held = np.zeros(P.NUM_MOTORS)
@@ -96,6 +102,15 @@ class Server:
     def _step(self, cmd):
         t0 = time.perf_counter()
         self.sim.step(cmd)
+        self._stepped(t0)
+
+    def _step_ahead(self) -> bool:
+        t0 = time.perf_counter()
+        self.sim.step_ahead()
+        self._stepped(t0)
+        return True
+
+    def _stepped(self, t0):
         self.stats["physics_s"] += time.perf_counter() - t0
         self.stats["steps"] += 1
         if self.progress > 0 and self.sim.d.time >= self._next_progress - 1e-9:
@@ -103,7 +118,7 @@ class Server:
             sys.stderr.write("mtc sim: t=%.1f s\n" % self.sim.d.time)
             sys.stderr.flush()
         if self.duration is not None and self.sim.d.time >= self.duration - 1e-9:
-            self.stop = True
+            self._last = True  # the loop stops after this step's reply (lockstep) or now (realtime)
 
     def serve(self):
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -135,10 +150,19 @@ class Server:
             sys.stderr.flush()
 
     def _lockstep(self):
+        """One step and one reply per valid command. With the robot's torque delay (n >= 1 ticks) the step
+        a command answers does not depend on that command (Sim.step_ahead): the step is made before the
+        command arrives, the reply goes out as soon as it does, and the next step runs while the
+        controller computes. Without a delay: step, then reply."""
         sock = self.sock
         sock.settimeout(None)  # one blocking recvfrom per step; a signal raises _Stop out of it
         recv = sock.recvfrom
+        sim = self.sim
+        ahead = self.step_ahead and sim.motors.n >= 1
+        pending = False  # a step made ahead, waiting for its command
         try:
+            if ahead:
+                pending = self._step_ahead()
             self._blocking = True
             while not self.stop:
                 try:
@@ -147,13 +171,27 @@ class Server:
                     continue
                 self._blocking = False
                 if self._accept(data, addr):
-                    self._step(self.held)
-                    self._reply()
+                    if ahead:
+                        sim.put_command(self.held)
+                        self._reply()
+                        pending = False
+                        if self._last:
+                            self.stop = True
+                        else:
+                            pending = self._step_ahead()
+                    else:
+                        self._step(self.held)
+                        self._reply()
+                        if self._last:
+                            self.stop = True
                 self._blocking = True
         except _Stop:
             pass
         finally:
             self._blocking = False
+            if pending:  # the run ended between a step made ahead and its command: the log forgets it
+                sim.drop_ahead()
+                self.stats["steps"] -= 1
 
     def _realtime(self):
         sock = self.sock
@@ -179,6 +217,8 @@ class Server:
             self._step(self.held)
             if self.peer is not None:
                 self._reply()
+            if self._last:
+                break
             t_next += dt
             wait = t_next - time.perf_counter()
             if wait > 0.0003:

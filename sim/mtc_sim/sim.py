@@ -132,11 +132,36 @@ class Sim:
     def step(self, cmd: np.ndarray):
         """Advances one physics step with the (already finite, clamped) joint-side torque command of
         the wire (the robot's joint convention; converted to the model's joints here)."""
+        self.cmd = _mul(cmd, wire.TORQUE_SIGN, self.motors.slot)  # wire.torque_to_model, into the delay line
+        self._advance()
+
+    def step_ahead(self):
+        """:meth:`step` before its command has arrived: with a torque delay of n >= 1 ticks the torque
+        applied in step k is the command of step k - n, so the step (and its packet) does not depend on
+        command k. :meth:`put_command` then writes that command into the delay line (and the log's row):
+        the same physics and packets as ``step(cmd)``, bit for bit. A lockstep server steps ahead while the
+        controller computes its next command."""
+        if self.motors.n < 1:
+            raise ValueError("step_ahead needs a torque delay of at least one tick")
+        self.cmd = self.motors.slot  # command k goes here; the delay line reads it n ticks later
+        self._advance()
+
+    def put_command(self, cmd: np.ndarray):
+        """The command of the step made by :meth:`step_ahead` (already finite and clamped, the wire's joints)."""
+        _mul(cmd, wire.TORQUE_SIGN, self.cmd)
+        if self.log is not None:
+            self.log.patch_cmd(self.cmd)
+
+    def drop_ahead(self):
+        """Forgets, in the log, a step made by :meth:`step_ahead` whose command never came (the run ended)."""
+        if self.log is not None:
+            self.log.drop_last()
+
+    def _advance(self):
         d = self.d
         t = d.time
         mm = self.motors
         qpos, qvel, qfrc, q16i, dm = self._hot
-        self.cmd = _mul(cmd, wire.TORQUE_SIGN, mm.slot)  # wire.torque_to_model, into the delay line
         sto = self._sto_const if self._sto_const is not None else self.sto(t)
         q16 = qpos[q16i]  # the encoders see the state the torque is applied to (t_k)
         self.applied = mm.tick(qvel[dm], sto)

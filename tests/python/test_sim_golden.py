@@ -107,13 +107,13 @@ class FakeSocket:
         self.replies.append(bytes(data))
 
 
-def run(case: str, steps: int = STEPS):
+def run(case: str, steps: int = STEPS, ahead: bool = True, log: str | None = None):
     """The reply datagrams of the server over ``steps`` received datagrams of the case."""
     mp = pytest.MonkeyPatch()
     try:
-        sim = Sim(Options(scene="flat", **CASES[case]))
+        sim = Sim(Options(scene="flat", **CASES[case]), log)
         mp.setattr(mujoco, "mj_step", FakeStep(sim))
-        srv = Server(sim, ("127.0.0.1", 0), "lockstep")
+        srv = Server(sim, ("127.0.0.1", 0), "lockstep", step_ahead=ahead)
         srv.sock.close()
         srv.sock = FakeSocket(srv, steps)
         srv.serve()
@@ -141,6 +141,21 @@ def test_replies_equal_the_recording_bit_for_bit(case):
     for b, (g, w) in enumerate(zip(digests(got), want["digests"])):
         assert g == w, "replies %d..%d differ from the recording" % (b * BLOCK, (b + 1) * BLOCK - 1)
     assert got[-1].hex() == want["last"]
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_stepping_ahead_changes_nothing(case, tmp_path):
+    # the server steps before the command arrives (the torque delay makes the step independent of it):
+    # the replies and every logged array equal those of step-after-receive, row for row
+    logs = [str(tmp_path / ("%s.npz" % ahead)) for ahead in (False, True)]
+    plain, early = (run(case, 300, ahead, log) for ahead, log in zip((False, True), logs))
+    assert len(plain) == len(early) > 250 and plain == early
+    a, b = (np.load(p) for p in logs)
+    assert sorted(a.files) == sorted(b.files) and "torque_cmd" in a.files
+    for k in a.files:
+        assert a[k].shape == b[k].shape and a[k].tobytes() == b[k].tobytes(), k
+    assert len(a["t"]) == len(plain)  # no row for the step made ahead whose command never came
+    assert np.abs(a["torque_cmd"]).max() > 1.0  # the commands were logged, not left at zero
 
 
 def test_stats_line_splits_the_step(capsys):
