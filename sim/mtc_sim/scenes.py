@@ -225,6 +225,8 @@ def _playground(spec, rng, p):
 
 def _walkway(spec, rng, p):
     _plane(spec, z=-0.05)
+    if p["x0"] > -3.0:  # the landing before the belt: still, level with it (the robot walks onto the belt)
+        _box(spec, "terrain_landing", -3.0, p["x0"], 0.0, y_half=p["half_width"])
     g = _box(spec, "terrain_belt", p["x0"], p["x1"], 0.0, y_half=p["half_width"], rgba=[0.2, 0.2, 0.25, 1])
     g.surfacevel = [p["speed"], 0.0, 0.0, 0.0, 0.0, 0.0]
     return Spawn()
@@ -264,8 +266,9 @@ _add("rocks", "hard ground strewn with small static stones (1-4 cm high, random 
      _rocks, x0=0.5, x1=5.0, half_width=0.6, count=90, h_min=0.01, h_max=0.04)
 _add("playground", "the Robot Playground: pad, sand, then gravel (loose pebbles), then rocks",
      _playground, sand_x=0.8, gravel_x=3.0, rocks_x=5.0, end_x=7.0, half_width=0.4, stones=50)
-_add("walkway", "a moving walkway: belt surface moving at speed (m/s, +x) under the robot",
-     _walkway, speed=0.5, x0=-3.0, x1=30.0, half_width=0.8)
+_add("walkway", "a moving walkway: a still landing, then from x0 a belt whose surface moves at speed (m/s, +x); "
+     "x0=-3 puts the robot on the belt from the start",
+     _walkway, speed=0.5, x0=1.5, x1=30.0, half_width=0.8)
 _add("treadmill-incline", "an inclined treadmill: belt at deg uphill, surface running downhill at speed",
      _treadmill, deg=8.0, speed=0.5, length=6.0, half_width=0.6)
 

@@ -89,15 +89,16 @@ def hold(s, kp=400.0, kd=8.0):
 
 def test_belt_carries_a_standing_robot():
     # on the walkway the feet of the standing robot move with the belt (0.5 m/s); on flat ground they stay
-    def feet_x(scene):
-        s = Sim(Options(scene=scene, model=MODEL, delay_ms=0))
+    def feet_x(scene, **params):
+        s = Sim(Options(scene=scene, model=MODEL, delay_ms=0, scene_params=params))
         site = s.m.site("left_toe").id
         x0 = s.d.site_xpos[site][0]
         for _ in range(400):
             s.step(hold(s))
         return (s.d.site_xpos[site][0] - x0) / 0.2
 
-    assert feet_x("walkway") > 0.35
+    assert feet_x("walkway", x0=-3.0) > 0.35  # the belt from behind the spawn point: under the robot
+    assert abs(feet_x("walkway")) < 0.02  # by default the robot starts on the still landing before the belt
     assert abs(feet_x("flat")) < 0.02
 
 
