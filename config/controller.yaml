@@ -98,6 +98,14 @@ walk:
   # Walk/march: stance toe torque `c u_g + k (L_des - L_y)` within the CoP window: the static torque's
   # fraction c and the angular-momentum gain k (N m per N m s), `[c, k]`.
   toe: [0.7, 1.0]
+  # Walk/march: stance toe torque from the MPC (1: mtc::mpc in march and walk, the toe law the fallback;
+  # 2: in walk only; 0: the toe law).
+  mpc: 0.0
+  # Walk/march: the MPC's budget of Riccati sweeps per tick (warm start; < 1: no solve, fallback).
+  mpc_sweeps: 8.0
+  # Walk/march: the MPC's θ_c reference: 1 the measured θ_c shifted by the orbit's step mean, 2 by the
+  # orbit's θ_c less the measured at the step's first solve, 0 not shifted.
+  mpc_recenter: 1.0
   # Walk/march: pelvis yaw hold: the stance hip yaw's reference turns the pelvis back by this fraction of
   # the yaw error (against the yaw at entry), the swing hip yaw's lands the swing foot at the entry yaw
   # by this fraction, `[stance, swing]`.

@@ -2,7 +2,8 @@
 //! (`mtc::controller::Controller`): a counting global allocator (per thread) around every tick
 //! from the first one after `Controller::new`: standing on good packets, every mode asked for
 //! (stand, march, walk at a few speeds, damping), NaN inputs (held, then damping), out-of-range
-//! states, silence, safe torque off. (tests/alloc.rs counts the core's other entry points.)
+//! states, silence, safe torque off; with the stance-ankle MPC off and on (`walk.mpc`). (tests/alloc.rs
+//! counts the core's other entry points.)
 use mtc::cassie_udp::{self as udp, CassieOut, Header};
 use mtc::controller::{Config, Controller, Mode, UserCommand};
 use mtc::Fault;
@@ -38,36 +39,48 @@ fn standing_packet() -> CassieOut {
 
 #[test]
 fn every_tick_allocates_nothing() {
+    for mpc in [0.0, 1.0] {
+        ticks_allocate_nothing(Config { walk_mpc: mpc, ..Config::default() });
+    }
+}
+
+fn ticks_allocate_nothing(cfg: Config) {
     let terrain = mtc::terrain::find("flat").ok().or_else(|| mtc::terrain::TERRAINS.first().copied()).expect("a terrain");
-    let mut ctrl = Box::new(Controller::new(terrain, Config::default()).expect("controller"));
+    let mut ctrl = Box::new(Controller::new(terrain, cfg).expect("controller"));
     let mut o = standing_packet();
     let mut d = [0u8; udp::OUT_DATAGRAM_LEN];
-    let plan: [(Mode, [f64; 2]); 7] = [
-        (Mode::Stand, [0.0, 0.0]),
-        (Mode::March, [0.0, 0.0]),
-        (Mode::Walk, [0.5, 0.0]),
-        (Mode::Walk, [1.0, 0.2]),
-        (Mode::Walk, [-0.3, -0.2]),
-        (Mode::Stand, [0.0, 0.0]),
-        (Mode::Damping, [0.0, 0.0]),
+    // (mode, velocity, ticks): stand past its 1 s ramp, march past the 1.5 s weight shift into
+    // single support (where the MPC runs)
+    let plan: [(Mode, [f64; 2], u32); 7] = [
+        (Mode::Stand, [0.0, 0.0], 2200),
+        (Mode::March, [0.0, 0.0], 4000),
+        (Mode::Walk, [0.5, 0.0], 800),
+        (Mode::Walk, [1.0, 0.2], 800),
+        (Mode::Walk, [-0.3, -0.2], 800),
+        (Mode::Stand, [0.0, 0.0], 800),
+        (Mode::Damping, [0.0, 0.0], 800),
     ];
     let mut t = 0.0;
     let mut ticks = 0usize;
+    let mut mpc_ran = 0usize;
     let n = allocs_of(|| {
-        for (p, &(mode, velocity)) in plan.iter().enumerate() {
+        // first without faults (they latch damping: the robot would never step), then with
+        for (p, &(mode, velocity, n)) in plan.iter().chain(&plan).enumerate() {
+            let faults = p >= plan.len();
             let cmd = UserCommand { mode, velocity };
-            for k in 0..800u32 {
+            for k in 0..n {
                 t += 0.0005;
                 // a little motion so the estimator and the gait see changing inputs
                 let wob = 0.01 * (f64::from(k) * 0.01).sin();
                 o.left_leg.drives[udp::KNEE].position = (mtc::robot::STAND_WIRE[0][3] + wob) as f32;
                 o.vector_nav.angular_velocity = [wob as f32, 0.0, 0.0];
-                o.radio.channel[udp::RADIO_STO_CHANNEL] = if p == 5 && k > 700 { -1.0 } else { 1.0 };
+                o.radio.channel[udp::RADIO_STO_CHANNEL] = if p % plan.len() == 5 && k > 700 { -1.0 } else { 1.0 };
                 udp::pack_out_datagram(Header { seq: k as u8, ack: k as u8 }, &o, &mut d);
                 let input = udp::decode(&d);
-                black_box(ctrl.tick(input.as_ref().map_err(|e| *e), t, &cmd));
+                let (_, r) = black_box(ctrl.tick(input.as_ref().map_err(|e| *e), t, &cmd));
+                mpc_ran += usize::from(matches!(r.mpc_status, 1 | 2));
                 ticks += 1;
-                if k % 97 == 0 {
+                if faults && k % 97 == 0 {
                     // a NaN packet, three in a row, an out-of-range state, silence
                     black_box(ctrl.tick(Err(Fault::NanField("left.knee")), t, &cmd));
                     if k % 3 == 0 {
@@ -85,5 +98,7 @@ fn every_tick_allocates_nothing() {
         }
     });
     assert!(ticks > 5000);
-    assert_eq!(n, 0, "{n} allocations over {ticks} ticks");
+    assert_eq!(n, 0, "{n} allocations over {ticks} ticks (walk.mpc {})", cfg.walk_mpc);
+    // with the MPC on, it really ran (single support), else never
+    assert_eq!(mpc_ran > 500, cfg.walk_mpc > 0.5, "MPC solves: {mpc_ran}");
 }

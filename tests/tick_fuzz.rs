@@ -94,7 +94,8 @@ fn check(ctrl: &Controller, tau: &[f64; NUM_MOTORS], case: usize, what: &str) {
 fn fuzz(seed: u64, n: usize, what: &str, mut make: impl FnMut(&mut Rng) -> Result<RobotState, Fault>) -> [usize; 4] {
     let mut modes = [0usize; 4];
     let mut r = Rng(seed);
-    let mut ctrl = Controller::new(terrain(), Config::default()).expect("controller for the flat terrain");
+    // the stance-ankle MPC on (walk.mpc 1): its path and the toe law's (the fallback) both run
+    let mut ctrl = Controller::new(terrain(), Config { walk_mpc: 1.0, ..Config::default() }).expect("controller for the flat terrain");
     let mut cmd = UserCommand { mode: Mode::Stand, velocity: [0.0, 0.0] };
     let mut t = 0.0;
     for case in 0..n {

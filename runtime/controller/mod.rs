@@ -8,6 +8,7 @@
 //! (`damping`, `stand`, `march`, `walk`) → torques → 20 ms blend after a mode switch →
 //! static limits and the motor torque-speed envelope (`mtc::robot::clamp_torque`), always
 //! last.
+pub mod ankle;
 mod config;
 pub mod stand;
 mod types;
@@ -47,6 +48,7 @@ pub struct Controller {
     report: Report,
     silent: bool,
     impact_map: crate::impact::ImpactMap,
+    ankle: Option<Box<ankle::Ankle>>,
     walk: Option<walk::Walk>,
     march: Option<walk::Walk>,
     t_mode: f64,
@@ -102,6 +104,7 @@ impl Controller {
             report: Report::default(),
             silent: false,
             impact_map: crate::impact::ImpactMap::Linearized,
+            ankle: ankle::Ankle::new(terrain).map(Box::new),
             walk: walk::Walk::new(terrain),
             march: crate::terrain::find("march").ok().and_then(walk::Walk::new).or_else(|| walk::Walk::new(terrain)),
             t_mode: 0.0,
@@ -235,6 +238,8 @@ impl Controller {
         if mode != self.mode {
             self.enter(mode, t);
         }
+        self.report.mpc_status = 0; // set again when the MPC runs this tick
+        self.report.mpc_tau = 0.0;
         let raw = match mode {
             Mode::Damping => self.damping(),
             Mode::Stand => self.stand_torques(t, None),
@@ -283,6 +288,9 @@ impl Controller {
                     }
                 }
                 if !matches!(from, Mode::March | Mode::Walk) {
+                    if let Some(a) = self.ankle.as_mut() {
+                        a.reset();
+                    }
                     self.stand.enter(&self.q_m, t, self.est.report());
                 }
             }
@@ -318,7 +326,27 @@ impl Controller {
         }
         let e = *self.est.report();
         match w.tick(&self.cfg, &self.dynamics, &e, &self.est.qd, &self.q_m, &self.qd_m, t) {
-            Some(o) => {
+            Some(mut o) => {
+                // walk.mpc 1: march and walk, 2: walk only (the march keeps the toe law)
+                let mpc = self.cfg.walk_mpc;
+                if mpc > 0.5 && (mpc <= 1.5 || mode == Mode::Walk) {
+                    // the stance toe from the MPC (eq. QP), the toe law as the fallback
+                    let out = match self.ankle.as_mut() {
+                        Some(a) => {
+                            if o.impact {
+                                a.reset();
+                            }
+                            a.solve(&self.cfg, v, e.theta_c, e.l[1], o.time_left, o.toe_lim, self.impact_map)
+                        }
+                        None => ankle::AnkleOut { status: 3, tau: None },
+                    };
+                    self.report.mpc_status = out.status;
+                    self.report.mpc_tau = out.tau.unwrap_or(0.0);
+                    match (out.tau, o.tau.get_mut(o.toe)) {
+                        (Some(u), Some(x)) => *x = u.clamp(-o.toe_lim.abs(), o.toe_lim.abs()),
+                        _ => self.events.mpc_fallback = self.events.mpc_fallback.saturating_add(1),
+                    }
+                }
                 if o.impact {
                     self.events.impacts = self.events.impacts.saturating_add(1);
                     if o.timeout {
@@ -393,6 +421,10 @@ impl Controller {
         r.events = self.events;
         r.fell = self.sup.fell;
         r.input_ok = good;
+        if !matches!(mode, Mode::March | Mode::Walk) {
+            r.mpc_status = 0;
+            r.mpc_tau = 0.0;
+        }
         if !matches!(mode, Mode::March | Mode::Walk) {
             r.stance = Stance::Left;
             r.s = 0.0;

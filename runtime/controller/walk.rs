@@ -18,7 +18,8 @@
 //!   to `walk.max_correction`; `τ = K_P δ + K_D (J_9⁻¹ ẏ_d - qd_m) + u_g` per motor
 //!   (collocated, decoupled), `u_g` the single-support static torques (least squares).
 //! - Stance toe: `walk.toe`: a fraction of the static torque plus `k (L_des - L_y)` within the
-//!   foot's CoP window (the MPC is not wired in yet).
+//!   foot's CoP window; with `walk.mpc` 1 the controller replaces it by the MPC's torque
+//!   (`super::ankle`), this law being the fallback.
 //! - Impact: the swing leg's spring force above `walk.touchdown_n` after mid-step, or
 //!   `s > walk.phase_timeout`: the stance switches, the estimator relabels.
 use super::{Config, EstimateReport};
@@ -140,6 +141,12 @@ pub struct WalkOut {
     pub shifting: bool,
     /// Foot placement held its last value.
     pub footplace_held: bool,
+    /// The stance toe motor (protocol index) and its CoP window `[-toe_lim, toe_lim]` (N m).
+    pub toe: usize,
+    /// Half-width of the stance toe's CoP window (N m).
+    pub toe_lim: f64,
+    /// Time to the nominal end of the step (s, >= 0).
+    pub time_left: f64,
 }
 
 /// The walking controller's state.
@@ -429,6 +436,9 @@ impl Walk {
             *o = u.clamp(-lim, lim);
         }
         out.tau = tau;
+        out.toe = toe;
+        out.toe_lim = lim;
+        out.time_left = time_left;
         for k in 0..NUM_OUTPUTS {
             out.y[k] = y[k];
             out.y_d[k] = yd[k];
