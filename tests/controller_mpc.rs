@@ -2,7 +2,7 @@
 //! single support the MPC runs (report `mpc_status` 1 optimal or 2 budget) and drives the stance
 //! toe; a forced failure (budget 0, or NaN θ_c) falls back to the toe law, counted in
 //! `events.mpc_fallback`, with the toe law's torques exactly; `walk.mpc` 0 never runs it.
-use mtc::controller::ankle::{Ankle, T_IMP_FLOOR};
+use mtc::controller::ankle::{Ankle, AnkleIn, AnkleOut, T_IMP_FLOOR};
 use mtc::controller::{Config, Controller, Mode, Report, UserCommand};
 use mtc::impact::ImpactMap;
 use mtc::robot::STAND_WIRE;
@@ -100,21 +100,31 @@ fn a_budget_of_zero_falls_back_to_the_toe_law_and_counts() {
     }
 }
 
+/// One solve at 0.5 m/s.
+fn solve(a: &mut Ankle, cfg: &Config, theta_c: f64, l: f64, t_imp: f64, lim: f64, map: ImpactMap) -> AnkleOut {
+    a.solve(cfg, &AnkleIn { velocity: [0.5, 0.0], theta_c, l, t_imp, lim }, map)
+}
+
 #[test]
 fn the_ankle_mpc_fails_on_a_nan_state_and_recovers() {
     let mut a = Ankle::new(terrain()).unwrap();
     let cfg = Config::default();
-    let ok = a.solve(&cfg, [0.5, 0.0], -0.05, 15.0, 0.2, 40.0, ImpactMap::Linearized);
+    let ok = solve(&mut a, &cfg, -0.05, 15.0, 0.2, 40.0, ImpactMap::Linearized);
     assert!(matches!(ok.status, 1 | 2) && ok.tau.is_some(), "{ok:?}");
-    let bad = a.solve(&cfg, [0.5, 0.0], f64::NAN, 15.0, 0.2, 40.0, ImpactMap::Linearized);
+    let bad = solve(&mut a, &cfg, f64::NAN, 15.0, 0.2, 40.0, ImpactMap::Linearized);
     assert_eq!((bad.status, bad.tau), (3, None));
     // within the CoP window, and with a time to impact below the floor
     for map in [ImpactMap::Linearized, ImpactMap::LinearizedLiteral, ImpactMap::ReducedOrder] {
-        let o = a.solve(&cfg, [0.5, 0.0], 0.1, 30.0, 0.0, 3.0, map);
+        let o = solve(&mut a, &cfg, 0.1, 30.0, 0.0, 3.0, map);
         let u = o.tau.unwrap();
         assert!(matches!(o.status, 1 | 2) && u.abs() <= 3.0 + 1e-9, "{map:?}: {o:?}");
     }
-    assert!(T_IMP_FLOOR > 0.0);
+    // a time to impact below the floor solves as the floor
+    let (at0, atf) = (
+        solve(&mut a, &cfg, 0.1, 30.0, 0.0, 40.0, ImpactMap::Linearized),
+        solve(&mut a, &cfg, 0.1, 30.0, T_IMP_FLOOR, 40.0, ImpactMap::Linearized),
+    );
+    assert_eq!(at0, atf);
     // the reference's shift: the orbit's step mean of θ_c (walk.mpc_recenter 1)
     let rows = &a.mpc().orbit().rows;
     let mean = rows.iter().map(|r| r[1]).sum::<f64>() / rows.len() as f64;

@@ -31,6 +31,21 @@ pub struct Ankle {
     x_pre: Option<[f64; 2]>,
 }
 
+/// What one tick hands the MPC.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnkleIn {
+    /// The ramped command `[vx, vy]` (m/s; march: 0).
+    pub velocity: [f64; 2],
+    /// Estimated θ_c (rad).
+    pub theta_c: f64,
+    /// Estimated L_y about the stance contact (N m s).
+    pub l: f64,
+    /// Time to the nominal impact (s; raised to [`T_IMP_FLOOR`]).
+    pub t_imp: f64,
+    /// The torque window `[-lim, lim]` (N m, the stance foot's CoP window).
+    pub lim: f64,
+}
+
 /// One tick's outcome: the report's code (1 optimal, 2 budget, 3 failed) and the torque
 /// (`None`: fall back to the toe law).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,10 +79,10 @@ impl Ankle {
         self.step_shift = None;
     }
 
-    /// One solve: command `v`, estimator `θ_c`, `L_y`, the time to impact `t_imp` (s), the torque
-    /// window `[-lim, lim]` (N m, the CoP window) and the impact map.
-    pub fn solve(&mut self, cfg: &Config, v: [f64; 2], theta_c: f64, l: f64, t_imp: f64, lim: f64, map: ImpactMap) -> AnkleOut {
+    /// One solve for the tick's [`AnkleIn`] with the impact map `map`.
+    pub fn solve(&mut self, cfg: &Config, x: &AnkleIn, map: ImpactMap) -> AnkleOut {
         const FAILED: AnkleOut = AnkleOut { status: 3, tau: None };
+        let AnkleIn { velocity: v, theta_c, l, t_imp, lim } = *x;
         if v != self.velocity || !self.ready {
             self.ready = self.mpc.set_velocity(v).is_ok();
             self.velocity = v;
@@ -75,7 +90,7 @@ impl Ankle {
             self.theta_mean = rows.iter().map(|r| r[1]).sum::<f64>() / rows.len().max(1) as f64;
         }
         let budget = cfg.walk_mpc_sweeps;
-        if !self.ready || !(budget >= 1.0) {
+        if !self.ready || budget.is_nan() || budget < 1.0 {
             return FAILED; // no orbit, or no sweep allowed (budget 0): the toe law
         }
         let t_imp = t_imp.max(T_IMP_FLOOR);

@@ -336,7 +336,8 @@ impl Controller {
                             if o.impact {
                                 a.reset();
                             }
-                            a.solve(&self.cfg, v, e.theta_c, e.l[1], o.time_left, o.toe_lim, self.impact_map)
+                            let x = ankle::AnkleIn { velocity: v, theta_c: e.theta_c, l: e.l[1], t_imp: o.time_left, lim: o.toe_lim };
+                            a.solve(&self.cfg, &x, self.impact_map)
                         }
                         None => ankle::AnkleOut { status: 3, tau: None },
                     };
