@@ -102,10 +102,12 @@ walk:
   # 2: in walk only; 0: the toe law).
   mpc: 0.0
   # Walk/march: the MPC's budget of Riccati sweeps per tick (warm start; < 1: no solve, fallback).
-  mpc_sweeps: 8.0
+  mpc_sweeps: 50.0
   # Walk/march: the MPC's θ_c reference: 1 the measured θ_c shifted by the orbit's step mean, 2 by the
   # orbit's θ_c less the measured at the step's first solve, 0 not shifted.
   mpc_recenter: 1.0
+  # Walk/march: the MPC tracks the orbit's L scaled by this (0: the CoM height over the orbit's mean r_c).
+  mpc_l_scale: 0.0
   # Walk/march: pelvis yaw hold: the stance hip yaw's reference turns the pelvis back by this fraction of
   # the yaw error (against the yaw at entry), the swing hip yaw's lands the swing foot at the entry yaw
   # by this fraction, `[stance, swing]`.

@@ -102,7 +102,7 @@ fn a_budget_of_zero_falls_back_to_the_toe_law_and_counts() {
 
 /// One solve at 0.5 m/s.
 fn solve(a: &mut Ankle, cfg: &Config, theta_c: f64, l: f64, t_imp: f64, lim: f64, map: ImpactMap) -> AnkleOut {
-    a.solve(cfg, &AnkleIn { velocity: [0.5, 0.0], theta_c, l, t_imp, lim }, map)
+    a.solve(cfg, &AnkleIn { velocity: [0.5, 0.0], theta_c, l, t_imp, lim, h: 0.86 }, map)
 }
 
 #[test]

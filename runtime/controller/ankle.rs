@@ -9,8 +9,8 @@
 //! ALIP placement's orbit, θ_c symmetric about 0), the gait's orbit is offset (its step mean of
 //! θ_c is -0.048 rad on flat at 0 and 0.5 m/s, r_c 0.92 m against the robot's 0.86 m). With
 //! `walk.mpc_recenter` 1 the measured θ_c is shifted by the orbit's step mean before the solve, so
-//! the MPC tracks the orbit's shape and L about the robot's mean; L is not scaled (the orbit's
-//! step mean 15.4 N m s at 0.5 m/s, the robot's 14.9).
+//! the MPC tracks the orbit's shape and L about the robot's mean; the orbit's L is scaled by
+//! `walk.mpc_l_scale` (0: the CoM height over the orbit's mean r_c, L ∝ r for one speed).
 use super::Config;
 use crate::impact::ImpactMap;
 use crate::mpc::{Mpc, Status, N};
@@ -26,6 +26,7 @@ pub struct Ankle {
     velocity: [f64; 2],
     ready: bool,
     theta_mean: f64,
+    r_mean: f64,
     /// The step's θ_c shift (`walk.mpc_recenter` 2), `None` until the step's first solve.
     step_shift: Option<f64>,
     x_pre: Option<[f64; 2]>,
@@ -44,6 +45,8 @@ pub struct AnkleIn {
     pub t_imp: f64,
     /// The torque window `[-lim, lim]` (N m, the stance foot's CoP window).
     pub lim: f64,
+    /// The CoM height over the stance contact (m; for `walk.mpc_l_scale` 0).
+    pub h: f64,
 }
 
 /// One tick's outcome: the report's code (1 optimal, 2 budget, 3 failed) and the torque
@@ -60,7 +63,7 @@ impl Ankle {
     /// The MPC of `terrain` (`None` if its data is malformed). Allocates nothing after this.
     pub fn new(terrain: &'static Terrain) -> Option<Ankle> {
         let mpc = Mpc::new(terrain).ok()?;
-        Some(Ankle { mpc, velocity: [f64::NAN; 2], ready: false, theta_mean: 0.0, step_shift: None, x_pre: None })
+        Some(Ankle { mpc, velocity: [f64::NAN; 2], ready: false, theta_mean: 0.0, r_mean: 1.0, step_shift: None, x_pre: None })
     }
 
     /// The orbit's step mean of θ_c (rad) at the last command.
@@ -82,12 +85,14 @@ impl Ankle {
     /// One solve for the tick's [`AnkleIn`] with the impact map `map`.
     pub fn solve(&mut self, cfg: &Config, x: &AnkleIn, map: ImpactMap) -> AnkleOut {
         const FAILED: AnkleOut = AnkleOut { status: 3, tau: None };
-        let AnkleIn { velocity: v, theta_c, l, t_imp, lim } = *x;
+        let AnkleIn { velocity: v, theta_c, l, t_imp, lim, h } = *x;
         if v != self.velocity || !self.ready {
             self.ready = self.mpc.set_velocity(v).is_ok();
             self.velocity = v;
             let rows = &self.mpc.orbit().rows;
-            self.theta_mean = rows.iter().map(|r| r[1]).sum::<f64>() / rows.len().max(1) as f64;
+            let n = rows.len().max(1) as f64;
+            self.theta_mean = rows.iter().map(|r| r[1]).sum::<f64>() / n;
+            self.r_mean = rows.iter().map(|r| r[0]).sum::<f64>() / n;
         }
         let budget = cfg.walk_mpc_sweeps;
         if !self.ready || budget.is_nan() || budget < 1.0 {
@@ -104,6 +109,9 @@ impl Ankle {
         } else {
             0.0
         };
+        // the robot's L_y is compared with the orbit's scaled by k: the MPC sees L / k
+        let k = if cfg.walk_mpc_l_scale > 0.0 { cfg.walk_mpc_l_scale } else { h / self.r_mean };
+        let l = if k.is_finite() && k > 0.1 { l / k } else { l };
         let mut p = self.mpc.params(theta_c + shift, l, t_imp, map, self.x_pre);
         if lim.is_finite() {
             p.u_min = p.u_min.max(-lim.abs()); // u_min <= u_k <= u_max (eq. QP), within the CoP window

@@ -211,10 +211,12 @@ config! {
     /// fallback; 2: in walk only; 0: the toe law).
     "walk.mpc" => walk_mpc: f64 = 0.0;
     /// Walk/march: the MPC's budget of Riccati sweeps per tick (warm start; < 1: no solve, fallback).
-    "walk.mpc_sweeps" => walk_mpc_sweeps: f64 = 8.0;
+    "walk.mpc_sweeps" => walk_mpc_sweeps: f64 = 50.0;
     /// Walk/march: the MPC's θ_c reference: 1 the measured θ_c shifted by the orbit's step mean, 2 by
     /// the orbit's θ_c less the measured at the step's first solve, 0 not shifted.
     "walk.mpc_recenter" => walk_mpc_recenter: f64 = 1.0;
+    /// Walk/march: the MPC tracks the orbit's L scaled by this (0: the CoM height over the orbit's mean r_c).
+    "walk.mpc_l_scale" => walk_mpc_l_scale: f64 = 0.0;
     /// Walk/march: pelvis yaw hold: the stance hip yaw's reference turns the pelvis back by this
     /// fraction of the yaw error (against the yaw at entry), the swing hip yaw's lands the swing
     /// foot at the entry yaw by this fraction, `[stance, swing]`.

@@ -336,7 +336,14 @@ impl Controller {
                             if o.impact {
                                 a.reset();
                             }
-                            let x = ankle::AnkleIn { velocity: v, theta_c: e.theta_c, l: e.l[1], t_imp: o.time_left, lim: o.toe_lim };
+                            let x = ankle::AnkleIn {
+                                velocity: v,
+                                theta_c: e.theta_c,
+                                l: e.l[1],
+                                t_imp: o.time_left,
+                                lim: o.toe_lim,
+                                h: e.com_rel[2],
+                            };
                             a.solve(&self.cfg, &x, self.impact_map)
                         }
                         None => ankle::AnkleOut { status: 3, tau: None },
