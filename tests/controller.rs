@@ -3,37 +3,13 @@
 //! damping, silence, safe torque off, fall, radio), and a property test: random (also NaN and
 //! out-of-range) inputs never panic the tick and never exceed the torque-speed envelope.
 use mtc::controller::{Config, Controller, DampingReason, Mode, UserCommand};
-use mtc::robot::{speed_limit, STAND_WIRE};
-use mtc::robot_state::{to_model, RobotState};
+use mtc::robot::speed_limit;
+use mtc::robot_state::RobotState;
 use mtc::Fault;
 
-fn terrain() -> &'static mtc::terrain::Terrain {
-    mtc::terrain::find("flat").unwrap_or_else(|_| mtc::terrain::TERRAINS.first().copied().expect("no terrain compiled in"))
-}
-
-/// The simulator's standing robot as decoded (README of sim/: shin -0.0396, tarsus 1.5050 on
-/// the wire, the springs' static deflection under the robot's weight), pelvis pitched 0.0425.
-#[allow(clippy::needless_range_loop)]
-fn standing() -> RobotState {
-    let mut s = RobotState::default();
-    for leg in 0..2 {
-        for j in 0..7 {
-            let w = match j {
-                4 => -0.0396,
-                5 => 1.5050,
-                _ => STAND_WIRE[leg][j],
-            };
-            s.q[leg][j] = to_model(leg, j, w);
-        }
-        s.toe_joint_encoder[leg] = s.q[leg][6];
-    }
-    let p: f64 = 0.0425;
-    s.quat = [(p / 2.0).cos(), 0.0, (p / 2.0).sin(), 0.0];
-    s.accel = [-9.81 * p.sin(), 0.0, 9.81 * p.cos()];
-    s.radio[8] = 1.0;
-    s.calibrated = true;
-    s
-}
+#[path = "common/standing.rs"]
+mod standing;
+use standing::{standing, terrain};
 
 const STAND: UserCommand = UserCommand { mode: Mode::Stand, velocity: [0.0, 0.0] };
 const DT: f64 = 0.0005;

@@ -5,35 +5,10 @@
 use mtc::controller::ankle::{Ankle, AnkleIn, AnkleOut, T_IMP_FLOOR};
 use mtc::controller::{Config, Controller, Mode, Report, UserCommand};
 use mtc::impact::ImpactMap;
-use mtc::robot::STAND_WIRE;
-use mtc::robot_state::{to_model, RobotState};
 
-fn terrain() -> &'static mtc::terrain::Terrain {
-    mtc::terrain::find("flat").unwrap_or_else(|_| mtc::terrain::TERRAINS.first().copied().expect("no terrain compiled in"))
-}
-
-/// The standing robot as decoded (as in tests/controller.rs).
-#[allow(clippy::needless_range_loop)]
-fn standing() -> RobotState {
-    let mut s = RobotState::default();
-    for leg in 0..2 {
-        for j in 0..7 {
-            let w = match j {
-                4 => -0.0396,
-                5 => 1.5050,
-                _ => STAND_WIRE[leg][j],
-            };
-            s.q[leg][j] = to_model(leg, j, w);
-        }
-        s.toe_joint_encoder[leg] = s.q[leg][6];
-    }
-    let p: f64 = 0.0425;
-    s.quat = [(p / 2.0).cos(), 0.0, (p / 2.0).sin(), 0.0];
-    s.accel = [-9.81 * p.sin(), 0.0, 9.81 * p.cos()];
-    s.radio[8] = 1.0;
-    s.calibrated = true;
-    s
-}
+#[path = "common/standing.rs"]
+mod standing;
+use standing::{standing, terrain};
 
 /// Reports of 3.5 s asking for `mode` from the start (stand ramp 1 s, weight shift 1.5 s, then
 /// single support), a little knee motion so the inputs change.
