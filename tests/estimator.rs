@@ -238,6 +238,16 @@ fn contact_force_balances_knee_and_heel_springs_in_least_squares() {
     d.springs.h[2] = f64::NAN;
     let rep = e.update(&d, [0.0, 0.0, G], None);
     assert_eq!(rep.contact_force, [0.0, 0.0]);
+    // |a|² exactly at the threshold is degenerate too (the guard is `> 1e-9`)
+    let a0 = 1e-9f64.sqrt();
+    assert_eq!(a0 * a0, 1e-9);
+    d.contact[0].j[(2, coord(0, 4))] = a0;
+    let rep = e.update(&d, [0.0, 0.0, G], None);
+    assert_eq!(rep.contact_force[0], 0.0);
+    // just above it the (huge) least-squares force is returned
+    d.contact[0].j[(2, coord(0, 4))] = 1.001 * a0;
+    let rep = e.update(&d, [0.0, 0.0, G], None);
+    close(rep.contact_force[0], SPRING_KNEE * 0.03 / (1.001 * a0), "F_z just above the threshold");
 }
 
 #[test]
