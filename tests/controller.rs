@@ -2,10 +2,14 @@
 //! stand torques' physics, the supervisor's fault rules (bad input held, three in a row →
 //! damping, silence, safe torque off, fall, radio), and a property test: random (also NaN and
 //! out-of-range) inputs never panic the tick and never exceed the torque-speed envelope.
-use mtc::controller::{Config, Controller, DampingReason, Mode, UserCommand};
+use mtc::controller::stand::{gravity_torques, nominal_motors, Stand};
+use mtc::controller::{Config, Controller, DampingReason, EstimateReport, Events, Mode, UserCommand};
+use mtc::estimator::FOOT_RADIUS;
+use mtc::model::{self, Dynamics, VecQ, Workspace};
 use mtc::robot::{speed_limit, STAND_WIRE};
 use mtc::robot_state::{to_model, RobotState};
 use mtc::Fault;
+use nalgebra::{DMatrix, DVector};
 
 fn terrain() -> &'static mtc::terrain::Terrain {
     mtc::terrain::find("flat").unwrap_or_else(|_| mtc::terrain::TERRAINS.first().copied().expect("no terrain compiled in"))
@@ -287,4 +291,261 @@ fn a_good_packet_resets_the_bad_streak() {
     assert_eq!(sup.bad_streak, 0);
     assert!(!sup.bad(&cfg), "one bad packet after a good one does not latch");
     assert_eq!(sup.latch, DampingReason::None);
+}
+
+// ---------------------------------------------------------------- mode logic, damping, blend
+// (the controller's module doc: damping, stand before march/walk, the 20 ms blend, the limits)
+
+const WALK: UserCommand = UserCommand { mode: Mode::Walk, velocity: [0.05, -0.03] };
+
+/// The standing state with the ten motors moving at `rate(k)` rad/s (protocol order) since t = 0.
+fn moving(t: f64, rate: impl Fn(usize) -> f64) -> RobotState {
+    let mut s = standing();
+    for k in 0..10 {
+        let (leg, j) = (k / 5, Controller::motor_joint(k));
+        s.q[leg][j] += rate(k) * t;
+    }
+    s.toe_joint_encoder = [s.q[0][6], s.q[1][6]];
+    s
+}
+
+#[test]
+fn debug_names_the_terrain_and_the_mode() {
+    let text = format!("{:?}", controller());
+    assert!(text.starts_with("Controller") && text.contains(terrain().name) && text.contains("Damping"), "{text}");
+}
+
+#[test]
+fn damping_torque_opposes_the_motor_velocity_and_the_stand_entry_starts_from_it() {
+    let mut c = controller();
+    let cfg = *c.config();
+    let rate = |k: usize| 0.4 * (k as f64 - 4.5) / 4.5;
+    let damp = UserCommand::default();
+    let mut last = [0.0; 10];
+    for n in 0..100 {
+        let t = n as f64 * DT;
+        let (cmd, r) = c.tick(Ok(&moving(t, rate)), t, &damp);
+        assert_eq!(r.mode, Mode::Damping);
+        last = cmd.torque;
+    }
+    for k in 0..10 {
+        // the 2-tick encoder difference of a ramp is its rate (the low-pass settled)
+        assert!((c.motor_velocities()[k] - rate(k)).abs() < 1e-6, "motor {k}: {} vs {}", c.motor_velocities()[k], rate(k));
+        let want = -cfg.damping_kd[k % 5] * rate(k);
+        assert!((last[k] - want).abs() < 1e-5 && want != 0.0, "motor {k}: damping {} vs {want}", last[k]);
+    }
+    // the first stand tick is the blend's start: exactly the last damping torque
+    let t = 100.0 * DT;
+    let (cmd, r) = c.tick(Ok(&moving(t, rate)), t, &STAND);
+    assert_eq!(r.mode, Mode::Stand);
+    assert_eq!(cmd.torque, last);
+}
+
+#[test]
+fn saturated_torques_are_counted() {
+    let mut cfg = Config::default();
+    cfg.stand_kp = [1e5; 5]; // a 0.01 rad posture error asks for 1000 N m
+    cfg.stand_ramp_s = 0.01;
+    let mut c = Controller::new(terrain(), cfg).unwrap();
+    let mut s = standing();
+    s.q[0][3] += 0.01;
+    let mut r = c.tick(Ok(&s), 0.0, &STAND).1;
+    assert_eq!(r.events.torque_limited, 0, "damping at zero speed");
+    for n in 1..400 {
+        r = c.tick(Ok(&s), n as f64 * DT, &STAND).1;
+    }
+    assert!(r.events.torque_limited > 0);
+    assert!(r.tau[3].abs() <= speed_limit(3, 0.0) + 1e-9);
+}
+
+#[test]
+fn a_low_pelvis_is_a_fall() {
+    let mut cfg = Config::default();
+    cfg.fall_height_m = 2.0; // the standing pelvis (about 0.9 m) is below it
+    let mut c = Controller::new(terrain(), cfg).unwrap();
+    let s = standing();
+    let (_, r) = c.tick(Ok(&s), 0.0, &STAND);
+    assert!(!r.fell && r.estimate.pelvis_pos[2] < 2.0);
+    c.tick(Ok(&s), DT, &STAND);
+    let (_, r) = c.tick(Ok(&s), 2.0 * DT, &STAND);
+    assert!(r.fell && r.mode == Mode::Damping && r.damping_reason == DampingReason::Fall, "{r:?}");
+    // at the default 0.55 m the same robot stands
+    let mut c = controller();
+    for n in 0..3 {
+        let (_, r) = c.tick(Ok(&s), n as f64 * DT, &STAND);
+        assert!(!r.fell && r.mode == Mode::Stand);
+    }
+}
+
+#[test]
+fn walk_starts_from_stand_after_its_ramp_with_an_acceleration_limited_velocity() {
+    let mut c = controller();
+    let cfg = *c.config();
+    let s = standing();
+    let mut v = [0.0f64; 2];
+    let ramp_ticks = (cfg.stand_ramp_s / DT) as usize;
+    for n in 0..ramp_ticks + 400 {
+        let t = n as f64 * DT;
+        let (_, r) = c.tick(Ok(&s), t, &WALK);
+        let want = if n < ramp_ticks { Mode::Stand } else { Mode::Walk };
+        if n < ramp_ticks - 1 || n > ramp_ticks + 1 {
+            assert_eq!(r.mode, want, "tick {n} (t = {t})");
+        }
+        // v += clamp(v_cmd - v, ±a dt), dt since the last tick (0 on the first)
+        let dt = if n == 0 { 0.0 } else { DT };
+        for i in 0..2 {
+            v[i] += (WALK.velocity[i] - v[i]).clamp(-cfg.walk_accel_limit[i] * dt, cfg.walk_accel_limit[i] * dt);
+            assert!((r.velocity[i] - v[i]).abs() < 1e-12, "tick {n}: velocity {:?} vs {v:?}", r.velocity);
+        }
+    }
+    for i in 0..2 {
+        assert!((c.report().velocity[i] - WALK.velocity[i]).abs() < 1e-15);
+    }
+}
+
+// ---------------------------------------------------------------- stand: statics and balance
+
+/// The model evaluated at the standing state's joints, pelvis 0.98 m up, pitched 0.0425.
+fn standing_dynamics() -> Box<Dynamics> {
+    let s = standing();
+    let mut q = VecQ::zeros();
+    q[2] = 0.98;
+    q[4] = 0.0425;
+    for leg in 0..2 {
+        for j in 0..7 {
+            q[6 + 7 * leg + j] = s.q[leg][j];
+        }
+    }
+    let mut d = Box::<Dynamics>::default();
+    model::evaluate(&mut Workspace::new(), &q, &VecQ::zeros(), &mut d).unwrap();
+    d
+}
+
+/// `x = W Aᵀ (A W Aᵀ)⁻¹ (bias + [f; 0])`, `A = [B, J_cLᵀ, J_cRᵀ, J_sᵀ]`, W = 1 on the torques,
+/// 100 on the forces (stand.rs module doc), computed densely here.
+fn min_norm_torques(d: &Dynamics, f: &[f64; 6]) -> ([f64; 10], f64) {
+    let mut a = DMatrix::<f64>::zeros(20, 24);
+    for k in 0..10 {
+        a[(model::MOTOR_COORDS[k], k)] = 1.0;
+    }
+    for i in 0..20 {
+        for r in 0..5 {
+            a[(i, 10 + r)] = d.contact[0].j[(r, i)];
+            a[(i, 15 + r)] = d.contact[1].j[(r, i)];
+        }
+        for r in 0..4 {
+            a[(i, 20 + r)] = d.springs.j[(r, i)];
+        }
+    }
+    let w = DMatrix::from_diagonal(&DVector::from_fn(24, |i, _| if i < 10 { 1.0 } else { 100.0 }));
+    let mut rhs = DVector::from_fn(20, |i, _| d.bias[i]);
+    for i in 0..6 {
+        rhs[i] += f[i];
+    }
+    let y = (&a * &w * a.transpose()).lu().solve(&rhs).unwrap();
+    let x = &w * a.transpose() * y;
+    let residual = (&a * &x - &rhs).norm();
+    (core::array::from_fn(|k| x[k]), residual)
+}
+
+#[test]
+fn gravity_torques_are_the_weighted_minimum_norm_static_solution() {
+    let d = standing_dynamics();
+    for f in [[0.0; 6], [30.0, -20.0, 50.0, 10.0, -5.0, 2.0]] {
+        let u = gravity_torques(&d, &f).unwrap();
+        let (want, residual) = min_norm_torques(&d, &f);
+        assert!(residual < 1e-6, "the static equations hold: {residual}");
+        for k in 0..10 {
+            assert!((u[k] - want[k]).abs() < 1e-6 * (1.0 + want[k].abs()), "f {f:?} motor {k}: {} vs {}", u[k], want[k]);
+        }
+    }
+}
+
+#[test]
+fn stand_torques_are_the_ramped_posture_pd_plus_the_balanced_statics() {
+    let d = standing_dynamics();
+    let mut cfg = Config::default();
+    cfg.stand_height_pd = [400.0, 30.0]; // every gain not 0 nor 1 (default height gains are 0)
+    let mut e = EstimateReport { rpy: [0.02, 0.06, 0.1], ..EstimateReport::default() };
+    let mut st = Stand::default();
+    let nominal = nominal_motors();
+    let entry: [f64; 10] = core::array::from_fn(|k| nominal[k] + 0.02 * (k as f64 - 4.0));
+    st.enter(&entry, 1.0, &e);
+    e.rpy = [0.03, 0.01, 0.25];
+    e.com_rel = [0.04, -0.03, 0.9];
+    e.com_vel = [0.2, -0.1, 0.05];
+    e.pelvis_pos = [0.0, 0.0, 0.95];
+    e.pelvis_vel = [0.0, 0.0, -0.2];
+    e.contact_force = [0.0, 1e6]; // the left toe has no CoP window, the right one all of it
+    let rates = [0.3, -0.2, 0.1];
+    let q_m: [f64; 10] = core::array::from_fn(|k| nominal[k] - 0.01 * k as f64);
+    let qd_m: [f64; 10] = core::array::from_fn(|k| 0.1 * (k as f64 - 5.0));
+    let ([kx, dx, ky, dy], [kz, dz], [ko, d_o], [kw, dw]) =
+        (cfg.stand_com_pd, cfg.stand_height_pd, cfg.stand_orientation_pd, cfg.stand_yaw_pd);
+    let f = [
+        kx * (cfg.stand_com_offset[0] - e.com_rel[0]) - dx * e.com_vel[0],
+        ky * (cfg.stand_com_offset[1] - e.com_rel[1]) - dy * e.com_vel[1],
+        kz * (cfg.stand_height - e.pelvis_pos[2]) - dz * e.pelvis_vel[2],
+        -ko * e.rpy[0] - d_o * rates[0],
+        ko * (cfg.stand_pitch - e.rpy[1]) - d_o * rates[1],
+        kw * (0.1 - e.rpy[2]) - dw * rates[2],
+    ];
+    // half way through the ramp (smoothstep(1/2) = 1/2) and after it
+    for (t, a) in [(1.0 + 0.5 * cfg.stand_ramp_s, 0.5), (1.0 + 2.0 * cfg.stand_ramp_s, 1.0)] {
+        let tau = st.torques(&cfg, &d, &e, rates, &q_m, &qd_m, t);
+        let (g, _) = min_norm_torques(&d, &f.map(|x| a * x));
+        for k in 0..10 {
+            assert!((st.gravity()[k] - g[k]).abs() < 1e-6 * (1.0 + g[k].abs()), "t {t} gravity {k}: {} vs {}", st.gravity()[k], g[k]);
+            let target = entry[k] + a * (nominal[k] - entry[k]);
+            let want = if k == 4 { 0.0 } else { cfg.stand_kp[k % 5] * (target - q_m[k]) - cfg.stand_kd[k % 5] * qd_m[k] + g[k] };
+            assert!((tau[k] - want).abs() < 1e-6 * (1.0 + want.abs()), "t {t} motor {k}: {} vs {want}", tau[k]);
+        }
+    }
+    // a light right foot: its toe torque within the CoP window |τ| <= c F_z (|toe - heel| / 2 + r)
+    e.contact_force = [0.0, 2.0];
+    let t = 1.0 + 2.0 * cfg.stand_ramp_s;
+    let tau = st.torques(&cfg, &d, &e, rates, &q_m, &qd_m, t);
+    let (g, _) = min_norm_torques(&d, &f);
+    let free = cfg.stand_kp[4] * (nominal[9] - q_m[9]) - cfg.stand_kd[4] * qd_m[9] + g[9];
+    let half = 0.5 * (d.feet.toe_right - d.feet.heel_right).norm() + FOOT_RADIUS;
+    let lim = cfg.stand_cop_margin * 2.0 * half;
+    assert!(free.abs() > lim, "the window binds: {free} vs {lim}");
+    assert!((tau[9] - free.clamp(-lim, lim)).abs() < 1e-9, "right toe {} vs ±{lim}", tau[9]);
+}
+
+#[test]
+fn mode_names_and_event_names_round_trip() {
+    for m in Mode::ALL {
+        assert_eq!(Mode::from_name(m.name()), Some(m));
+    }
+    assert_eq!(Mode::from_name("run"), None);
+    let ev = Events {
+        silence: 1,
+        held: 2,
+        bad_input_damping: 3,
+        fall: 4,
+        safe_torque_off: 5,
+        mpc_fallback: 6,
+        footplace_held: 7,
+        torque_limited: 8,
+        impacts: 9,
+        impact_timeouts: 10,
+        joint_guard: 11,
+    };
+    let names = [
+        "silence",
+        "held",
+        "bad_input_damping",
+        "fall",
+        "safe_torque_off",
+        "mpc_fallback",
+        "footplace_held",
+        "torque_limited",
+        "impacts",
+        "impact_timeouts",
+        "joint_guard",
+    ];
+    for (k, (n, v)) in ev.named().into_iter().enumerate() {
+        assert_eq!((n, v), (names[k], k as u32 + 1));
+    }
 }
