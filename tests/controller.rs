@@ -549,3 +549,42 @@ fn mode_names_and_event_names_round_trip() {
         assert_eq!((n, v), (names[k], k as u32 + 1));
     }
 }
+
+/// Ticks a controller on the standing state with `cmd` from t = 0 for `n` ticks; the last report.
+fn run(cmd: &UserCommand, n: usize) -> (Controller, mtc::controller::Report) {
+    let mut c = controller();
+    let s = standing();
+    let mut r = c.tick(Ok(&s), 0.0, cmd).1;
+    for k in 1..n {
+        r = c.tick(Ok(&s), k as f64 * DT, cmd).1;
+    }
+    (c, r)
+}
+
+#[test]
+fn the_walk_velocity_reaches_the_gait_references() {
+    // stand ramp 1 s, weight shift 1.5 s, then 0.3 s of stepping
+    let n = 5600;
+    let (_, r0) = run(&UserCommand { mode: Mode::Walk, velocity: [0.0, 0.0] }, n);
+    let (_, r1) = run(&UserCommand { mode: Mode::Walk, velocity: [0.3, 0.0] }, n);
+    assert_eq!((r0.mode, r1.mode), (Mode::Walk, Mode::Walk));
+    assert!(r0.s > 0.0 && r1.s > 0.0, "stepping: {} {}", r0.s, r1.s);
+    let diff: f64 = r0.y_d.iter().zip(&r1.y_d).map(|(a, b)| (a - b).abs()).sum();
+    assert!(diff > 1e-3, "the references at 0.3 m/s equal those at 0: {:?} vs {:?}", r1.y_d, r0.y_d);
+}
+
+#[test]
+fn entering_walk_from_stand_restarts_the_stand_ramp() {
+    // 30 ms after entering walk (the blend is over) the weight shift runs the stand controller
+    // from a fresh ramp: the same torques as 30 ms after entering stand from damping (the
+    // balance wrench ramped in from 0 in both; the shift's CoM target has barely moved)
+    let ramp = (Config::default().stand_ramp_s / DT) as usize;
+    let (c, r) = run(&UserCommand { mode: Mode::Walk, velocity: [0.0, 0.0] }, ramp + 62);
+    assert_eq!(r.mode, Mode::Walk);
+    let (_, fresh) = run(&STAND, 61);
+    assert_eq!(fresh.mode, Mode::Stand);
+    let _ = c;
+    for k in 0..10 {
+        assert!((r.tau[k] - fresh.tau[k]).abs() < 0.05, "motor {k}: {} vs {}", r.tau[k], fresh.tau[k]);
+    }
+}

@@ -240,3 +240,67 @@ fn single_support_torques_are_the_regularized_least_squares_statics() {
         }
     }
 }
+
+#[test]
+#[allow(clippy::needless_range_loop)]
+fn aim_sagittal_placement_and_the_ik_torques() {
+    let mut cfg = Config::default();
+    cfg.walk_foot_placement = 0.0;
+    let d = standing();
+    let v = [0.1, 0.0];
+    let mut gait = GaitTable::new(terrain()).unwrap();
+    gait.set_velocity(v).unwrap();
+    let mut w = Walk::new(terrain()).unwrap();
+    w.set_velocity(v);
+    w.enter(0.0, Stance::Left, 0.0);
+    let mut e = estimate();
+    e.com_rel = [0.02, 0.0, 0.9];
+    e.l = [0.0, 1.5];
+    let z = [0.0; 10];
+    w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, &z, 1.0).unwrap(); // ends the shift: x reference 0
+    let period = gait.step_time(Stance::Left);
+    let (ta, tb) = (1.0 + 0.74 * period, 1.0 + 0.74 * period + 0.001);
+    e.pelvis_pos[0] = 0.1; // ahead of the reference: the aim drops below the command
+    w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, &z, ta).unwrap();
+    let o = w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, &z, tb).unwrap();
+    // the aim: the reference advances by v dt (dt capped at 0.01 s) within reach of the pelvis,
+    // plus gain times the position error, capped at walk.position_max
+    let (gain, vmax) = (cfg.walk_position_gain[0], cfg.walk_position_max);
+    let mut r = 0.0;
+    let mut aim = 0.0;
+    for dt in [0.01, tb - ta] {
+        r += v[0] * dt;
+        r = 0.1 + (r - 0.1f64).clamp(-vmax / gain, vmax / gain);
+        aim = v[0] + (gain * (r - 0.1)).clamp(-vmax, vmax);
+    }
+    // sagittal placement toward L_y = m H v_aim at the step's end, relative to the gait's p_x
+    let m = model::info().total_mass;
+    let s = (tb - 1.0) / period;
+    let h = 0.9;
+    let p = mtc::controller::walk::sagittal_placement(0.02, 1.5, h, m, (1.0 - s) * period, period, m * h * aim).unwrap();
+    let nominal = cfg.walk_output_scale[5] * gait.eval(Stance::Left, 1.0).unwrap()[5].y + cfg.walk_output_offset[5];
+    assert!((p - nominal).abs() < 0.4, "the placement is not at its cap: {p} vs {nominal}");
+    let ev = gait.eval(Stance::Left, s).unwrap();
+    let want = cfg.walk_output_scale[5] * ev[5].y + cfg.walk_output_offset[5] + smoothstep(s) * (p - nominal);
+    assert!((o.y_d[5] - want).abs() < 1e-9, "p_x reference {} vs {want}", o.y_d[5]);
+    // IK: δ = J_9⁻¹ (K ∘ (y_d - y)), τ = K_P clamp(δ) + K_D J_9⁻¹ ẏ_d + u_g (motor rates 0)
+    let j = constrained(&d, Stance::Left).unwrap();
+    let cols: Vec<usize> = (0..10).filter(|&k| k != 4).collect();
+    let j9 = DMatrix::from_fn(9, 9, |r, c| j[(r, cols[c])]);
+    let err = DVector::from_fn(9, |k, _| cfg.walk_output_gain[k] * (o.y_d[k] - o.y[k]));
+    let yd_dot = DVector::from_fn(9, |k, _| cfg.walk_output_scale[k] * ev[k].d1);
+    let delta = j9.clone().lu().solve(&err).unwrap();
+    let vdes = j9.lu().solve(&yd_dot).unwrap();
+    let u_g = single_support_torques(&d, Stance::Left).unwrap();
+    for (c, &k) in cols.iter().enumerate() {
+        let dq = delta[c].clamp(-cfg.walk_max_correction, cfg.walk_max_correction);
+        let want = cfg.walk_kp[k % 5] * dq + cfg.walk_kd[k % 5] * vdes[c] + u_g[k];
+        assert!((o.tau[k] - want).abs() < 1e-6 * (1.0 + want.abs()), "motor {k}: {} vs {want}", o.tau[k]);
+    }
+    // the stance toe's momentum term uses the same aim: k (m z_c v_aim - L_y)
+    let [c0, k_l] = cfg.walk_toe;
+    let free = c0 * u_g[4] + k_l * (m * 0.9 * aim - 1.5);
+    let half = 0.5 * (d.feet.toe_left - d.feet.heel_left).norm() + FOOT_RADIUS;
+    let lim = cfg.stand_cop_margin * 150.0 * half;
+    assert!((o.tau[4] - free.clamp(-lim, lim)).abs() < 1e-9 && free.abs() < lim, "toe {} vs {free}", o.tau[4]);
+}
