@@ -5,7 +5,8 @@
 //! single-support statics (a dense regularized least squares), on the model at a standing pose.
 use mtc::controller::walk::{constrained, single_support_torques, Walk};
 use mtc::controller::{Config, EstimateReport};
-use mtc::estimator::FOOT_RADIUS;
+use mtc::estimator::{foot_mid, FOOT_RADIUS};
+use mtc::foot_placement::{Placer, Query};
 use mtc::gait_table::GaitTable;
 use mtc::model::{self, Dynamics, VecQ, Workspace};
 use mtc::robot::STAND_WIRE;
@@ -244,8 +245,7 @@ fn single_support_torques_are_the_regularized_least_squares_statics() {
 #[test]
 #[allow(clippy::needless_range_loop)]
 fn aim_sagittal_placement_and_the_ik_torques() {
-    let mut cfg = Config::default();
-    cfg.walk_foot_placement = 0.0;
+    let cfg = Config::default();
     let d = standing();
     let v = [0.1, 0.0];
     let mut gait = GaitTable::new(terrain()).unwrap();
@@ -283,6 +283,21 @@ fn aim_sagittal_placement_and_the_ik_torques() {
     let ev = gait.eval(Stance::Left, s).unwrap();
     let want = cfg.walk_output_scale[5] * ev[5].y + cfg.walk_output_offset[5] + smoothstep(s) * (p - nominal);
     assert!((o.y_d[5] - want).abs() < 1e-9, "p_x reference {} vs {want}", o.y_d[5]);
+    // lateral placement toward the table's y_des (a fresh placer asked the same), from the
+    // gait's p_y at the step's end; the lateral aim: the reference is the pelvis less the weight
+    // shift's offset (`walk.shift[0]` of the stance foot's from the feet's midpoint)
+    let mid = (foot_mid(&d, Stance::Left) + foot_mid(&d, Stance::Right)) * 0.5;
+    let r_y = 0.0 - cfg.walk_shift[0] * (foot_mid(&d, Stance::Left).y - mid.y);
+    let aim_y = v[1]
+        + (cfg.walk_position_gain[1] * r_y.clamp(-vmax / cfg.walk_position_gain[1], vmax / cfg.walk_position_gain[1])).clamp(-vmax, vmax);
+    let mut placer = Placer::new(terrain()).unwrap();
+    placer.set_velocity(v).unwrap();
+    let q = Query { stance: Stance::Left, y: e.com_rel[1], ydot: e.com_vel[1], time_left: (1.0 - s) * period, vy: aim_y };
+    let (pl, _) = placer.step(&q);
+    let end_y = gait.eval(Stance::Left, 1.0).unwrap()[6].y;
+    let want = cfg.walk_output_scale[6] * ev[6].y + cfg.walk_output_offset[6] + smoothstep(s) * (pl.y_des - end_y);
+    assert!(pl.y_des.is_finite() && aim_y != 0.0);
+    assert!((o.y_d[6] - want).abs() < 1e-9, "p_y reference {} vs {want} (y_des {})", o.y_d[6], pl.y_des);
     // IK: δ = J_9⁻¹ (K ∘ (y_d - y)), τ = K_P clamp(δ) + K_D J_9⁻¹ ẏ_d + u_g (motor rates 0)
     let j = constrained(&d, Stance::Left).unwrap();
     let cols: Vec<usize> = (0..10).filter(|&k| k != 4).collect();
@@ -303,4 +318,20 @@ fn aim_sagittal_placement_and_the_ik_torques() {
     let half = 0.5 * (d.feet.toe_left - d.feet.heel_left).norm() + FOOT_RADIUS;
     let lim = cfg.stand_cop_margin * 150.0 * half;
     assert!((o.tau[4] - free.clamp(-lim, lim)).abs() < 1e-9 && free.abs() < lim, "toe {} vs {free}", o.tau[4]);
+}
+
+#[test]
+fn no_position_correction_and_no_reach_do_not_panic() {
+    // walk.position_gain 0 and walk.position_max 0: no correction, the reference held at the pelvis
+    let mut cfg = Config::default();
+    cfg.walk_position_gain = [0.0, 0.0];
+    cfg.walk_position_max = 0.0;
+    let d = standing();
+    let mut w = Walk::new(terrain()).unwrap();
+    w.enter(0.0, Stance::Left, 0.0);
+    let z = [0.0; 10];
+    for t in [1.0, 1.1, 1.2] {
+        let o = w.tick(&cfg, &d, &estimate(), &VecQ::zeros(), &z, &z, t).unwrap();
+        assert!(o.tau.iter().all(|x| x.is_finite()));
+    }
 }
