@@ -316,6 +316,7 @@ fn debug_names_the_terrain_and_the_mode() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn damping_torque_opposes_the_motor_velocity_and_the_stand_entry_starts_from_it() {
     let mut c = controller();
     let cfg = *c.config();
@@ -343,9 +344,8 @@ fn damping_torque_opposes_the_motor_velocity_and_the_stand_entry_starts_from_it(
 
 #[test]
 fn saturated_torques_are_counted() {
-    let mut cfg = Config::default();
-    cfg.stand_kp = [1e5; 5]; // a 0.01 rad posture error asks for 1000 N m
-    cfg.stand_ramp_s = 0.01;
+    // a 0.01 rad posture error asks for 1000 N m
+    let cfg = Config { stand_kp: [1e5; 5], stand_ramp_s: 0.01, ..Config::default() };
     let mut c = Controller::new(terrain(), cfg).unwrap();
     let mut s = standing();
     s.q[0][3] += 0.01;
@@ -360,8 +360,7 @@ fn saturated_torques_are_counted() {
 
 #[test]
 fn a_low_pelvis_is_a_fall() {
-    let mut cfg = Config::default();
-    cfg.fall_height_m = 2.0; // the standing pelvis (about 0.9 m) is below it
+    let cfg = Config { fall_height_m: 2.0, ..Config::default() }; // the standing pelvis (about 0.9 m) is below it
     let mut c = Controller::new(terrain(), cfg).unwrap();
     let s = standing();
     let (_, r) = c.tick(Ok(&s), 0.0, &STAND);
@@ -378,6 +377,7 @@ fn a_low_pelvis_is_a_fall() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn walk_starts_from_stand_after_its_ramp_with_an_acceleration_limited_velocity() {
     let mut c = controller();
     let cfg = *c.config();
@@ -449,6 +449,7 @@ fn min_norm_torques(d: &Dynamics, f: &[f64; 6]) -> ([f64; 10], f64) {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn gravity_torques_are_the_weighted_minimum_norm_static_solution() {
     let d = standing_dynamics();
     for f in [[0.0; 6], [30.0, -20.0, 50.0, 10.0, -5.0, 2.0]] {
@@ -462,10 +463,10 @@ fn gravity_torques_are_the_weighted_minimum_norm_static_solution() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn stand_torques_are_the_ramped_posture_pd_plus_the_balanced_statics() {
     let d = standing_dynamics();
-    let mut cfg = Config::default();
-    cfg.stand_height_pd = [400.0, 30.0]; // every gain not 0 nor 1 (default height gains are 0)
+    let cfg = Config { stand_height_pd: [400.0, 30.0], ..Config::default() }; // every gain not 0 nor 1 (default height gains are 0)
     let mut e = EstimateReport { rpy: [0.02, 0.06, 0.1], ..EstimateReport::default() };
     let mut st = Stand::default();
     let nominal = nominal_motors();
@@ -562,6 +563,7 @@ fn run(cmd: &UserCommand, n: usize) -> (Controller, mtc::controller::Report) {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn the_walk_velocity_reaches_the_gait_references() {
     // stand ramp 1 s, weight shift 1.5 s, then 0.3 s of stepping
     let n = 5600;
@@ -574,6 +576,7 @@ fn the_walk_velocity_reaches_the_gait_references() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn entering_walk_from_stand_restarts_the_stand_ramp() {
     // 30 ms after entering walk (the blend is over) the weight shift runs the stand controller
     // from a fresh ramp: the same torques as 30 ms after entering stand from damping (the

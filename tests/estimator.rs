@@ -426,6 +426,7 @@ fn non_finite_accelerometer_or_kinematics_skip_their_step() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn pelvis_position_integrates_x_y_and_sits_above_the_lowest_contact_foot() {
     let mut d = Dynamics::default();
     d.feet.toe_left = Vector3::new(0.1, 0.1, 0.12);

@@ -44,6 +44,7 @@ fn smoothstep(x: f64) -> f64 {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn weight_shift_window_and_target() {
     let cfg = Config::default();
     let mut d = Dynamics::default();
@@ -75,6 +76,7 @@ fn estimate() -> EstimateReport {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn phase_impact_on_swing_force_after_the_touchdown_phase_or_on_the_timeout() {
     let cfg = Config::default();
     let d = standing();
@@ -111,11 +113,7 @@ fn phase_impact_on_swing_force_after_the_touchdown_phase_or_on_the_timeout() {
 #[test]
 #[allow(clippy::needless_range_loop)]
 fn plain_output_references_yaw_hold_raibert_term_and_stance_toe() {
-    let mut cfg = Config::default();
-    cfg.walk_foot_placement = 0.0;
-    cfg.walk_sagittal = 0.0;
-    cfg.walk_alip_gain = 0.6;
-    cfg.walk_yaw_gain = [0.4, 0.5];
+    let cfg = Config { walk_foot_placement: 0.0, walk_sagittal: 0.0, walk_alip_gain: 0.6, walk_yaw_gain: [0.4, 0.5], ..Config::default() };
     let d = standing();
     let gait = GaitTable::new(terrain()).unwrap();
     let mut w = Walk::new(terrain()).unwrap();
@@ -182,6 +180,7 @@ fn constraint_rows(d: &Dynamics, st: Stance) -> DMatrix<f64> {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn constrained_jacobian_is_the_output_rate_on_the_constraint_null_space() {
     let motors = model::MOTOR_COORDS;
     let dep: Vec<usize> = (0..20).filter(|i| !motors.contains(i)).collect();
@@ -216,6 +215,7 @@ fn constrained_jacobian_is_the_output_rate_on_the_constraint_null_space() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn single_support_torques_are_the_regularized_least_squares_statics() {
     let d = standing();
     for st in Stance::BOTH {
@@ -323,9 +323,7 @@ fn aim_sagittal_placement_and_the_ik_torques() {
 #[test]
 fn no_position_correction_and_no_reach_do_not_panic() {
     // walk.position_gain 0 and walk.position_max 0: no correction, the reference held at the pelvis
-    let mut cfg = Config::default();
-    cfg.walk_position_gain = [0.0, 0.0];
-    cfg.walk_position_max = 0.0;
+    let cfg = Config { walk_position_gain: [0.0, 0.0], walk_position_max: 0.0, ..Config::default() };
     let d = standing();
     let mut w = Walk::new(terrain()).unwrap();
     w.enter(0.0, Stance::Left, 0.0);
