@@ -9,14 +9,13 @@ use mtc::estimator::{foot_mid, FOOT_RADIUS};
 use mtc::foot_placement::{Placer, Query};
 use mtc::gait_table::GaitTable;
 use mtc::model::{self, Dynamics, VecQ, Workspace};
-use mtc::robot::STAND_WIRE;
 use mtc::robot_state::to_model;
 use mtc::Stance;
 use nalgebra::{DMatrix, DVector, Vector3};
 
-fn terrain() -> &'static mtc::terrain::Terrain {
-    mtc::terrain::find("flat").unwrap_or_else(|_| mtc::terrain::TERRAINS[0])
-}
+#[path = "common/standing.rs"]
+mod common_standing;
+use common_standing::{terrain, wire_angle};
 
 /// The model at the nominal standing pose (springs at their static deflection), pelvis 0.98 m.
 fn standing() -> Box<Dynamics> {
@@ -25,12 +24,7 @@ fn standing() -> Box<Dynamics> {
     q[4] = 0.0425;
     for leg in 0..2 {
         for j in 0..7 {
-            let w = match j {
-                4 => -0.0396,
-                5 => 1.5050,
-                _ => STAND_WIRE[leg][j],
-            };
-            q[6 + 7 * leg + j] = to_model(leg, j, w);
+            q[6 + 7 * leg + j] = to_model(leg, j, wire_angle(leg, j));
         }
     }
     let mut d = Box::<Dynamics>::default();

@@ -4,23 +4,30 @@ use mtc::robot::STAND_WIRE;
 use mtc::robot_state::{to_model, RobotState};
 
 /// The flat terrain (else the first compiled in).
+#[allow(dead_code)]
 pub fn terrain() -> &'static mtc::terrain::Terrain {
     mtc::terrain::find("flat").unwrap_or_else(|_| mtc::terrain::TERRAINS.first().copied().expect("no terrain compiled in"))
 }
 
+/// The standing pose's joint angle on the wire (the robot's convention): `STAND_WIRE`, with the
+/// springs at their static deflection (shin -0.0396, tarsus 1.5050; README of sim/).
+#[allow(dead_code)] // not every test uses every helper
+pub fn wire_angle(leg: usize, joint: usize) -> f64 {
+    match joint {
+        4 => -0.0396,
+        5 => 1.5050,
+        _ => STAND_WIRE[leg][joint],
+    }
+}
+
 /// The simulator's standing robot as decoded (README of sim/: shin -0.0396, tarsus 1.5050 on
 /// the wire, the springs' static deflection under the robot's weight), pelvis pitched 0.0425.
-#[allow(clippy::needless_range_loop)]
+#[allow(dead_code)]
 pub fn standing() -> RobotState {
     let mut s = RobotState::default();
     for leg in 0..2 {
         for j in 0..7 {
-            let w = match j {
-                4 => -0.0396,
-                5 => 1.5050,
-                _ => STAND_WIRE[leg][j],
-            };
-            s.q[leg][j] = to_model(leg, j, w);
+            s.q[leg][j] = to_model(leg, j, wire_angle(leg, j));
         }
         s.toe_joint_encoder[leg] = s.q[leg][6];
     }
