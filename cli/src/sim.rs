@@ -303,8 +303,9 @@ pub struct BenchArgs {
     /// Robot MJCF (default generated/model/cassie.xml).
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Independent runs (a fresh simulator each); the last line reports the best.
-    #[arg(long, default_value_t = 3)]
+    /// Independent runs (a fresh simulator each); the last line reports the best (on a shared VM
+    /// the host's speed varies from run to run: `mj_step` alone 46-76 us on ours).
+    #[arg(long, default_value_t = 5)]
     repeat: usize,
     /// Poll for the reply this long (us) before blocking, like a controller that spins between ticks.
     #[arg(long, default_value_t = 200)]
@@ -322,7 +323,14 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     }
     let list: Vec<String> = factors.iter().map(|f| format!("{f:.2}")).collect();
     let best = factors.iter().cloned().fold(0.0, f64::max);
-    println!("realtime factors of the {} runs: {} (the machine is shared: the best run is the least disturbed)", a.repeat, list.join(", "));
+    let mut sorted = factors.clone();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    println!(
+        "realtime factors of the {} runs: {} (median {median:.2}; the machine is shared: the best run is the least disturbed)",
+        a.repeat,
+        list.join(", ")
+    );
     println!("realtime_factor: {best:.2}");
     Ok(())
 }
