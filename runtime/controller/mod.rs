@@ -325,7 +325,7 @@ impl Controller {
             return self.stand_torques(t, Some(target));
         }
         let e = *self.est.report();
-        match w.tick(&self.cfg, &self.dynamics, &e, &self.est.qd, &self.q_m, &self.qd_m, t) {
+        match w.tick(&self.cfg, &self.dynamics, &e, &self.qd_m, t) {
             Some(mut o) => {
                 // walk.mpc 1: march and walk, 2: walk only (the march keeps the toe law)
                 let mpc = self.cfg.walk_mpc;
@@ -432,8 +432,6 @@ impl Controller {
         if !matches!(mode, Mode::March | Mode::Walk) {
             r.mpc_status = 0;
             r.mpc_tau = 0.0;
-        }
-        if !matches!(mode, Mode::March | Mode::Walk) {
             r.stance = Stance::Left;
             r.s = 0.0;
         }

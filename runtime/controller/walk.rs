@@ -26,7 +26,7 @@ use super::{Config, EstimateReport};
 use crate::estimator::G;
 use crate::foot_placement::{Placer, Query};
 use crate::gait_table::{GaitTable, NUM_OUTPUTS};
-use crate::model::{self, Dynamics, VecQ, NQ, NU};
+use crate::model::{self, Dynamics, NQ, NU};
 use crate::terrain::Terrain;
 use crate::Stance;
 use nalgebra::{SMatrix, SVector};
@@ -267,20 +267,10 @@ impl Walk {
     }
 
     /// One tick (after the weight shift).
-    #[allow(clippy::too_many_arguments)]
     // a fixed-size kernel: every index is below 9, 10 or 11, the static sizes of the vectors
     // and matrices indexed (NUM_OUTPUTS = 9 outputs, 9 IK columns)
     #[expect(clippy::indexing_slicing)]
-    pub fn tick(
-        &mut self,
-        cfg: &Config,
-        d: &Dynamics,
-        e: &EstimateReport,
-        qd: &VecQ,
-        q_m: &[f64; NU],
-        qd_m: &[f64; NU],
-        t: f64,
-    ) -> Option<WalkOut> {
+    pub fn tick(&mut self, cfg: &Config, d: &Dynamics, e: &EstimateReport, qd_m: &[f64; NU], t: f64) -> Option<WalkOut> {
         if self.shifting {
             self.shifting = false;
             self.t_step = t;
@@ -317,7 +307,6 @@ impl Walk {
         }
         let o = d.outputs_of(st);
         let y: SVector<f64, 9> = o.h;
-        let ydot: SVector<f64, 9> = o.j * qd;
         let ev = self.gait.eval(st, s.min(1.0)).ok()?;
         let mut yd = SVector::<f64, 9>::zeros();
         let mut yd_dot = SVector::<f64, 9>::zeros();
@@ -407,7 +396,6 @@ impl Walk {
         }
         let delta = lu.solve(&err)?;
         let vdes = lu.solve(&yd_dot)?;
-        let _ = ydot;
         let mut tau = [0.0; NU];
         for (c, &k) in cols.iter().enumerate() {
             let m = k % 5;
@@ -415,7 +403,6 @@ impl Walk {
             let kd = cfg.walk_kd.get(m).copied().unwrap_or(0.0);
             let dq = delta[c].clamp(-cfg.walk_max_correction, cfg.walk_max_correction);
             let v = qd_m.get(k).copied().unwrap_or(0.0);
-            let _ = q_m;
             if let Some(o) = tau.get_mut(k) {
                 *o = kp * dq + kd * (vdes[c] - v) + self.gravity.get(k).copied().unwrap_or(0.0);
             }
