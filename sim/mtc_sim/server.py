@@ -104,11 +104,10 @@ class Server:
         self.sim.step(cmd)
         self._stepped(t0)
 
-    def _step_ahead(self) -> bool:
+    def _step_ahead(self):
         t0 = time.perf_counter()
         self.sim.step_ahead()
         self._stepped(t0)
-        return True
 
     def _stepped(self, t0):
         self.stats["physics_s"] += time.perf_counter() - t0
@@ -162,7 +161,8 @@ class Server:
         pending = False  # a step made ahead, waiting for its command
         try:
             if ahead:
-                pending = self._step_ahead()
+                self._step_ahead()
+                pending = True
             self._blocking = True
             while not self.stop:
                 try:
@@ -172,18 +172,16 @@ class Server:
                 self._blocking = False
                 if self._accept(data, addr):
                     if ahead:
-                        sim.put_command(self.held)
-                        self._reply()
+                        sim.put_command(self.held)  # the step it answers is made already
                         pending = False
-                        if self._last:
-                            self.stop = True
-                        else:
-                            pending = self._step_ahead()
                     else:
                         self._step(self.held)
-                        self._reply()
-                        if self._last:
-                            self.stop = True
+                    self._reply()
+                    if self._last:
+                        self.stop = True
+                    elif ahead:
+                        self._step_ahead()
+                        pending = True
                 self._blocking = True
         except _Stop:
             pass
