@@ -16,6 +16,8 @@
 //!   per grid gait), interpolated by the commanded velocity.
 //! - [`mpc`]: the stance-ankle MPC (stage data from the orbit, Riccati active set with warm
 //!   start and budget).
+//! - [`pbc`]: passivity-based control of the nine outputs (eq. y_law) under the stance-foot and
+//!   spring constraints.
 //! - [`foot_placement`]: lateral foot placement from angular momentum (the generated `lut`).
 //! - [`gait_table`]: the compiled gait tables (desired outputs of eq. h).
 //! - [`alip`]: the time-varying ALIP model (eq. newALIP) and its exact ZOH discretization.
@@ -51,6 +53,7 @@ pub mod interp;
 pub mod link;
 pub mod model;
 pub mod mpc;
+pub mod pbc;
 pub mod robot;
 pub mod robot_state;
 mod stance;

@@ -61,7 +61,7 @@ fn weight_shift_window_and_target() {
     assert!(!w.shifting(&cfg, 2.0 + 1.01 * dur));
     // the first tick ends the shift even inside its window
     let ds = standing();
-    w.tick(&cfg, &ds, &EstimateReport::default(), &[0.0; 10], 2.1).unwrap();
+    w.tick(&cfg, &ds, &EstimateReport::default(), &VecQ::zeros(), &[0.0; 10], 2.1).unwrap();
     assert!(!w.shifting(&cfg, 2.1));
 }
 
@@ -79,7 +79,7 @@ fn phase_impact_on_swing_force_after_the_touchdown_phase_or_on_the_timeout() {
     w.enter(0.0, Stance::Left, 0.0);
     let mut e = estimate();
     e.contact_force = [300.0, 0.0];
-    let tick = |w: &mut Walk, e: &EstimateReport, t: f64| w.tick(&cfg, &d, e, &[0.0; 10], t).unwrap();
+    let tick = |w: &mut Walk, e: &EstimateReport, t: f64| w.tick(&cfg, &d, e, &VecQ::zeros(), &[0.0; 10], t).unwrap();
     let o = tick(&mut w, &e, 1.0); // ends the shift: the step starts
     assert_eq!((o.s, o.stance, o.impact), (0.0, Stance::Left, false));
     let period = gait.step_time(Stance::Left);
@@ -115,7 +115,7 @@ fn plain_output_references_yaw_hold_raibert_term_and_stance_toe() {
     let mut e = estimate();
     e.rpy[2] = 0.1;
     let z = [0.0; 10];
-    let o0 = w.tick(&cfg, &d, &e, &z, 1.0).unwrap();
+    let o0 = w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, 1.0).unwrap();
     // past half the step the start error is faded out (1 - smooth(2 s) = 0)
     let s = 0.75;
     let t = 1.0 + s * gait.step_time(Stance::Left);
@@ -123,7 +123,7 @@ fn plain_output_references_yaw_hold_raibert_term_and_stance_toe() {
     e.com_vel = [0.3, 0.0, 0.0];
     e.l = [0.0, 10.0];
     e.contact_force = [40.0, 0.0]; // a light stance foot: the toe's CoP window binds
-    let o = w.tick(&cfg, &d, &e, &z, t).unwrap();
+    let o = w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, t).unwrap();
     assert!(!o.impact && (o.s - s).abs() < 1e-9);
     let ev = gait.eval(Stance::Left, s).unwrap();
     let h = &d.outputs_of(Stance::Left).h;
@@ -149,7 +149,7 @@ fn plain_output_references_yaw_hold_raibert_term_and_stance_toe() {
     assert!(free.abs() > lim, "the window binds: {free} vs {lim}");
     assert!((o.tau[4] - free.clamp(-lim, lim)).abs() < 1e-9, "toe {} vs {free} within ±{lim}", o.tau[4]);
     e.contact_force = [1e5, 0.0];
-    let o = w.tick(&cfg, &d, &e, &z, t).unwrap();
+    let o = w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, t).unwrap();
     assert!((o.tau[4] - free).abs() < 1e-9, "toe {} vs {free}", o.tau[4]);
 }
 
@@ -251,12 +251,12 @@ fn aim_sagittal_placement_and_the_ik_torques() {
     e.com_rel = [0.02, 0.0, 0.9];
     e.l = [0.0, 1.5];
     let z = [0.0; 10];
-    w.tick(&cfg, &d, &e, &z, 1.0).unwrap(); // ends the shift: x reference 0
+    w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, 1.0).unwrap(); // ends the shift: x reference 0
     let period = gait.step_time(Stance::Left);
     let (ta, tb) = (1.0 + 0.74 * period, 1.0 + 0.74 * period + 0.001);
     e.pelvis_pos[0] = 0.1; // ahead of the reference: the aim drops below the command
-    w.tick(&cfg, &d, &e, &z, ta).unwrap();
-    let o = w.tick(&cfg, &d, &e, &z, tb).unwrap();
+    w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, ta).unwrap();
+    let o = w.tick(&cfg, &d, &e, &VecQ::zeros(), &z, tb).unwrap();
     // the aim: the reference advances by v dt (dt capped at 0.01 s) within reach of the pelvis,
     // plus gain times the position error, capped at walk.position_max
     let (gain, vmax) = (cfg.walk_position_gain[0], cfg.walk_position_max);
@@ -323,7 +323,7 @@ fn no_position_correction_and_no_reach_do_not_panic() {
     w.enter(0.0, Stance::Left, 0.0);
     let z = [0.0; 10];
     for t in [1.0, 1.1, 1.2] {
-        let o = w.tick(&cfg, &d, &estimate(), &z, t).unwrap();
+        let o = w.tick(&cfg, &d, &estimate(), &VecQ::zeros(), &z, t).unwrap();
         assert!(o.tau.iter().all(|x| x.is_finite()));
     }
 }

@@ -221,6 +221,16 @@ config! {
     /// fraction of the yaw error (against the yaw at entry), the swing hip yaw's lands the swing
     /// foot at the entry yaw by this fraction, `[stance, swing]`.
     "walk.yaw_gain" => walk_yaw_gain: [f64; 2] = [0.0, 0.5];
+    /// Walk/march: torques of the nine outputs from the PBC (eq. y_law, `mtc::pbc`: `D̄ ë + (C̄ +
+    /// K_D) ė + K_P e = 0` under the stance foot and springs) (1), or collocated PD on IK targets (0).
+    "walk.pbc" => walk_pbc: f64 = 0.0;
+    /// Walk/march: the PBC's K_P per output (order mtc::robot::OUTPUTS; N m/rad for angles, N/m for
+    /// r_c and p_st_sw), about D̄ ω² with ω 20-25 rad/s at a single-support pose.
+    "walk.pbc_kp" => walk_pbc_kp: [f64; 9] = [250.0, 350.0, 270.0, 90.0, 6000.0, 750.0, 700.0, 1700.0, 11.0];
+    /// Walk/march: the PBC's K_D per output (N m s/rad, N s/m), about 2 D̄ ω (critical damping).
+    "walk.pbc_kd" => walk_pbc_kd: [f64; 9] = [20.0, 28.0, 27.0, 7.0, 950.0, 60.0, 55.0, 140.0, 0.9];
+    /// Walk/march: the PBC's largest |e| per output fed to K_P (rad, m).
+    "walk.pbc_e_max" => walk_pbc_e_max: f64 = 0.2;
     /// Radio: |channel| below this reads as 0 (no override).
     "radio.deadband" => radio_deadband: f64 = 0.05;
     /// Radio: full stick speed (m/s), x and y.

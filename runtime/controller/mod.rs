@@ -325,7 +325,7 @@ impl Controller {
             return self.stand_torques(t, Some(target));
         }
         let e = *self.est.report();
-        match w.tick(&self.cfg, &self.dynamics, &e, &self.qd_m, t) {
+        match w.tick(&self.cfg, &self.dynamics, &e, &self.est.qd, &self.qd_m, t) {
             Some(mut o) => {
                 // walk.mpc 1: march and walk, 2: walk only (the march keeps the toe law)
                 let mpc = self.cfg.walk_mpc;
@@ -350,8 +350,17 @@ impl Controller {
                     };
                     self.report.mpc_status = out.status;
                     self.report.mpc_tau = out.tau.unwrap_or(0.0);
-                    match (out.tau, o.tau.get_mut(o.toe)) {
-                        (Some(u), Some(x)) => *x = u.clamp(-o.toe_lim.abs(), o.toe_lim.abs()),
+                    match (out.tau, o.tau.get(o.toe).copied()) {
+                        (Some(u), Some(old)) => {
+                            let u = u.clamp(-o.toe_lim.abs(), o.toe_lim.abs());
+                            // the PBC's nine follow the new toe torque (zero sensitivities otherwise)
+                            for (x, s) in o.tau.iter_mut().zip(o.toe_sens.iter()) {
+                                *x += s * (u - old);
+                            }
+                            if let Some(x) = o.tau.get_mut(o.toe) {
+                                *x = u;
+                            }
+                        }
                         _ => self.events.mpc_fallback = self.events.mpc_fallback.saturating_add(1),
                     }
                 }

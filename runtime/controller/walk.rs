@@ -26,7 +26,8 @@ use super::{Config, EstimateReport};
 use crate::estimator::G;
 use crate::foot_placement::{Placer, Query};
 use crate::gait_table::{GaitTable, NUM_OUTPUTS};
-use crate::model::{self, Dynamics, NQ, NU};
+use crate::model::{self, Dynamics, VecQ, NQ, NU};
+use crate::pbc::{pbc, Pbc, PbcIn};
 use crate::terrain::Terrain;
 use crate::Stance;
 use nalgebra::{SMatrix, SVector};
@@ -46,6 +47,15 @@ const P_Z: usize = 7;
 fn smooth(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     x * x * (3.0 - 2.0 * x)
+}
+
+/// `smooth`'s first and second derivatives (zero outside (0, 1)).
+fn smooth_d(x: f64) -> (f64, f64) {
+    if x > 0.0 && x < 1.0 {
+        (6.0 * x * (1.0 - x), 6.0 - 12.0 * x)
+    } else {
+        (0.0, 0.0)
+    }
 }
 
 /// `J_I` (9 x 10): output rates from the motor rates under the constraints: the stance foot
@@ -147,6 +157,9 @@ pub struct WalkOut {
     pub toe_lim: f64,
     /// Time to the nominal end of the step (s, >= 0).
     pub time_left: f64,
+    /// With `walk.pbc`: `∂τ_k/∂τ_toe` of the nine other motors (zero otherwise), for a caller that
+    /// replaces the stance toe's torque (the MPC).
+    pub toe_sens: [f64; NU],
 }
 
 /// The walking controller's state.
@@ -168,6 +181,8 @@ pub struct Walk {
     t_ref: f64,
     /// Pelvis yaw at entry (rad).
     yaw_ref: f64,
+    /// The PBC's memory (`walk.pbc`).
+    pbc: Pbc,
 }
 
 impl Walk {
@@ -189,6 +204,7 @@ impl Walk {
             pos_ref: [0.0; 2],
             t_ref: 0.0,
             yaw_ref: 0.0,
+            pbc: Pbc::default(),
         })
     }
 
@@ -200,6 +216,7 @@ impl Walk {
         self.t_step = t;
         self.shifting = true;
         self.need_e0 = true;
+        self.pbc.reset();
     }
 
     /// The stance leg.
@@ -270,7 +287,7 @@ impl Walk {
     // a fixed-size kernel: every index is below 9, 10 or 11, the static sizes of the vectors
     // and matrices indexed (NUM_OUTPUTS = 9 outputs, 9 IK columns)
     #[expect(clippy::indexing_slicing)]
-    pub fn tick(&mut self, cfg: &Config, d: &Dynamics, e: &EstimateReport, qd_m: &[f64; NU], t: f64) -> Option<WalkOut> {
+    pub fn tick(&mut self, cfg: &Config, d: &Dynamics, e: &EstimateReport, qd: &VecQ, qd_m: &[f64; NU], t: f64) -> Option<WalkOut> {
         if self.shifting {
             self.shifting = false;
             self.t_step = t;
@@ -310,16 +327,27 @@ impl Walk {
         let ev = self.gait.eval(st, s.min(1.0)).ok()?;
         let mut yd = SVector::<f64, 9>::zeros();
         let mut yd_dot = SVector::<f64, 9>::zeros();
+        // the PBC's reference rates include the blends' (the IK's only the gait's, yd_dot)
+        let mut yd_dot_all = SVector::<f64, 9>::zeros();
+        let mut yd_ddot = SVector::<f64, 9>::zeros();
+        let w = 1.0 / period; // ds/dt
         for (k, ev) in ev.iter().enumerate() {
             // y_d = scale * h_d + offset per output (walk.output_scale / output_offset)
             let (a, b) = (cfg.walk_output_scale[k], cfg.walk_output_offset[k]);
             let (mut v, dv) = (a * ev.y + b, a * ev.d1);
+            yd_dot_all[k] = dv;
+            yd_ddot[k] = a * ev.d2;
             if k == P_Z {
                 v += cfg.walk_swing_z_end * smooth((s - 0.5) * 2.0);
+                let (d1, d2) = smooth_d((s - 0.5) * 2.0);
+                yd_dot_all[k] += cfg.walk_swing_z_end * d1 * 2.0 * w;
+                yd_ddot[k] += cfg.walk_swing_z_end * d2 * 4.0 * w * w;
             }
             yd[k] = v;
             yd_dot[k] = dv;
         }
+        let (b1, b2) = smooth_d(s); // the placements' blend smooth(s)
+        let (b1, b2) = (b1 * w, b2 * w * w);
         // yaw hold: a foot's yaw is the pelvis yaw plus its hip yaw; the stance hip turns the
         // pelvis back toward the entry yaw, the swing foot lands at it
         let e_yaw = (e.rpy[2] - self.yaw_ref).sin().asin();
@@ -343,7 +371,10 @@ impl Walk {
                 let end = end.as_ref().ok()?;
                 let b = smooth(s);
                 if let Some(e_py) = end.get(P_Y) {
-                    yd[P_Y] += b * (pl.y_des - e_py.y);
+                    let dy = pl.y_des - e_py.y;
+                    yd[P_Y] += b * dy;
+                    yd_dot_all[P_Y] += b1 * dy;
+                    yd_ddot[P_Y] += b2 * dy;
                 }
             }
         }
@@ -354,14 +385,20 @@ impl Walk {
             if let (Some(p), Ok(end)) = (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), end.as_ref()) {
                 if let Some(ex) = end.get(P_X) {
                     let nominal = cfg.walk_output_scale[P_X] * ex.y + cfg.walk_output_offset[P_X];
-                    yd[P_X] += smooth(s) * (p - nominal).clamp(-0.4, 0.4);
+                    let dx = (p - nominal).clamp(-0.4, 0.4);
+                    yd[P_X] += smooth(s) * dx;
+                    yd_dot_all[P_X] += b1 * dx;
+                    yd_ddot[P_X] += b2 * dx;
                 }
             }
         } else if cfg.walk_alip_gain != 0.0 {
             // Raibert term: step further along the speed error
             let ev_x = e.com_vel[0] - aim[0];
             if ev_x.is_finite() {
-                yd[P_X] += smooth(s) * (cfg.walk_alip_gain * ev_x).clamp(-0.4, 0.4);
+                let dx = (cfg.walk_alip_gain * ev_x).clamp(-0.4, 0.4);
+                yd[P_X] += smooth(s) * dx;
+                yd_dot_all[P_X] += b1 * dx;
+                yd_ddot[P_X] += b2 * dx;
             }
         }
         if self.need_e0 {
@@ -371,11 +408,77 @@ impl Walk {
             self.need_e0 = false;
         }
         let fade = 1.0 - smooth(2.0 * s);
+        let (f1, f2) = smooth_d(2.0 * s);
         for k in 0..NUM_OUTPUTS {
             yd[k] += fade * self.e0[k];
+            yd_dot_all[k] -= f1 * 2.0 * w * self.e0[k];
+            yd_ddot[k] -= f2 * 4.0 * w * w * self.e0[k];
         }
-        // IK over the nine motors other than the stance toe
+        // stance toe: a fraction of the static torque plus the L feedback within the CoP window
         let toe = 5 * st.index() + 4;
+        let (toe_p, heel_p) = match st {
+            Stance::Left => (d.feet.toe_left, d.feet.heel_left),
+            Stance::Right => (d.feet.toe_right, d.feet.heel_right),
+        };
+        let half = 0.5 * (toe_p - heel_p).norm() + crate::estimator::FOOT_RADIUS;
+        let fz = e.contact_force.get(st.index()).copied().unwrap_or(0.0).max(0.0);
+        let lim = cfg.stand_cop_margin * fz * half;
+        let l_des = self.mass * e.com_rel[2] * aim[0];
+        let [c_static, k_l] = cfg.walk_toe;
+        let fb = k_l * (l_des - e.l[1]);
+        let u_toe = (c_static * self.gravity.get(toe).copied().unwrap_or(0.0) + if fb.is_finite() { fb } else { 0.0 }).clamp(-lim, lim);
+        let tau = if cfg.walk_pbc > 0.5 {
+            // PBC (eq. y_law) of the nine outputs, the stance toe given
+            let mut x = PbcIn {
+                stance: st,
+                y_d: [0.0; NUM_OUTPUTS],
+                yd_dot: [0.0; NUM_OUTPUTS],
+                yd_ddot: [0.0; NUM_OUTPUTS],
+                kp: cfg.walk_pbc_kp,
+                kd: cfg.walk_pbc_kd,
+                e_max: cfg.walk_pbc_e_max,
+                tau_toe: u_toe,
+                t,
+            };
+            for k in 0..NUM_OUTPUTS {
+                x.y_d[k] = yd[k];
+                x.yd_dot[k] = yd_dot_all[k];
+                x.yd_ddot[k] = yd_ddot[k];
+            }
+            let p = pbc(&mut self.pbc, d, qd, &x)?;
+            out.toe_sens = p.toe_sens;
+            p.u
+        } else {
+            self.ik_torques(cfg, &j, toe, &y, &yd, &yd_dot, qd_m, u_toe)?
+        };
+        out.tau = tau;
+        out.toe = toe;
+        out.toe_lim = lim;
+        out.time_left = time_left;
+        for k in 0..NUM_OUTPUTS {
+            out.y[k] = y[k];
+            out.y_d[k] = yd[k];
+        }
+        out.s = s;
+        Some(out)
+    }
+
+    /// Collocated motor PD on IK targets over the nine motors other than the stance toe:
+    /// `δ = J_9⁻¹ (y_d - y)` (weighted by `walk.output_gain`, clamped per motor), `τ = K_P δ +
+    /// K_D (J_9⁻¹ ẏ_d - q̇_m) + u_g`; the stance toe gets `u_toe`.
+    // a fixed-size kernel: every index is below 9 or 10, the static sizes indexed
+    #[expect(clippy::indexing_slicing, clippy::too_many_arguments)]
+    fn ik_torques(
+        &self,
+        cfg: &Config,
+        j: &SMatrix<f64, 9, 10>,
+        toe: usize,
+        y: &SVector<f64, 9>,
+        yd: &SVector<f64, 9>,
+        yd_dot: &SVector<f64, 9>,
+        qd_m: &[f64; NU],
+        u_toe: f64,
+    ) -> Option<[f64; NU]> {
         let mut j9 = SMatrix::<f64, 9, 9>::zeros();
         let mut cols = [0usize; 9];
         let mut c = 0;
@@ -395,7 +498,7 @@ impl Walk {
             *x *= g;
         }
         let delta = lu.solve(&err)?;
-        let vdes = lu.solve(&yd_dot)?;
+        let vdes = lu.solve(yd_dot)?;
         let mut tau = [0.0; NU];
         for (c, &k) in cols.iter().enumerate() {
             let m = k % 5;
@@ -407,30 +510,9 @@ impl Walk {
                 *o = kp * dq + kd * (vdes[c] - v) + self.gravity.get(k).copied().unwrap_or(0.0);
             }
         }
-        // stance toe: static torque within the CoP window
-        let (toe_p, heel_p) = match st {
-            Stance::Left => (d.feet.toe_left, d.feet.heel_left),
-            Stance::Right => (d.feet.toe_right, d.feet.heel_right),
-        };
-        let half = 0.5 * (toe_p - heel_p).norm() + crate::estimator::FOOT_RADIUS;
-        let fz = e.contact_force.get(st.index()).copied().unwrap_or(0.0).max(0.0);
-        let lim = cfg.stand_cop_margin * fz * half;
-        let l_des = self.mass * e.com_rel[2] * aim[0];
-        let [c_static, k_l] = cfg.walk_toe;
-        let fb = k_l * (l_des - e.l[1]);
         if let Some(o) = tau.get_mut(toe) {
-            let u = c_static * self.gravity.get(toe).copied().unwrap_or(0.0) + if fb.is_finite() { fb } else { 0.0 };
-            *o = u.clamp(-lim, lim);
+            *o = u_toe;
         }
-        out.tau = tau;
-        out.toe = toe;
-        out.toe_lim = lim;
-        out.time_left = time_left;
-        for k in 0..NUM_OUTPUTS {
-            out.y[k] = y[k];
-            out.y_d[k] = yd[k];
-        }
-        out.s = s;
-        Some(out)
+        Some(tau)
     }
 }
