@@ -4,9 +4,9 @@
 //! the velocity grid by the commanded velocity (the same rule as the MPC and foot placement).
 //!
 //! The registry holds the right stance only; the left stance at `(vx, vy)` is the mirror of the
-//! right stance at `(vx, −vy)`: outputs whose name has a `roll`, `yaw` or `y` token change sign
-//! (the relabeling rule of the gait format; `mtc gen` refuses libraries whose left stance is not
-//! that mirror). Values in rad and m, derivatives per second (`d/dt = (1/T) d/ds`).
+//! right stance at `(vx, −vy)`, output `i` times `σ_i` = [`crate::model::Info::output_mirror`]
+//! (the model's own mirror, measured by the generator: torso roll and the lateral step change
+//! sign; the hip yaws, raw joint angles about mirrored axes, do not). Values in rad and m, derivatives per second (`d/dt = (1/T) d/ds`).
 //!
 //! Set-up with [`GaitTable::new`], [`GaitTable::set_velocity`] when the command changes, then
 //! [`GaitTable::eval`] per tick: no allocation, no panic.
@@ -16,18 +16,6 @@ use crate::{Fault, Stance};
 
 /// Number of outputs (eq. h).
 pub const NUM_OUTPUTS: usize = 9;
-
-/// Tokens of output names that change sign under the sagittal mirror.
-const NEGATED_TOKENS: [&str; 6] = ["roll", "yaw", "abduction", "rotation", "y", "vy"];
-
-/// −1 when a `_`-separated token of `name` is a lateral or about-x/z quantity, else +1.
-pub fn mirror_sign(name: &str) -> f64 {
-    if name.split('_').any(|t| NEGATED_TOKENS.contains(&t)) {
-        -1.0
-    } else {
-        1.0
-    }
-}
 
 /// Coefficients of both stances at one command.
 #[derive(Debug, Clone, Copy)]
@@ -45,10 +33,7 @@ impl GaitTable {
     /// The table of a compiled-in terrain at its representative command (checks the data once).
     pub fn new(terrain: &'static Terrain) -> Result<GaitTable, BadTerrain> {
         terrain.check()?;
-        let mut signs = [1.0; NUM_OUTPUTS];
-        for (s, name) in signs.iter_mut().zip(crate::robot::OUTPUTS) {
-            *s = mirror_sign(name);
-        }
+        let signs = crate::model::info().output_mirror;
         let degree = terrain.gaits.first().map_or(0, |g| g.outputs.degree);
         let mut t =
             GaitTable { terrain, signs, degree, coeffs: [[[0.0; MAX_DEGREE + 1]; NUM_OUTPUTS]; 2], step_time: [0.0; 2], clamped: false };

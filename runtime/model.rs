@@ -471,6 +471,10 @@ pub struct Info {
     pub knee_spring_stiffness: f64,
     /// Heel spring stiffness (N m/rad) from the SDF.
     pub heel_spring_stiffness: f64,
+    /// σ with `h_left(S q) = σ h_right(q)`: the nine outputs (eq. h) under the sagittal mirror,
+    /// measured on the model by the generator (the hip yaws keep their sign: the SDF mirrors
+    /// their axes).
+    pub output_mirror: [f64; 9],
 }
 
 fn cstr(p: *const std::os::raw::c_char) -> &'static str {
@@ -494,6 +498,7 @@ pub fn info() -> Info {
             total_mass: c::mtc_model_total_mass,
             knee_spring_stiffness: c::mtc_model_knee_spring_stiffness,
             heel_spring_stiffness: c::mtc_model_heel_spring_stiffness,
+            output_mirror: c::mtc_model_output_mirror,
         }
     }
 }

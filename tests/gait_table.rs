@@ -63,12 +63,10 @@ fn left_stance_is_the_mirror_and_bad_input_is_a_fault() {
     let t = mtc::terrain::TERRAINS.first().expect("no terrain compiled in");
     let g = GaitTable::new(t).unwrap();
     let (r, l) = (g.eval(Stance::Right, 0.3).unwrap(), g.eval(Stance::Left, 0.3).unwrap());
+    let sigma = mtc::model::info().output_mirror;
     for k in 0..NUM_OUTPUTS {
-        let sign = mtc::gait_table::mirror_sign(mtc::robot::OUTPUTS[k]);
-        assert_eq!(l[k].y, sign * r[k].y, "{}", mtc::robot::OUTPUTS[k]);
+        assert_eq!(l[k].y, sigma[k] * r[k].y, "{}", mtc::robot::OUTPUTS[k]);
     }
-    assert_eq!(mtc::gait_table::mirror_sign("p_st_sw_y"), -1.0);
-    assert_eq!(mtc::gait_table::mirror_sign("r_c"), 1.0);
     assert_eq!(g.eval(Stance::Right, f64::NAN), Err(Fault::GaitInput));
     assert_eq!(g.eval(Stance::Right, 7.0).unwrap()[0], g.eval(Stance::Right, 1.0).unwrap()[0], "phase clamped to [0, 1]");
     assert!(g.step_time(Stance::Left) > 0.0);

@@ -12,16 +12,17 @@ __version__ = "0.1.0"
 # Machine-independent numbers: OpenBLAS picks a CPU-specific dgemm kernel (Haswell/Zen vs
 # SkylakeX) and NumPy dispatches AVX-512 loops where it can; their last bits differ, and the
 # generated constants with them (seen: `mtc gen --check` stale on an AMD machine for files made
-# on an Intel one). Pin OpenBLAS's Haswell kernel (AVX2 + FMA, what every x86-64-v3 machine and
-# Zen get by default), one thread, and NumPy's AVX2 (X86_V3) level. Not "Prescott": the
-# scipy-openblas build NumPy ships has no Prescott kernel and maps the name to another core
-# (`openblas_get_corename`: "Katmai" on an AVX-512 EPYC), so that pin itself was machine-dependent.
-# These only take effect before NumPy loads, so they are set here, by the package that imports it.
+# on an Intel one). Pin the plain SSE3 kernel, one thread, and NumPy's AVX2 (X86_V3) level. These
+# only take effect before NumPy loads, so they are set here, by the package that imports it, and
+# they override the caller's environment: a machine that exports OPENBLAS_CORETYPE=Haswell
+# (seen) otherwise makes other constants. ("Prescott" is not in the kernel list of the
+# scipy-openblas build NumPy ships; the build maps it to its plain "Katmai" SSE kernel, the same
+# on every x86-64.)
 CPU_NEUTRAL_ENV = {
-    "OPENBLAS_CORETYPE": "Haswell",
+    "OPENBLAS_CORETYPE": "Prescott",
     "OPENBLAS_NUM_THREADS": "1",
     "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
 }
 if "numpy" not in _sys.modules:
     for _k, _v in CPU_NEUTRAL_ENV.items():
-        _os.environ.setdefault(_k, _v)
+        _os.environ[_k] = _v

@@ -31,17 +31,17 @@ from .banner import banner, sha256_of
 GENERATOR = "mtc_codegen.terrain"
 HERE = Path(__file__).resolve().parent
 SOURCES = [HERE / "terrain.py", HERE / "mpc.py", HERE / "alip.py", HERE / "impact.py", HERE / "footplace.py"]
-#: Tokens of output names whose value changes sign under the sagittal mirror (same rule as
-#: mtc_tools::gait::relabel, the importers' relabeling).
-NEGATED_TOKENS = ("roll", "yaw", "abduction", "rotation", "y", "vy")
 
 
 class TerrainError(ValueError):
     """What a terrain's library lacks (message: `trajectories/x.json: field: problem`)."""
 
 
-def mirror_sign(name):
-    return -1.0 if any(t in NEGATED_TOKENS for t in name.split("_")) else 1.0
+def output_mirror():
+    """σ per output (order of `mtc::model::outputs`): h_left(S q) = σ h_right(q), measured on the
+    control model (`model.mirror.output_signs`, the runtime's `mtc_model_output_mirror`)."""
+    from .model import mirror
+    return mirror.model_output_signs()
 
 
 def _num(x):
@@ -85,7 +85,7 @@ def mirror_index(lib, k):
 
 
 def check_mirror(lib, names, where):
-    """The left stance must be the mirror of the right one: left(vx, vy) = signs * right(vx, -vy)
+    """The left stance must be the mirror of the right one: left(vx, vy) = σ right(vx, -vy)
     (so the runtime stores the right stance only)."""
     for k, g in enumerate(lib["gaits"]):
         j = mirror_index(lib, k)
@@ -94,8 +94,7 @@ def check_mirror(lib, names, where):
                                "the compiled gait table derives the left stance from it" % (where, k))
         right = outputs_of(lib["gaits"][j]["right"], names, "%s: gaits[%d].right" % (where, j))
         left = outputs_of(g["left"], names, "%s: gaits[%d].left" % (where, k))
-        for n, r, l in zip(names, right, left):
-            s = mirror_sign(n)
+        for n, s, r, l in zip(names, output_mirror(), right, left):
             err = max(abs(s * a - b) for a, b in zip(r, l))
             if err > 1e-9 * (1.0 + max(abs(b) for b in l)):
                 raise TerrainError("%s: gaits[%d].left: output %r is not the mirror of gaits[%d].right's (|diff| %.3g); "

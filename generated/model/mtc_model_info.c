@@ -15,3 +15,4 @@ const double mtc_model_rotor_inertia[10] = {6.1e-05, 6.1e-05, 0.000365, 0.000365
 const double mtc_model_total_mass = 32.94;
 const double mtc_model_knee_spring_stiffness = 1500.0;
 const double mtc_model_heel_spring_stiffness = 1250.0;
+const double mtc_model_output_mirror[9] = {1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.0, 1.0};

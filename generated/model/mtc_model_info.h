@@ -18,4 +18,6 @@ extern const double mtc_model_rotor_inertia[10];
 extern const double mtc_model_total_mass;
 extern const double mtc_model_knee_spring_stiffness;
 extern const double mtc_model_heel_spring_stiffness;
+/* sigma with h_left(S q) = sigma h_right(q): the outputs (eq. h) under the sagittal mirror */
+extern const double mtc_model_output_mirror[9];
 #endif

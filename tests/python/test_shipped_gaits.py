@@ -13,6 +13,7 @@ the robot facts come from codegen/cassie.yaml (mtc_codegen.robot), not from the 
 """
 import json
 import math
+import re
 import subprocess
 from pathlib import Path
 
@@ -23,7 +24,17 @@ ROOT = Path(__file__).resolve().parents[2]
 MTC = ROOT / "target" / "release" / "mtc"
 OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
            "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
-MIRRORED = {"torso_roll", "stance_hip_yaw", "swing_hip_yaw", "p_st_sw_y"}
+
+
+def _model_mirror():
+    """σ per output (h_left(S q) = σ h_right(q)), as the generator measured it on the model and the
+    runtime compiles it (generated/model/mtc_model_info.c)."""
+    txt = (ROOT / "generated" / "model" / "mtc_model_info.c").read_text()
+    m = re.search(r"mtc_model_output_mirror\[9\] = \{([^}]*)\}", txt)
+    return dict(zip(OUTPUTS, (float(x) for x in m.group(1).split(","))))
+
+
+MIRROR = _model_mirror()
 FLAT_VX = [-0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0]
 FLAT_VY = [-0.3, -0.15, 0.0, 0.15, 0.3]
 INCLINE_VX = [0.2, 0.35, 0.5]
@@ -169,7 +180,7 @@ def test_gait_carries_what_the_runtime_needs(name, lib, i, g):
         assert g["left"]["relabeled_from"] == "right"
     R, L = dict(zip(OUTPUTS, partner["right"]["coefficients"])), dict(zip(OUTPUTS, g["left"]["coefficients"]))
     for k in OUTPUTS:
-        assert L[k] == [(-x if k in MIRRORED else x) for x in R[k]], k
+        assert L[k] == [MIRROR[k] * x + 0.0 for x in R[k]], k
     R = dict(zip(OUTPUTS, g["right"]["coefficients"]))
     o = g["orbit"]
     n = len(o["t"])

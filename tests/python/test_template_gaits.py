@@ -7,6 +7,7 @@ the swing-foot curves are checked against the terrain geometry.
 import json
 import atexit
 import math
+import re
 import shutil
 import subprocess
 import tempfile
@@ -23,7 +24,17 @@ _TEMPLATES = []
 SHIPPED = ["march", "flat", "incline-4", "incline-8", "incline-15", "incline-20", "stairs-20x25", "stairs-hw"]
 OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
            "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
-MIRRORED = {"torso_roll", "stance_hip_yaw", "swing_hip_yaw", "p_st_sw_y"}
+
+
+def _model_mirror():
+    """σ per output (h_left(S q) = σ h_right(q)), as the generator measured it on the model and the
+    runtime compiles it (generated/model/mtc_model_info.c)."""
+    txt = (ROOT / "generated" / "model" / "mtc_model_info.c").read_text()
+    m = re.search(r"mtc_model_output_mirror\[9\] = \{([^}]*)\}", txt)
+    return dict(zip(OUTPUTS, (float(x) for x in m.group(1).split(","))))
+
+
+MIRROR = _model_mirror()
 FOOT_HALF = 0.08  # m, the foot half-length the design claims to clear with
 
 
@@ -194,8 +205,7 @@ def test_outputs_are_valid_bezier_tables_and_left_is_the_mirror(lib, g):
     R, L = rows(g["right"]), rows(g["left"])
     assert g["left"]["relabeled_from"] == "right"
     for k in OUTPUTS:
-        sign = -1.0 if k in MIRRORED else 1.0
-        assert L[k] == [sign * v for v in R[k]], k
+        assert L[k] == [MIRROR[k] * v for v in R[k]], k
     for k in ["torso_roll", "stance_hip_yaw", "swing_hip_yaw"]:
         assert max(abs(v) for v in R[k]) == 0.0, k
     assert all(abs(v + slope) < 1e-12 for v in R["swing_toe_pitch"])  # toe up the slope

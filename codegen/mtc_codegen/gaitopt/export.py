@@ -8,7 +8,14 @@ from .bezier import fit
 
 OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
            "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
-MIRRORED = {"torso_roll", "stance_hip_yaw", "swing_hip_yaw", "p_st_sw_y"}
+
+
+def output_mirror(r):
+    """σ per output, h_left(S q) = σ h_right(q), measured on the model (`model.mirror.output_signs`):
+    torso roll and the lateral step change sign, the hip yaws (joint angles about the SDF's mirrored
+    axes) do not. The left stance's Bezier rows are σ times the mirrored solution's right-stance fits."""
+    from ..model.mirror import output_signs
+    return output_signs(r.m)
 
 
 def _f(x):
@@ -80,7 +87,7 @@ def gait(problem, right, left, degree, velocity):
     sp, r = problem.spec, problem.r
     rows, res, _ = outputs_table(problem, right, degree)
     lrows, lres, _ = outputs_table(problem, left, degree)
-    mirrored = [[-v if n in MIRRORED else v for v in row] for n, row in zip(OUTPUTS, lrows)]
+    mirrored = [[float(sg * v) + 0.0 for v in row] for sg, row in zip(output_mirror(r), lrows)]
     T = sp.step_time
     t = _f(np.linspace(0, T, problem.N + 1))
     ld = {"stance": "left", "outputs": OUTPUTS, "coefficients": mirrored}
@@ -133,7 +140,7 @@ def frost_mat(problem, sol, degree, path):
     S = problem.r.mirror_matrix()
     rows, _, _ = outputs_table(problem, sol, degree)
     A = np.array(rows)
-    Al = np.array([[-v if n in MIRRORED else v for v in row] for n, row in zip(OUTPUTS, rows)])
+    Al = np.array([[sg * v for v in row] for sg, row in zip(output_mirror(problem.r), rows)])
     tspan = np.linspace(0, T, N + 1).reshape(1, -1)
     q, v, a = sol["q"], sol["v"], sol["a"]
     _, _, toeR, heelR = (np.asarray(x).ravel() for x in problem.f_feet(q[:, -1]))

@@ -52,7 +52,7 @@ def cnum(x):
 
 def write_info(model, out, sha):
     """mtc_model_info.{c,h}: names, limits, motors and mass of the control model as C constants."""
-    from . import mjcf, names as N
+    from . import mirror, mjcf, names as N
     lo, hi = [], []
     for c in N.COORDS:
         if c.startswith("base_"):
@@ -83,6 +83,8 @@ def write_info(model, out, sha):
          "extern const double mtc_model_total_mass;",
          "extern const double mtc_model_knee_spring_stiffness;",
          "extern const double mtc_model_heel_spring_stiffness;",
+         "/* sigma with h_left(S q) = sigma h_right(q): the outputs (eq. h) under the sagittal mirror */",
+         "extern const double mtc_model_output_mirror[9];",
          "#endif", ""]
     cc = [banner("mtc_codegen.model (codegen/mtc_codegen/model/c_code.py)", sha),
           "#include <math.h>", '#include "mtc_model_info.h"',
@@ -96,6 +98,7 @@ def write_info(model, out, sha):
           "const double mtc_model_rotor_inertia[10] = %s;" % arr([m[3] for _, m in motors]),
           "const double mtc_model_total_mass = %s;" % cnum(model.mass),
           "const double mtc_model_knee_spring_stiffness = %s;" % cnum(shin),
-          "const double mtc_model_heel_spring_stiffness = %s;" % cnum(heel), ""]
+          "const double mtc_model_heel_spring_stiffness = %s;" % cnum(heel),
+          "const double mtc_model_output_mirror[9] = %s;" % arr(mirror.output_signs(model)), ""]
     (out / (NAME + "_info.h")).write_text("\n".join(h))
     (out / (NAME + "_info.c")).write_text("\n".join(cc))

@@ -18,6 +18,8 @@ link whose angle exceeds `TOLERANCE_DEG` (the SDF's rpy are rounded to 1e-4 rad,
 the left one, the joint axes staying parallel), and returns what it changed. Positions and everything
 inside the links (joint poses, inertials, collisions) stay as the SDF has them.
 """
+import functools
+
 import numpy as np
 
 from . import names as N
@@ -68,3 +70,76 @@ def correct(sdf):
         R.X_M = Pose(R.X_M.p.copy(), R_new)
         fixed.append(("right-" + suffix, ang))
     return fixed
+
+
+def coordinate_signs(cm):
+    """Per leg coordinate (order `names.LEG_COORDS`) the sign s with: left angle a <-> right angle
+    s a is the mirror image, found from the control model's forward kinematics (the feet), not
+    assumed: the SDF's axes decide it (its hip yaw axes are mirrored, so a mirrored hip yaw keeps
+    its sign). The shin (knee spring, no foot motion of its own at zero) mirrors like the knee."""
+    signs = []
+    for i, c in enumerate(N.LEG_COORDS):
+        if c == "shin":
+            signs.append(None)
+            continue
+        qa, best = np.zeros(20), None
+        qa[2], qa[6 + i] = 1.0, 0.2
+        fl = np.asarray(cm.feet(qa)).ravel()
+        for s in (1.0, -1.0):
+            qb = np.zeros(20)
+            qb[2], qb[13 + i] = 1.0, 0.2 * s
+            fr = np.asarray(cm.feet(qb)).ravel()
+            # feet = [toe_L, heel_L, toe_R, heel_R] (W): right's must be left's with y negated
+            err = float(np.abs(fr[6:12] - fl[0:6] * np.tile([1.0, -1.0, 1.0], 2)).max())
+            if best is None or err < best[0]:
+                best = (err, s)
+        if best[0] > 1e-3:   # the SDF rounds its poses (1e-4 rad): 0.14 mm measured
+            raise RuntimeError("mirror: leg coordinate %s has no mirror image (error %.2e m)" % (c, best[0]))
+        signs.append(best[1])
+    signs[N.LEG_COORDS.index("shin")] = signs[N.LEG_COORDS.index("knee")]
+    return np.array(signs)
+
+
+def coordinate_matrix(cm):
+    """20 x 20 S with q_mirror = S q: base y, roll, yaw negated, the legs swapped with
+    `coordinate_signs` (R_WB = Rz Ry Rx mirrored by diag(1, -1, 1) on both sides)."""
+    Sq = np.zeros((20, 20))
+    for i, s in enumerate([1, -1, 1, -1, 1, -1]):
+        Sq[i, i] = s
+    for i, s in enumerate(coordinate_signs(cm)):
+        Sq[6 + i, 13 + i] = Sq[13 + i, 6 + i] = s
+    return Sq
+
+
+def output_signs(cm):
+    """The nine signs σ with h_left(S q) = σ h_right(q) (eq. h under the sagittal mirror), measured on
+    the model at a generic pose: -1 for torso roll and the lateral step, +1 for the hip yaws (raw SDF
+    joint angles, whose axes are mirrored). Raises if an output is not its own mirror up to sign."""
+    rng = np.random.default_rng(7)
+    q = np.zeros(20)
+    q[0:6] = [0.1, 0.05, 0.95, 0.04, 0.06, 0.08]
+    q[6:20] = rng.uniform(-0.1, 0.1, 14)
+    for side in (6, 13):
+        # a walking pose (the four-bar closes only near tarsus = -knee); shin (spring) at rest
+        q[side + 2] += 0.5
+        q[side + 3] -= 0.6
+        q[side + 4], q[side + 5] = 0.0, -q[side + 3]
+        q[side + 6] -= 1.6
+    Sq = coordinate_matrix(cm)
+    zero = np.zeros(20)
+    hr = np.asarray(cm.outputs["right"](q, zero)[0]).ravel()
+    hl = np.asarray(cm.outputs["left"](Sq @ q, zero)[0]).ravel()
+    out = []
+    for k, (a, b) in enumerate(zip(hr, hl)):
+        s = 1.0 if abs(b - a) <= abs(b + a) else -1.0
+        if not (np.isfinite(a) and np.isfinite(b)) or abs(a) < 1e-3 or abs(b - s * a) > 1e-3 * max(1.0, abs(a)):
+            raise RuntimeError("mirror: output %d is not mirrored up to sign (%.6g vs %.6g)" % (k, a, b))
+        out.append(s)
+    return np.array(out)
+
+
+@functools.lru_cache(maxsize=None)
+def model_output_signs():
+    """`output_signs` of the control model built from the pinned SDF (once per process)."""
+    from . import cassie, paths, sdf
+    return tuple(float(v) for v in output_signs(cassie.Cassie(sdf.load(paths.sdf_path()))))

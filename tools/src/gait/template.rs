@@ -16,7 +16,7 @@
 //! - `swing_toe_pitch` (rad, absolute, same sign as torso pitch): follows the slope (`-angle` on
 //!   an incline, the toe up the slope), 0 on flat ground and stairs.
 //!
-//! The left-stance domain is the mirror image: roll, yaw-like outputs and `p_st_sw_y` negated.
+//! The left-stance domain is the mirror image: each output times the model's σ (torso roll and `p_st_sw_y` negated).
 use super::format::*;
 use super::orbit::{self, OrbitSpec};
 use super::terrain;
@@ -212,10 +212,10 @@ fn swing_xz(spec: &TemplateSpec, p: [f64; 2]) -> Result<(Vec<f64>, Vec<f64>)> {
     Err(Error::bad(format!("--terrain {}: no swing-foot curve clears the terrain", spec.terrain.spec())))
 }
 
-/// Mirrors a right-stance output row to left stance.
-fn mirror(name: &str, row: &[f64]) -> Vec<f64> {
-    let neg = matches!(name, "torso_roll" | "stance_hip_yaw" | "swing_hip_yaw" | "p_st_sw_y");
-    row.iter().map(|v| if neg { -v } else { *v }).collect()
+/// Mirrors a right-stance output row to left stance: times the model's σ of that output
+/// ([`mtc::model::Info::output_mirror`]).
+fn mirror(sigma: f64, row: &[f64]) -> Vec<f64> {
+    row.iter().map(|v| sigma * v + 0.0).collect()
 }
 
 /// One template gait at forward speed `v`.
@@ -241,7 +241,7 @@ pub fn design_gait(spec: &TemplateSpec, v: f64, velocity: Vec<f64>) -> Result<(G
         })
         .collect();
     let outputs: Vec<String> = PAPER_OUTPUTS.iter().map(|s| s.to_string()).collect();
-    let left_rows = outputs.iter().zip(&rows).map(|(n, r)| mirror(n, r)).collect();
+    let left_rows = mtc::model::info().output_mirror.iter().zip(&rows).map(|(&sg, r)| mirror(sg, r)).collect();
     // Keep every 6th RK4 sample: 20 (M - 1) intervals over the step.
     let keep = |v: &[f64]| -> Vec<f64> { v.iter().step_by(6).copied().collect() };
     let t = keep(&orbit.t);
