@@ -112,13 +112,24 @@ walk:
   # the yaw error (against the yaw at entry), the swing hip yaw's lands the swing foot at the entry yaw
   # by this fraction, `[stance, swing]`.
   yaw_gain: [0.0, 0.5]
-  # Walk/march: torques of the nine outputs from the PBC (eq. y_law, mtc::pbc: D̄ ë + (C̄ + K_D) ė + K_P e = 0
-  # under the stance foot and springs) (1), or collocated PD on IK targets (0).
+  # Walk/march: torques of the nine outputs. 0: collocated motor PD on IK targets plus the static gravity
+  # torque. 1: the PBC in output space (eq. y_law, mtc::pbc: D̄ ë + (C̄ + K_D) ė + K_P e = 0 under the stance
+  # foot and springs, gains pbc_kp/pbc_kd); oscillates at the motor-spring modes and falls in the first
+  # step here (docs/controller.md, "PBC"). 2: the PBC's model part (the torque of the constrained dynamics
+  # that gives ÿ = ÿ_d) plus the collocated motor PD of 0 (walk.kp, walk.kd) in place of the gravity torque.
   pbc: 0.0
-  # Walk/march: the PBC's K_P per output (order mtc::robot::OUTPUTS; N m/rad for angles, N/m for r_c and
+  # Walk/march: strength estimate (1: on, 0: off): the model torques (static and the PBC's) are scaled by
+  # what standing needed, `Σ|τ| / Σ|u_g|` over the hip pitch and knee motors, filtered over strength_tau s
+  # while standing (from strength_tau s after entry), within strength_range.
+  strength: 1.0
+  # Walk/march: the strength estimate's filter time constant (s).
+  strength_tau: 0.3
+  # Walk/march: the strength estimate's range `[lo, hi]`.
+  strength_range: [0.8, 1.4]
+  # Walk/march (pbc 1): the PBC's K_P per output (order mtc::robot::OUTPUTS; N m/rad for angles, N/m for r_c and
   # p_st_sw), about D̄ ω² with ω 20-25 rad/s at a single-support pose.
   pbc_kp: [250.0, 350.0, 270.0, 90.0, 6000.0, 750.0, 700.0, 1700.0, 11.0]
-  # Walk/march: the PBC's K_D per output (N m s/rad, N s/m), about 2 D̄ ω (critical damping).
+  # Walk/march (pbc 1): the PBC's K_D per output (N m s/rad, N s/m), about 2 D̄ ω (critical damping).
   pbc_kd: [20.0, 28.0, 27.0, 7.0, 950.0, 60.0, 55.0, 140.0, 0.9]
   # Walk/march: the PBC's largest |e| per output fed to K_P (rad, m).
   pbc_e_max: 0.2

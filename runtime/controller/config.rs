@@ -221,9 +221,20 @@ config! {
     /// fraction of the yaw error (against the yaw at entry), the swing hip yaw's lands the swing
     /// foot at the entry yaw by this fraction, `[stance, swing]`.
     "walk.yaw_gain" => walk_yaw_gain: [f64; 2] = [0.0, 0.5];
-    /// Walk/march: torques of the nine outputs from the PBC (eq. y_law, `mtc::pbc`: `D̄ ë + (C̄ +
-    /// K_D) ė + K_P e = 0` under the stance foot and springs) (1), or collocated PD on IK targets (0).
+    /// Walk/march: torques of the nine outputs. 0: collocated motor PD on IK targets plus the static
+    /// gravity torque; 1: the PBC in output space (eq. y_law, `mtc::pbc`: `D̄ ë + (C̄ + K_D) ė + K_P e
+    /// = 0` under the stance foot and springs); 2: the PBC's model part (the constrained dynamics'
+    /// torque for `ÿ = ÿ_d`) plus the motor PD of 0 in place of the gravity torque.
     "walk.pbc" => walk_pbc: f64 = 0.0;
+    /// Walk/march: strength estimate (1: on, 0: off): the model torques (static and the PBC's) are
+    /// scaled by what standing needed, `Σ|τ| / Σ|u_g|` over the hip pitch and knee motors, filtered
+    /// over `walk.strength_tau` s while standing (from `walk.strength_tau` s after entry), within
+    /// `walk.strength_range`.
+    "walk.strength" => walk_strength: f64 = 1.0;
+    /// Walk/march: the strength estimate's filter time constant (s).
+    "walk.strength_tau" => walk_strength_tau: f64 = 0.3;
+    /// Walk/march: the strength estimate's range `[lo, hi]`.
+    "walk.strength_range" => walk_strength_range: [f64; 2] = [0.8, 1.4];
     /// Walk/march: the PBC's K_P per output (order mtc::robot::OUTPUTS; N m/rad for angles, N/m for
     /// r_c and p_st_sw), about D̄ ω² with ω 20-25 rad/s at a single-support pose.
     "walk.pbc_kp" => walk_pbc_kp: [f64; 9] = [250.0, 350.0, 270.0, 90.0, 6000.0, 750.0, 700.0, 1700.0, 11.0];

@@ -55,6 +55,8 @@ pub struct Controller {
     velocity: [f64; 2],
     last_t: f64,
     leave_at_impact: bool,
+    /// Strength estimate (`walk.strength`): needed over modelled static torque while standing.
+    strength: f64,
 }
 
 impl core::fmt::Debug for Controller {
@@ -111,6 +113,7 @@ impl Controller {
             velocity: [0.0; 2],
             last_t: 0.0,
             leave_at_impact: false,
+            strength: 1.0,
         })
     }
 
@@ -282,6 +285,7 @@ impl Controller {
             Mode::March | Mode::Walk => {
                 let (this, other) = if mode == Mode::Walk { (&mut self.walk, &self.march) } else { (&mut self.march, &self.walk) };
                 if let Some(w) = this.as_mut() {
+                    w.set_strength(if self.cfg.walk_strength > 0.5 { self.strength } else { 1.0 });
                     match (from, other) {
                         (Mode::March | Mode::Walk, Some(o)) => w.continue_from(o),
                         _ => w.enter(t, Stance::Left, self.est.report().rpy[2]),
@@ -308,7 +312,27 @@ impl Controller {
         if let Some(c) = com_target {
             cfg.stand_com_offset = c;
         }
-        self.stand.torques(&cfg, &self.dynamics, &e, rates, &self.q_m, &self.qd_m, t)
+        let tau = self.stand.torques(&cfg, &self.dynamics, &e, rates, &self.q_m, &self.qd_m, t);
+        if com_target.is_none() && self.mode == Mode::Stand && t - self.t_mode > cfg.walk_strength_tau {
+            self.update_strength(&tau);
+        }
+        tau
+    }
+
+    /// The strength estimate (`walk.strength`): while standing (after `walk.strength_tau` s), the hip pitch and
+    /// knee torques commanded over the model's static ones, low-passed over `walk.strength_tau`.
+    fn update_strength(&mut self, tau: &[f64; NU]) {
+        let g = self.stand.gravity();
+        let (mut num, mut den) = (0.0, 0.0);
+        for k in [2usize, 3, 7, 8] {
+            num += tau.get(k).copied().unwrap_or(0.0).abs();
+            den += (self.cfg.stand_gravity * g.get(k).copied().unwrap_or(0.0)).abs();
+        }
+        let [lo, hi] = self.cfg.walk_strength_range;
+        if den > 1.0 && num.is_finite() && lo <= hi {
+            let a = (CONTROL_PERIOD_S / self.cfg.walk_strength_tau.max(CONTROL_PERIOD_S)).min(1.0);
+            self.strength = (self.strength + a * (num / den - self.strength)).clamp(lo, hi);
+        }
     }
 
     fn step_torques(&mut self, mode: Mode, t: f64) -> [f64; NU] {

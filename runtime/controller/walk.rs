@@ -183,6 +183,8 @@ pub struct Walk {
     yaw_ref: f64,
     /// The PBC's memory (`walk.pbc`).
     pbc: Pbc,
+    /// Scale of the model torques (`walk.strength`; 1 nominal).
+    strength: f64,
 }
 
 impl Walk {
@@ -205,6 +207,7 @@ impl Walk {
             t_ref: 0.0,
             yaw_ref: 0.0,
             pbc: Pbc::default(),
+            strength: 1.0,
         })
     }
 
@@ -217,6 +220,11 @@ impl Walk {
         self.shifting = true;
         self.need_e0 = true;
         self.pbc.reset();
+    }
+
+    /// Sets the scale of the model torques (the controller's strength estimate; non-finite: 1).
+    pub fn set_strength(&mut self, s: f64) {
+        self.strength = if s.is_finite() { s } else { 1.0 };
     }
 
     /// The stance leg.
@@ -320,7 +328,7 @@ impl Walk {
         let aim = self.aim(cfg, e, t);
         let j = constrained(d, st)?;
         if let Some(g) = single_support_torques(d, st) {
-            self.gravity = g;
+            self.gravity = g.map(|v| self.strength * v);
         }
         let o = d.outputs_of(st);
         let y: SVector<f64, 9> = o.h;
@@ -428,14 +436,17 @@ impl Walk {
         let fb = k_l * (l_des - e.l[1]);
         let u_toe = (c_static * self.gravity.get(toe).copied().unwrap_or(0.0) + if fb.is_finite() { fb } else { 0.0 }).clamp(-lim, lim);
         let tau = if cfg.walk_pbc > 0.5 {
-            // PBC (eq. y_law) of the nine outputs, the stance toe given
+            // PBC (eq. y_law) of the nine outputs, the stance toe given. walk.pbc 1: the output-space
+            // loop as written; 2: its model part only (e = 0: u₉ = A₉⁻¹ (ÿ_d - b₀ - a_toe τ_toe)), the
+            // feedback collocated at the motors (docs/controller.md, "PBC")
+            let collocated = cfg.walk_pbc > 1.5;
             let mut x = PbcIn {
                 stance: st,
                 y_d: [0.0; NUM_OUTPUTS],
                 yd_dot: [0.0; NUM_OUTPUTS],
                 yd_ddot: [0.0; NUM_OUTPUTS],
-                kp: cfg.walk_pbc_kp,
-                kd: cfg.walk_pbc_kd,
+                kp: if collocated { [0.0; NUM_OUTPUTS] } else { cfg.walk_pbc_kp },
+                kd: if collocated { [0.0; NUM_OUTPUTS] } else { cfg.walk_pbc_kd },
                 e_max: cfg.walk_pbc_e_max,
                 tau_toe: u_toe,
                 t,
@@ -447,7 +458,22 @@ impl Walk {
             }
             let p = pbc(&mut self.pbc, d, qd, &x)?;
             out.toe_sens = p.toe_sens;
-            p.u
+            let mut u = p.u;
+            for (k, o) in u.iter_mut().enumerate() {
+                if k != toe {
+                    *o *= self.strength;
+                }
+            }
+            if collocated {
+                // + K_P δ + K_D (J₉⁻¹ ẏ_d - q̇_m): the IK path's motor PD without its gravity term
+                let fb = self.ik_torques(cfg, &j, toe, &y, &yd, &yd_dot, qd_m, u_toe)?;
+                for (k, (o, f)) in u.iter_mut().zip(fb).enumerate() {
+                    if k != toe {
+                        *o += f - self.gravity.get(k).copied().unwrap_or(0.0);
+                    }
+                }
+            }
+            u
         } else {
             self.ik_torques(cfg, &j, toe, &y, &yd, &yd_dot, qd_m, u_toe)?
         };
