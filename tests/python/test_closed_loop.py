@@ -4,7 +4,7 @@ quantization, IMU noise; the robot starts standing), judged on the simulator's g
 
 Short runs for CI on flat ground: 3 s standing, 4 s in march mode (the weight shift, then stepping),
 4 s walking after 2 s of march, the estimator against the ground truth, and PBC tracking on the
-gantry. Bounds are the issue's pass criteria scaled to the shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
+gantry; and 9 s of march on the campaign's "+" robot (heavier, weaker motors). Bounds are the issue's pass criteria scaled to the shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
 the walking ticks, since the ramp takes part of a 4 s window).
 """
 import json
@@ -89,6 +89,17 @@ def test_estimator_against_ground_truth_while_walking(walk):
     assert e["theta_c"] < 0.05, e
     assert e["L_y"] < 3.0, e  # N m s; m H v is about 14 at 0.5 m/s
     print("estimator RMS while walking: %s" % e)
+
+
+def test_marches_on_a_heavier_weaker_robot():
+    # The "+" perturbation of the campaign (mass 1.1, springs 0.8, friction 0.8, motors 0.9, IMU tilt
+    # 1 deg), seed 2: without the strength estimate (walk.strength 0) this march fell at 7.7 s.
+    r = sim_run("--scene", "flat", "--duration", "10", "--script", "0:stand 1:march", "--seed", "2",
+                "--perturb=mass=1.1,springs=0.8,friction=0.8,torque=0.9,imu_tilt_deg=1")
+    assert r["mode_time_s"]["march"] > 8.9, r["mode_time_s"]
+    assert not r["fell"], "fell at %s s" % r["fell_at_s"]
+    assert r["drift_m"] < 0.5, r["drift_m"]
+    print("perturbed march 9 s: drift %.3f m" % r["drift_m"])
 
 
 def test_pbc_tracks_the_swing_outputs_on_the_gantry():
