@@ -85,7 +85,24 @@ def test_registry_holds_each_gaits_orbit_and_outputs_in_spec_order(tmp_path):
     assert blocks[0] != blocks[1]
 
 
-def test_mirror_signs_follow_the_relabel_rule():
-    signs = {n: terrain.mirror_sign(n) for n in robot.load().outputs}
-    assert signs == {"torso_pitch": 1.0, "torso_roll": -1.0, "stance_hip_yaw": -1.0, "swing_hip_yaw": -1.0, "r_c": 1.0,
-                     "p_st_sw_x": 1.0, "p_st_sw_y": -1.0, "p_st_sw_z": 1.0, "swing_toe_pitch": 1.0}
+def test_mirror_signs_are_the_models():
+    """σ (h_left(S q) = σ h_right(q)), which `mtc gen` checks the libraries against and the runtime
+    mirrors with, against the optimizer's own mirror map: the left-stance samples of the march are
+    the right-stance ones through gaitopt's S (joint signs found from the feet's kinematics there), so
+    the model's outputs at them must be σ times the right stance's, node by node."""
+    from mtc_codegen.model import cassie, mirror, paths, sdf
+    sigma = np.array(terrain.output_mirror())
+    names = robot.load().outputs
+    assert len(sigma) == len(names) and set(np.abs(sigma)) == {1.0}
+    cm = cassie.Cassie(sdf.load(paths.sdf_path()))
+    np.testing.assert_array_equal(sigma, mirror.output_signs(cm))
+    g = json.loads((ROOT / "trajectories" / "march.json").read_text())["gaits"][0]
+    zero = np.zeros(20)
+    worst = 0.0
+    for qr, ql in zip(g["right"]["samples"]["q"], g["left"]["samples"]["q"]):
+        hr = np.asarray(cm.outputs["right"](np.array(qr), zero)[0]).ravel()
+        hl = np.asarray(cm.outputs["left"](np.array(ql), zero)[0]).ravel()
+        worst = max(worst, float(np.abs(hl - sigma * hr).max()))
+    assert worst < 2e-3, worst   # the SDF's pose rounding: 0.14 mm at the feet
+    # torso roll and the lateral step flip; the hip yaws (SDF axes mirrored) do not
+    assert dict(zip(names, sigma))["p_st_sw_y"] == -1.0 and dict(zip(names, sigma))["torso_roll"] == -1.0
