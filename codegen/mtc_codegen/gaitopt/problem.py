@@ -22,7 +22,7 @@ stops and the stance knee 0.3 rad inside its extension stop (variable bounds, `R
 stance toe torque +-10 N m, toe and heel normal forces each >= a quarter of the total (unilateral,
 centre of pressure in the middle half of the foot), friction pyramid |F_x|, |F_y| <= mu F_z on the
 stance forces and on the impact impulse, the old stance foot leaves the ground after impact,
-pelvis height 0.85-1.05 m, torso pitch and roll and the hip yaws within 0.1 rad of the template's,
+pelvis height 0.85-1.05 m (above the stance foot; on stairs above the pitch line, `Spec.pelvis_slope`), torso pitch and roll and the hip yaws within 0.1 rad of the template's,
 swing clearance (flat and inclines: toe and heel in [0.06 x 4 s (1 - s), 0.15] m above the terrain
 plane; stairs: above the template's swing curve less 0.02 m and behind it). Objective: integral of
 |u|^2 dt, plus W_DU x the integral of |du/dt|^2, W_LAM x the node-to-node change of the contact
@@ -65,7 +65,8 @@ class Spec:
     the second the mirror image of the left step, widths w_A - w_B = 2 vy T).
     clearance: swing foot (toe and heel) height band at mid-swing on flat ground and inclines (m);
     edge_clearance: over stair edges, along the whole foot (m); pelvis: pelvis height band above the
-    stance foot (m); step_width: range of the lateral step width (m); weights: see `Problem`."""
+    ground under the robot (m): the stance foot's plane on flat ground and inclines, the stairs'
+    pitch line on stairs (`pelvis_slope`); step_width: range of the lateral step width (m); weights: see `Problem`."""
 
     def __init__(self, terrain, speed, step_time, nodes=16, degree=5, mu=0.6, clearance=(0.06, 0.15),
                  step_width=(0.12, 0.40), max_iter=1000, tol=1e-6, hessian="exact", lateral=0.0,
@@ -83,6 +84,22 @@ class Spec:
     def domains(self):
         """Right-stance domains solved: ["A"] (period one) or ["A", "B"] (period two, vy != 0)."""
         return ["A", "B"] if self.lateral != 0.0 else ["A"]
+
+    @property
+    def pelvis_slope(self):
+        """Slope of the line the pelvis band is measured from, through the stance foot (z = slope x, W).
+
+        Flat ground and inclines: 0, the band is above the stance foot (as the slope's surface is under
+        the pelvis too, within the pelvis' few cm ahead of or behind the foot). Stairs: rise / run,
+        the pitch line through the tread centres (the stance foot stands on a tread centre, its edges
+        at x = -+run/2): the running mean over one run of the stair surface under the pelvis
+        (surface minus line is a zero-mean sawtooth on every tread), a continuous stand-in for the
+        ground under the robot that is invariant under the step's shift (run, rise), so the band
+        means the same at both ends of the step. Measured from the stance foot instead, the pelvis is
+        >= 0.85 + rise above the trailing foot at the impact, out of the leg's reach on 0.20 m risers
+        (trajectories/README.md)."""
+        t = self.terrain
+        return t["rise"] / t["run"] if t["kind"] == "stairs" else 0.0
 
     def step(self):
         """Landing point of the swing foot-line midpoint relative to the stance one, [x, z] (m, W)."""
@@ -262,7 +279,9 @@ class Problem:
         lo, hi = r.range_lo.copy(), r.range_hi.copy()
         knee_r = 6 + 7 + LEG_KNEE
         hi[knee_r] = min(hi[knee_r], r.stance_knee_hi)
-        lo[2], hi[2] = sp.pelvis
+        if sp.pelvis_slope == 0.0:
+            lo[2], hi[2] = sp.pelvis
+        # (stairs: the band is a constraint on q_z - slope q_x, in `_domain`)
         vmax = np.full(20, VELOCITY_LIMIT)
         vmax[r.motor_coord] = SPEED_FRACTION * r.no_load
         umax = ENVELOPE_FRACTION * r.torque_limit
@@ -332,6 +351,9 @@ class Problem:
             # hip yaws within 0.1 rad; minimum-torque gaits otherwise lean back and twist.
             lean = np.array([sp.alpha / 4, 0, 0, 0])
             self._stage(self.f_posture, [q], lean - 0.1, lean + 0.1, "posture")
+            if sp.pelvis_slope != 0.0:
+                # pelvis height above the stairs' pitch line under it (`Spec.pelvis_slope`)
+                self._con(q[2] - sp.pelvis_slope * q[0], sp.pelvis[0], sp.pelvis[1], "pelvis above the pitch line")
             # Swing foot clearance (interior nodes).
             if 0 < k < N:
                 s = k / N

@@ -129,8 +129,17 @@ def run(out_dir, mtc, jobs=2, nodes=16, coarse=False, work=None, only=None):
     by_key = {j.key: j for j in todo}
     status = {}            # key -> (ok, line, seconds)
     if only:
+        picked = lambda j: any(j.key.startswith(o) for o in only)
+        # A library none of whose points is re-solved and that has no earlier result in the work
+        # folder is left out: its file in out_dir stays as it is (a fresh tree can re-solve one library).
+        keep = {j.lib for j in todo if picked(j) or os.path.exists(_base(work, j.key) + ".line")}
+        skipped = sorted({j.lib or j.key for j in todo if j.lib not in keep})
+        if skipped:
+            log("regenerate: --only: no earlier results for %s in %s: left as they are" % (", ".join(skipped), work))
+        todo = [j for j in todo if j.lib in keep]
+        by_key = {j.key: j for j in todo}
         for j in todo:
-            if not any(j.key.startswith(o) for o in only):
+            if not picked(j):
                 f = _base(work, j.key) + ".line"
                 if not os.path.exists(f):
                     raise SystemExit("regenerate: --only: no earlier result for %s in %s" % (j.key, work))
