@@ -24,7 +24,9 @@ centre of pressure in the middle half of the foot), friction pyramid |F_x|, |F_y
 stance forces and on the impact impulse, the old stance foot leaves the ground after impact,
 pelvis height 0.85-1.05 m (above the stance foot; on stairs above the pitch line, `Spec.pelvis_slope`), torso pitch and roll and the hip yaws within 0.1 rad of the template's,
 swing clearance (flat and inclines: toe and heel in [0.06 x 4 s (1 - s), 0.15] m above the terrain
-plane; stairs: above the template's swing curve less 0.02 m and behind it). Objective: integral of
+plane; stairs: above the template's swing curve less 0.02 m and behind it, above the start tread
+only at lift-off, `_lift_off_nodes`; at touch-down, nodes N-2 and N-1, >= 0.05 m above the
+landing tread's edge height, the heel past that edge at N-1). Objective: integral of
 |u|^2 dt, plus W_DU x the integral of |du/dt|^2, W_LAM x the node-to-node change of the contact
 forces squared, W_WIDTH (w - WIDTH_NOMINAL)^2. Lateral velocity vy != 0: two right-stance domains
 A, B (B the mirror image of the left step), relabeling A -> B -> A, w_A - w_B = 2 vy T.
@@ -55,6 +57,17 @@ SPEED_FRACTION = 0.75
 # of the range; W_WIDTH (w - WIDTH_NOMINAL)^2 per step (about the hip spacing, UMich's 0.26-0.28 m).
 WIDTH_NOMINAL = 0.25
 W_WIDTH = 2e3
+# Stairs: the swing toe and heel stay behind the template's swing curve, x_W <= x_template + this (m).
+STAIRS_BEHIND = 0.03
+# Stairs, touch-down: at node N-1 the swing heel is this far past the landing tread's edge (m), so
+# that the foot crosses that edge between nodes N-2 and N-1, both at least Spec.edge_clearance
+# above the edge's height, and comes down onto its tread in the last interval (without it the heel
+# crossed the edge between N-1 and N, measured 0.040 and 0.042 m above it on 0.20 x 0.25 stairs).
+STAIRS_LANDING_MARGIN = 0.01
+# Stairs: the swing toe (left toe of the right-stance domain) is held this much further inside its
+# range at the nodes (rad): between the nodes (cubic Hermite) it passed the 0.15 rad margin by up to
+# 0.024 rad before the step's touch-down, more than tests/python/test_shipped_gaits.py allows (0.015).
+STAIRS_SWING_TOE_MARGIN = 0.03
 
 
 class Spec:
@@ -279,6 +292,9 @@ class Problem:
         lo, hi = r.range_lo.copy(), r.range_hi.copy()
         knee_r = 6 + 7 + LEG_KNEE
         hi[knee_r] = min(hi[knee_r], r.stance_knee_hi)
+        if sp.terrain["kind"] == "stairs":
+            toe_l = 6 + LEG.index("toe")
+            lo[toe_l], hi[toe_l] = lo[toe_l] + STAIRS_SWING_TOE_MARGIN, hi[toe_l] - STAIRS_SWING_TOE_MARGIN
         if sp.pelvis_slope == 0.0:
             lo[2], hi[2] = sp.pelvis
         # (stairs: the band is a constraint on q_z - slope q_x, in `_domain`)
@@ -361,9 +377,23 @@ class Problem:
                     # toe and heel above the template's swing curve less 0.02 m (z_W >= ze - 0.02; the
                     # template keeps 0.09 m over the edges, regenerate.STAIR_EDGE) and behind it
                     # (x_W <= xe + 0.03); tests/python/test_shipped_gaits.py checks >= 0.05 m over
-                    # every edge along the whole foot line
+                    # every edge along the whole foot line. Lift-off (`_lift_off_nodes`): while being
+                    # behind the envelope keeps the foot over its start tread, the floor is that tread
+                    # plus the flat-ground rule (cl_lo 4 s (1 - s)).
+                    # Touch-down: at nodes N-2 and N-1 toe and heel at least edge_clearance above the
+                    # landing tread's edge height, and at N-1 the heel past that edge (instead of
+                    # behind the envelope): the foot crosses the edge between N-2 and N-1 and comes
+                    # down onto its tread in the last interval.
                     xe, ze = self.envelope(s)
-                    self._stage(self.f_swing_stairs, [q], [ze - 0.02, -np.inf] * 2, [np.inf, xe + 0.03] * 2,
+                    zlo = ze - 0.02
+                    xhi, heel_lo = xe + STAIRS_BEHIND, -np.inf
+                    if k in self._lift_off_nodes():
+                        zlo = -sp.terrain["rise"] + cl_lo * 4 * s * (1 - s)
+                    if k >= N - 2:
+                        zlo = max(zlo, sp.terrain["rise"] + sp.edge_clearance)
+                    if k == N - 1:
+                        xhi, heel_lo = np.inf, sp.terrain["run"] / 2 + STAIRS_LANDING_MARGIN
+                    self._stage(self.f_swing_stairs, [q], [zlo, -np.inf, zlo, heel_lo], [np.inf, xhi, np.inf, xhi],
                                 "swing clearance (stairs envelope), behind the envelope")
                 else:
                     # toe and heel above cl_lo 4 s (1 - s) (cl_lo at mid-swing) and below cl_hi
@@ -393,6 +423,28 @@ class Problem:
         self._con(ca.vertcat(vt[2], vh[2]), 0.0, np.inf, "old stance foot lifts")
         obj += W_WIDTH * (D["width"] - WIDTH_NOMINAL) ** 2 * sp.step_time
         return obj
+
+    def _lift_off_nodes(self):
+        """Stairs: the interior nodes 1, 2, ... up to the first at which "behind the envelope"
+        (toe x_W <= xe + 0.03) no longer keeps the swing foot entirely over its start tread
+        [-3 run / 2, -run / 2] (the stance foot's tread centre at x = 0), i.e. while xe + 0.03 <= -run / 2.
+
+        There no stair edge is under the foot, and the floor of the template curve (less 0.02 m) is
+        not needed for the edge clearance. The template curve (`mtc gait template`, lift weight 1 at
+        its first Bezier point) rises straight after the impact: on 0.20 x 0.25 stairs at T = 0.5 s
+        its floor at node 1 is 0.09 m above the start tread 31 ms after the impact (about 190 m/s^2
+        from rest; the hardware stairs: 99 m/s^2 at T = 0.5 s, which solved, 122 and 154 m/s^2 at
+        T = 0.45 and 0.4 s, which did not)."""
+        if getattr(self, "_lift_off", None) is None:
+            run, N = self.spec.terrain["run"], self.N
+            nodes = []
+            for k in range(1, N):
+                xe, _ = self.envelope(k / N)
+                if xe + STAIRS_BEHIND > -0.5 * run:
+                    break
+                nodes.append(k)
+            self._lift_off = nodes
+        return self._lift_off
 
     def _rest(self):
         """The constraints outside the stage blocks: [(expression, first index)]."""

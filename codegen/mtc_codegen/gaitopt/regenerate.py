@@ -26,18 +26,15 @@ INCLINES = [4, 8, 15, 20]
 INCLINE_VX = [0.2, 0.35, 0.5]
 STAIRS = [("stairs-20x25", 0.20, 0.25), ("stairs-hw", 0.0635, 0.305)]
 STAIR_T = [0.4, 0.45, 0.5]
-# Stairs 0.20 x 0.25: at the impact the trailing foot is 0.25 m behind and 0.20 m below the new
-# stance foot, so the pelvis band (>= 0.85 m above the stance foot) puts the pelvis >= 1.05 m above
-# the trailing foot, whose knee is held 0.3 rad from its stop: the model's leg then reaches at most
-# 1.035-1.055 m (foot 0.25-0.10 m behind the pelvis, foot flat), i.e. the impact posture sits within
-# 5 mm of the reachable set's edge or outside it. Measured: IPOPT finds no feasible point in 250
-# iterations at T = 0.5 s (constraint violation still ~50). Listed as infeasible.
-STAIRS_UNREACHABLE = {"stairs-20x25"}
+# Stairs are solved as a chain over the step times (0.5 s from the template, 0.45 s warm-started
+# from 0.5 s, 0.4 s from 0.45 s). Stairs 0.20 x 0.25 was unreachable while the pelvis band was
+# measured above the stance foot (>= 0.85 m above it put the pelvis >= 1.05 m above the trailing
+# foot at the impact, beyond the leg's reach); measured above the stairs' pitch line
+# (`Spec.pelvis_slope`) it is solved like the other stairs.
+STAIRS_UNREACHABLE = set()
 # Grid points not solved, with the reason (the solved demonstration point of each shows IPOPT's verdict).
 NOT_SOLVED = [("wet:22:0.2", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there"),
-              ("wet:22:0.5", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there"),
-              ("stairs-20x25:0.45", "as stairs-20x25:0.5: the impact posture is at or beyond the leg's reach (see STAIRS_UNREACHABLE)"),
-              ("stairs-20x25:0.4", "as stairs-20x25:0.5: the impact posture is at or beyond the leg's reach (see STAIRS_UNREACHABLE)")]
+              ("wet:22:0.5", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there")]
 WET = 22
 WET_MU = 0.35
 FLAT_T = 0.4
