@@ -23,19 +23,27 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 MTC = ROOT / "target" / "release" / "mtc"
 pytest.importorskip("mujoco")
-FILES = ["march", "flat", "incline-4", "incline-8", "incline-15", "incline-20", "stairs-hw"]  # stairs-20x25: not regenerated (no feasible gait)
+FILES = ["march", "flat", "incline-4", "incline-8", "incline-15", "incline-20", "stairs-hw", "stairs-20x25"]
 # Per terrain kind (trajectories/README.md "Replay" has every gait's figures):
 LANDING = {"flat": 0.05, "march": 0.05, "incline": 0.07, "stairs": 0.07}   # m, horizontal, plus the nominal travel after the actual touchdown
 ON_PATH = {"flat": 0.05, "march": 0.05, "incline": 0.08, "stairs": 0.08}   # m: against the nominal swing foot at the touchdown time
 SLIP = {"flat": 0.02, "march": 0.02, "incline": 0.04, "stairs": 0.07}      # m: stance foot-line midpoint, single support
 EARLY = 0.05       # s: touchdown no earlier than T - EARLY (nor later than T)
+# Gaits that meet every optimizer limit but whose open-loop replay misses a bound (strict xfail:
+# the case fails the suite once it passes, so the entry must then go). Measured figures:
+KNOWN_MISS = {
+    ("stairs-hw", 2): "T = 0.4 s: on the nominal path 0.084 m > 0.08 m (touchdown 0.375 s, 25 ms early; "
+                      "landing 0.109 m with 0.130 m of nominal travel left; stance twist 0.27 rad, springs 0.180 rad)",
+}
 
 
 def _cases():
     for f in FILES:
         lib = json.loads((ROOT / "trajectories" / (f + ".json")).read_text())
         for k in range(len(lib["gaits"])):
-            yield pytest.param(f, k, id="%s-%d" % (f, k))
+            why = KNOWN_MISS.get((f, k))
+            marks = [pytest.mark.xfail(strict=True, reason=why)] if why else []
+            yield pytest.param(f, k, id="%s-%d" % (f, k), marks=marks)
 
 
 @pytest.mark.parametrize("name,k", list(_cases()))

@@ -34,16 +34,21 @@ SHIPPED = {
     "flat": ({"kind": "flat"}, {"vx": FLAT_VX, "vy": FLAT_VY}, lambda v: 0.4, lambda v: (v[0] * 0.4, 0.0)),
     "stairs-hw": ({"kind": "stairs", "rise": 0.0635, "run": 0.305}, {"vx": [0.305 / T for T in STAIR_T]},
                   lambda v: 0.305 / v[0], lambda v: (0.305, 0.0635)),
+    "stairs-20x25": ({"kind": "stairs", "rise": 0.20, "run": 0.25}, {"vx": [0.25 / T for T in STAIR_T]},
+                     lambda v: 0.25 / v[0], lambda v: (0.25, 0.20)),
 }
 for _d in (4, 8, 15, 20):
     SHIPPED["incline-%d" % _d] = ({"kind": "incline", "deg": float(_d)}, {"vx": INCLINE_VX}, lambda v: 0.4,
                                   lambda v, d=_d: (v[0] * 0.4, v[0] * 0.4 * math.tan(math.radians(d))))
 # Points the optimizer could not solve (trajectories/README.md lists them): none may be missing
 # silently; a library with a hole lists the axis value left out here.
-LEFT_OUT = {("stairs-hw", "vx"): [0.305 / 0.45, 0.305 / 0.4]}   # did not converge (restoration phase after 400 iterations)
+# stairs-20x25 T = 0.4 s: not converged, IPOPT Infeasible_Problem_Detected after 630 iterations,
+# constraint violation 2.9e-3 (worst: gauge), warm-started from T = 0.45 s (whose gait is on the knee
+# speed bound, 0.75 of the envelope, and on the torque envelope, hip pitch 0.80).
+LEFT_OUT = {("stairs-20x25", "vx"): [0.25 / 0.4]}
 # Libraries with no feasible point under issue 11's constraints: kept from the previous optimizer,
-# listed in trajectories/README.md and in regenerate.STAIRS_UNREACHABLE (test below).
-NOT_REGENERATED = {"stairs-20x25"}
+# listed in trajectories/README.md and in regenerate.STAIRS_UNREACHABLE (test below). None now.
+NOT_REGENERATED = set()
 TOL = 1e-6  # the optimizer accepts a constraint violation up to 1e-6, it reports ~1e-7
 # Between nodes (10 points per interval, position cubic Hermite): joint angles may pass a node's bound
 # by the curvature of the interpolant, at most this much (rad, m; measured: 0.011 rad, stairs-hw
