@@ -26,18 +26,15 @@ INCLINES = [4, 8, 15, 20]
 INCLINE_VX = [0.2, 0.35, 0.5]
 STAIRS = [("stairs-20x25", 0.20, 0.25), ("stairs-hw", 0.0635, 0.305)]
 STAIR_T = [0.4, 0.45, 0.5]
-# Stairs 0.20 x 0.25: at the impact the trailing foot is 0.25 m behind and 0.20 m below the new
-# stance foot, so the pelvis band (>= 0.85 m above the stance foot) puts the pelvis >= 1.05 m above
-# the trailing foot, whose knee is held 0.3 rad from its stop: the model's leg then reaches at most
-# 1.035-1.055 m (foot 0.25-0.10 m behind the pelvis, foot flat), i.e. the impact posture sits within
-# 5 mm of the reachable set's edge or outside it. Measured: IPOPT finds no feasible point in 250
-# iterations at T = 0.5 s (constraint violation still ~50). Listed as infeasible.
-STAIRS_UNREACHABLE = {"stairs-20x25"}
+# Stairs are solved as a chain over the step times (0.5 s from the template, 0.45 s warm-started
+# from 0.5 s, 0.4 s from 0.45 s). Stairs 0.20 x 0.25 was unreachable while the pelvis band was
+# measured above the stance foot (>= 0.85 m above it put the pelvis >= 1.05 m above the trailing
+# foot at the impact, beyond the leg's reach); measured above the stairs' pitch line
+# (`Spec.pelvis_slope`) it is solved like the other stairs.
+STAIRS_UNREACHABLE = set()
 # Grid points not solved, with the reason (the solved demonstration point of each shows IPOPT's verdict).
 NOT_SOLVED = [("wet:22:0.2", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there"),
-              ("wet:22:0.5", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there"),
-              ("stairs-20x25:0.45", "as stairs-20x25:0.5: the impact posture is at or beyond the leg's reach (see STAIRS_UNREACHABLE)"),
-              ("stairs-20x25:0.4", "as stairs-20x25:0.5: the impact posture is at or beyond the leg's reach (see STAIRS_UNREACHABLE)")]
+              ("wet:22:0.5", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there")]
 WET = 22
 WET_MU = 0.35
 FLAT_T = 0.4
@@ -129,8 +126,17 @@ def run(out_dir, mtc, jobs=2, nodes=16, coarse=False, work=None, only=None):
     by_key = {j.key: j for j in todo}
     status = {}            # key -> (ok, line, seconds)
     if only:
+        picked = lambda j: any(j.key.startswith(o) for o in only)
+        # A library none of whose points is re-solved and that has no earlier result in the work
+        # folder is left out: its file in out_dir stays as it is (a fresh tree can re-solve one library).
+        keep = {j.lib for j in todo if picked(j) or os.path.exists(_base(work, j.key) + ".line")}
+        skipped = sorted({j.lib or j.key for j in todo if j.lib not in keep})
+        if skipped:
+            log("regenerate: --only: no earlier results for %s in %s: left as they are" % (", ".join(skipped), work))
+        todo = [j for j in todo if j.lib in keep]
+        by_key = {j.key: j for j in todo}
         for j in todo:
-            if not any(j.key.startswith(o) for o in only):
+            if not picked(j):
                 f = _base(work, j.key) + ".line"
                 if not os.path.exists(f):
                     raise SystemExit("regenerate: --only: no earlier result for %s in %s" % (j.key, work))
