@@ -31,10 +31,7 @@ SLIP = {"flat": 0.02, "march": 0.02, "incline": 0.04, "stairs": 0.07}      # m: 
 EARLY = 0.05       # s: touchdown no earlier than T - EARLY (nor later than T)
 # Gaits that meet every optimizer limit but whose open-loop replay misses a bound (strict xfail:
 # the case fails the suite once it passes, so the entry must then go). Measured figures:
-KNOWN_MISS = {
-    ("stairs-hw", 2): "T = 0.4 s: on the nominal path 0.084 m > 0.08 m (touchdown 0.375 s, 25 ms early; "
-                      "landing 0.109 m with 0.130 m of nominal travel left; stance twist 0.27 rad, springs 0.180 rad)",
-}
+KNOWN_MISS = {}   # stairs-hw T = 0.4 s missed the on-path bound (0.084 m > 0.08 m): left out of the library
 
 
 def _cases():

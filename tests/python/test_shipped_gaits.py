@@ -56,7 +56,9 @@ for _d in (4, 8, 15, 20):
 # stairs-20x25 T = 0.4 s: not converged, IPOPT Infeasible_Problem_Detected after 630 iterations,
 # constraint violation 2.9e-3 (worst: gauge), warm-started from T = 0.45 s (whose gait is on the knee
 # speed bound, 0.75 of the envelope, and on the torque envelope, hip pitch 0.80).
-LEFT_OUT = {("stairs-20x25", "vx"): [0.25 / 0.4]}
+# stairs-hw T = 0.4 s: converges, but its one-step replay misses the 0.08 m on-path bound (0.084 m;
+# regenerate.STAIRS_LEFT_OUT, not solved).
+LEFT_OUT = {("stairs-20x25", "vx"): [0.25 / 0.4], ("stairs-hw", "vx"): [0.305 / 0.4]}
 # Libraries with no feasible point under issue 11's constraints: kept from the previous optimizer,
 # listed in trajectories/README.md and in regenerate.STAIRS_UNREACHABLE (test below). None now.
 NOT_REGENERATED = set()

@@ -32,6 +32,12 @@ STAIR_T = [0.4, 0.45, 0.5]
 # foot at the impact, beyond the leg's reach); measured above the stairs' pitch line
 # (`Spec.pelvis_slope`) it is solved like the other stairs.
 STAIRS_UNREACHABLE = set()
+# Stairs points whose solve does not converge (solved every run; its IPOPT verdict is reported as
+# expected, and the point is left out of the library: trajectories/README.md "Infeasible points").
+STAIRS_NOT_CONVERGED = {"stairs-20x25:0.4"}
+# Stairs points that converge but are not shipped, with the reason (not solved).
+STAIRS_LEFT_OUT = {"stairs-hw:0.4": "converges (62 iterations, violation 1e-7) but its one-step replay misses the "
+                                    "0.08 m on-path bound: 0.084 m (touchdown 25 ms early, springs 0.18 rad)"}
 # Grid points not solved, with the reason (the solved demonstration point of each shows IPOPT's verdict).
 NOT_SOLVED = [("wet:22:0.2", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there"),
               ("wet:22:0.5", "as wet:22:0.35: tan 22 deg = 0.404 > mu 0.35, the robot cannot stand there")]
@@ -96,7 +102,9 @@ def grid(coarse=False):
         p = None
         for T in (0.5, 0.45, 0.4):
             k = "%s:%g" % (name, T)
-            jobs.append(Job(k, spec, run / T, T, parent=p, lib=name))
+            if k in STAIRS_LEFT_OUT:
+                continue
+            jobs.append(Job(k, spec, run / T, T, parent=p, lib=name, expect_infeasible=k in STAIRS_NOT_CONVERGED))
             p = k
     jobs.append(Job("wet:%g:0.35" % WET, "incline:%d" % WET, 0.35, INCLINE_T, mu=WET_MU, expect_infeasible=True, max_iter=200))
     return jobs
@@ -302,6 +310,8 @@ def main(args):
     if not args.coarse:
         for k, why in NOT_SOLVED:
             print("infeasible, not solved %s: %s" % (k, why))
+        for k, why in sorted(STAIRS_LEFT_OUT.items()):
+            print("left out, not solved %s: %s" % (k, why))
     for k, why in s["failed"]:
         print("FAILED %s: %s" % (k, why))
     print("wrote %s" % ", ".join(s["written"]))
