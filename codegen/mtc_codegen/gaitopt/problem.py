@@ -56,7 +56,7 @@ SPEED_FRACTION = 0.75
 # Step width regularisation (m, 1/m^2): the minimum-torque gait otherwise sits on the narrow end
 # of the range; W_WIDTH (w - WIDTH_NOMINAL)^2 per step (about the hip spacing, UMich's 0.26-0.28 m).
 WIDTH_NOMINAL = 0.25
-W_WIDTH = 2e3
+W_WIDTH = 2e4
 # Stairs: the swing toe and heel stay behind the template's swing curve, x_W <= x_template + this (m).
 STAIRS_BEHIND = 0.03
 # Stairs, touch-down: at node N-1 the swing heel is this far past the landing tread's edge (m), so
