@@ -13,6 +13,19 @@ MODEL = os.path.join(ROOT, "generated", "model", "cassie.xml")
 MTC = os.path.join(ROOT, "target", "release", "mtc")
 ENV = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "codegen") + ":" + os.path.join(ROOT, "sim"))
 
+# The nine outputs in the order of `model::outputs` (eq. h).
+OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
+           "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
+
+
+def model_output_mirror():
+    """σ per output (h_left(S q) = σ h_right(q)), as the generator measured it on the model and the
+    runtime compiles it (generated/model/mtc_model_info.c)."""
+    with open(os.path.join(ROOT, "generated", "model", "mtc_model_info.c")) as f:
+        txt = f.read()
+    m = re.search(r"mtc_model_output_mirror\[9\] = \{([^}]*)\}", txt)
+    return dict(zip(OUTPUTS, (float(x) for x in m.group(1).split(","))))
+
 
 class Server:
     """A running simulator; ``send(torques)`` -> reply datagram (or None on timeout)."""

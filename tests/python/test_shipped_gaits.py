@@ -13,28 +13,18 @@ the robot facts come from codegen/cassie.yaml (mtc_codegen.robot), not from the 
 """
 import json
 import math
-import re
 import subprocess
 from pathlib import Path
+
+import simutil
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 MTC = ROOT / "target" / "release" / "mtc"
-OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
-           "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
-
-
-def _model_mirror():
-    """σ per output (h_left(S q) = σ h_right(q)), as the generator measured it on the model and the
-    runtime compiles it (generated/model/mtc_model_info.c)."""
-    txt = (ROOT / "generated" / "model" / "mtc_model_info.c").read_text()
-    m = re.search(r"mtc_model_output_mirror\[9\] = \{([^}]*)\}", txt)
-    return dict(zip(OUTPUTS, (float(x) for x in m.group(1).split(","))))
-
-
-MIRROR = _model_mirror()
+OUTPUTS = simutil.OUTPUTS
+MIRROR = simutil.model_output_mirror()
 FLAT_VX = [-0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0]
 FLAT_VY = [-0.3, -0.15, 0.0, 0.15, 0.3]
 INCLINE_VX = [0.2, 0.35, 0.5]

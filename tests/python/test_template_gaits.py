@@ -7,12 +7,13 @@ the swing-foot curves are checked against the terrain geometry.
 import json
 import atexit
 import math
-import re
 import shutil
 import subprocess
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
+
+import simutil
 
 import numpy as np
 import pytest
@@ -22,19 +23,8 @@ ROOT = Path(__file__).resolve().parents[2]
 MTC = ROOT / "target" / "release" / "mtc"
 _TEMPLATES = []
 SHIPPED = ["march", "flat", "incline-4", "incline-8", "incline-15", "incline-20", "stairs-20x25", "stairs-hw"]
-OUTPUTS = ["torso_pitch", "torso_roll", "stance_hip_yaw", "swing_hip_yaw", "r_c",
-           "p_st_sw_x", "p_st_sw_y", "p_st_sw_z", "swing_toe_pitch"]
-
-
-def _model_mirror():
-    """σ per output (h_left(S q) = σ h_right(q)), as the generator measured it on the model and the
-    runtime compiles it (generated/model/mtc_model_info.c)."""
-    txt = (ROOT / "generated" / "model" / "mtc_model_info.c").read_text()
-    m = re.search(r"mtc_model_output_mirror\[9\] = \{([^}]*)\}", txt)
-    return dict(zip(OUTPUTS, (float(x) for x in m.group(1).split(","))))
-
-
-MIRROR = _model_mirror()
+OUTPUTS = simutil.OUTPUTS
+MIRROR = simutil.model_output_mirror()
 FOOT_HALF = 0.08  # m, the foot half-length the design claims to clear with
 
 

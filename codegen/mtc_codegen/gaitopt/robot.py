@@ -123,40 +123,12 @@ class Robot:
 
     # ---- relabeling -------------------------------------------------------------------------
     def _mirror_signs(self):
-        """Per leg coordinate the sign s with: left angle a  <->  right angle s a is the mirror image.
-
-        Found from the model's forward kinematics (the SDF's axes decide it), not assumed."""
-        q0 = np.zeros(20)
-        q0[2] = 1.0
-        signs = []
-        for i in range(7):
-            if LEG[i] == "shin":   # spring, held at zero; mirror like the knee
-                signs.append(None)
-                continue
-            qa = q0.copy()
-            qa[6 + i] = 0.2
-            tl, hl = (np.asarray(x).ravel() for x in self.feet_W(ca.DM(qa))["left"])
-            best = None
-            for s in (1.0, -1.0):
-                qb = q0.copy()
-                qb[13 + i] = 0.2 * s
-                tr, hr = (np.asarray(x).ravel() for x in self.feet_W(ca.DM(qb))["right"])
-                err = np.abs(tr - tl * [1, -1, 1]).max() + np.abs(hr - hl * [1, -1, 1]).max()
-                if best is None or err < best[0]:
-                    best = (err, s)
-            if best[0] > 1e-2:
-                raise RuntimeError("mirror map: leg coordinate %s has no mirror image (error %.2e)" % (LEG[i], best[0]))
-            signs.append(best[1])
-        knee = signs[LEG.index("knee")]
-        signs[LEG.index("shin")] = knee
-        return np.array(signs)
+        """Per leg coordinate the sign s with: left angle a  <->  right angle s a is the mirror image,
+        measured on the model (`model.mirror.coordinate_signs`)."""
+        from mtc_codegen.model import mirror
+        return mirror.coordinate_signs(self.m)
 
     def mirror_matrix(self):
-        """20x20 S with q_mirror = S q: y, roll, yaw negated, legs swapped with `mirror_sign`."""
-        S = np.zeros((20, 20))
-        for i, s in enumerate([1, -1, 1, -1, 1, -1]):
-            S[i, i] = s
-        for i in range(7):
-            S[6 + i, 13 + i] = self.mirror_sign[i]
-            S[13 + i, 6 + i] = self.mirror_sign[i]
-        return S
+        """20x20 S with q_mirror = S q: y, roll, yaw negated, legs swapped (`model.mirror.coordinate_matrix`)."""
+        from mtc_codegen.model import mirror
+        return mirror.coordinate_matrix(self.m)
