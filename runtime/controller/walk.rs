@@ -437,8 +437,9 @@ impl Walk {
         let u_toe = (c_static * self.gravity.get(toe).copied().unwrap_or(0.0) + if fb.is_finite() { fb } else { 0.0 }).clamp(-lim, lim);
         let tau = if cfg.walk_pbc > 0.5 {
             // PBC (eq. y_law) of the nine outputs, the stance toe given. walk.pbc 1: the output-space
-            // loop as written; 2: its model part only (e = 0: u₉ = A₉⁻¹ (ÿ_d - b₀ - a_toe τ_toe)), the
-            // feedback collocated at the motors (docs/controller.md, "PBC")
+            // loop as written; 2: its model part only (K_P = K_D = 0: u₉ = A₉⁻¹ (ÿ_d - D̄⁻¹ C̄ ė - b₀ -
+            // a_toe τ_toe), C̄ ė kept for passivity), the feedback collocated at the motors
+            // (docs/controller.md, "PBC")
             let collocated = cfg.walk_pbc > 1.5;
             let mut x = PbcIn {
                 stance: st,
