@@ -185,6 +185,37 @@ pub struct Walk {
     pbc: Pbc,
     /// Scale of the model torques (`walk.strength`; 1 nominal).
     strength: f64,
+    /// Per leg `[left, right]`: the sign of d(foot yaw)/d(hip yaw), measured on the model.
+    yaw_sign: [f64; 2],
+}
+
+/// Per leg `[left, right]` the sign of d(foot yaw)/d(hip yaw) (W, about z), measured on the model's
+/// feet: the hip yaw axes are mirror images, so one leg's hip yaw turns its foot against the angle
+/// (the left here). The rotation of the foot line toe - heel under +0.1 rad of hip yaw, standing pose.
+fn hip_yaw_signs() -> [f64; 2] {
+    let mut ws = model::Workspace::new();
+    let mut signs = [1.0, -1.0];
+    let q0 = VecQ::from_fn(|i, _| if i == 2 { 1.0 } else { 0.0 });
+    let line = |ws: &mut model::Workspace, q: &VecQ, st: Stance| {
+        model::feet(ws, q).ok().map(|f| match st {
+            Stance::Left => f.toe_left - f.heel_left,
+            Stance::Right => f.toe_right - f.heel_right,
+        })
+    };
+    for (st, sign) in [Stance::Left, Stance::Right].into_iter().zip(signs.iter_mut()) {
+        let k = model::MOTOR_COORDS.get(5 * st.index() + 1).copied().unwrap_or(0); // hip yaw
+        let mut q1 = q0;
+        if let Some(v) = q1.get_mut(k) {
+            *v += 0.1;
+        }
+        if let (Some(a), Some(b)) = (line(&mut ws, &q0, st), line(&mut ws, &q1, st)) {
+            let z = a.x * b.y - a.y * b.x;
+            if z.is_finite() && z != 0.0 {
+                *sign = z.signum();
+            }
+        }
+    }
+    signs
 }
 
 impl Walk {
@@ -208,6 +239,7 @@ impl Walk {
             yaw_ref: 0.0,
             pbc: Pbc::default(),
             strength: 1.0,
+            yaw_sign: hip_yaw_signs(),
         })
     }
 
@@ -361,11 +393,13 @@ impl Walk {
         let e_yaw = (e.rpy[2] - self.yaw_ref).sin().asin();
         if e_yaw.is_finite() {
             let [k_st, k_sw] = cfg.walk_yaw_gain;
+            let sign = |leg: Stance| self.yaw_sign.get(leg.index()).copied().unwrap_or(1.0);
             if k_st > 0.0 {
-                // the stance foot's yaw y + ψ is fixed: y_d = y + k (ψ - ψ_0) turns ψ toward ψ_0
-                yd[STANCE_YAW] = y[STANCE_YAW] + (k_st * e_yaw).clamp(-0.3, 0.3);
+                // the stance foot's yaw ψ + s y is fixed: y_d = y + s k (ψ - ψ_0) turns ψ toward ψ_0
+                yd[STANCE_YAW] = y[STANCE_YAW] + sign(st) * (k_st * e_yaw).clamp(-0.3, 0.3);
             }
-            yd[SWING_YAW] += (-k_sw * e_yaw).clamp(-0.3, 0.3);
+            // the swing foot lands at ψ + s y_sw: -s k (ψ - ψ_0) of hip yaw turns it toward ψ_0
+            yd[SWING_YAW] += -sign(st.other()) * (k_sw * e_yaw).clamp(-0.3, 0.3);
         }
         // both placements measure from the gait's outputs at the end of the step
         let end = self.gait.eval(st, 1.0);

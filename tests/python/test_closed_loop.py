@@ -4,13 +4,14 @@ quantization, IMU noise; the robot starts standing), judged on the simulator's g
 
 Short runs for CI on flat ground: 3 s standing, 4 s in march mode (the weight shift, then stepping),
 4 s walking after 2 s of march, the estimator against the ground truth, and PBC tracking on the
-gantry; and 9 s of march on the campaign's "+" robot (heavier, weaker motors). Bounds are the issue's pass criteria scaled to the shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
+gantry; and 9 s of march on the campaign's "+" robot (heavier, weaker motors), 8 s of walk on its "-" robot holding the heading. Bounds are the issue's pass criteria scaled to the shorter runs (stand: drift < 5 cm; march: drift < 0.5 m; walk: speed within 30 % of 0.5 m/s over
 the walking ticks, since the ramp takes part of a 4 s window).
 """
 import json
 import os
 import subprocess
 
+import numpy as np
 import pytest
 
 from simutil import ENV, MTC
@@ -100,6 +101,25 @@ def test_marches_on_a_heavier_weaker_robot():
     assert not r["fell"], "fell at %s s" % r["fell_at_s"]
     assert r["drift_m"] < 0.5, r["drift_m"]
     print("perturbed march 9 s: drift %.3f m" % r["drift_m"])
+
+
+def test_walk_holds_its_heading(tmp_path):
+    # The "-" perturbation of the campaign (mass 0.9, springs 1.2, friction 1.2, motors 1.1, IMU tilt
+    # -1 deg), seed 0, 8 s of walking. The true pelvis yaw (the simulator's log) stays within 0.1 rad of
+    # its value at the start of the walk: with the swing hip-yaw correction of the same sign on both
+    # legs (the left hip yaw turns its foot against the angle) it had drifted -0.35 rad by 8.5 s.
+    log = tmp_path / "run.npz"
+    r = sim_run("--scene", "flat", "--duration", "11", "--script", "0:stand 1:march 3:walk 0.5,0", "--seed", "0",
+                "--perturb=mass=0.9,springs=1.2,friction=1.2,torque=1.1,imu_tilt_deg=-1", "--log", str(log))
+    assert not r["fell"], "fell at %s s" % r["fell_at_s"]
+    d = np.load(log)
+    w, x, y, z = d["pelvis_quat"].T
+    yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    t = d["t"]
+    k0 = np.searchsorted(t, 3.0)
+    drift = np.abs(yaw[k0:] - yaw[k0]).max()
+    assert drift < 0.1, "pelvis yaw moved %.3f rad while walking" % drift
+    print("heading: max |yaw - yaw(3 s)| %.3f rad over 8 s of walking" % drift)
 
 
 def test_pbc_tracks_the_swing_outputs_on_the_gantry():
