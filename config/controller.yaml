@@ -112,6 +112,9 @@ walk:
   # the yaw error (against the yaw at entry), the swing hip yaw's lands the swing foot at the entry yaw
   # by this fraction, `[stance, swing]`.
   yaw_gain: [0.0, 0.5]
+  # Walk/march: the stance hip yaw's torque within mu_t * F_z * (foot half length + radius), the yaw moment
+  # a line foot carries by friction at coefficient mu_t (F_z the estimated contact force); 0: no bound.
+  yaw_friction: 0.3
   # Walk/march: torques of the nine outputs. 0: collocated motor PD on IK targets plus the static gravity
   # torque. 1: the PBC in output space (eq. y_law, mtc::pbc: D̄ ë + (C̄ + K_D) ė + K_P e = 0 under the stance
   # foot and springs, gains pbc_kp/pbc_kd); oscillates at the motor-spring modes and falls in the first

@@ -221,6 +221,10 @@ config! {
     /// fraction of the yaw error (against the yaw at entry), the swing hip yaw's lands the swing
     /// foot at the entry yaw by this fraction, `[stance, swing]`.
     "walk.yaw_gain" => walk_yaw_gain: [f64; 2] = [0.0, 0.5];
+    /// Walk/march: the stance hip yaw's torque is held within `μ_t F_z ℓ` (`ℓ` the foot's half
+    /// length plus its radius, `F_z` the estimated contact force), the yaw moment a line foot carries
+    /// by friction at a coefficient `μ_t`; 0: no bound.
+    "walk.yaw_friction" => walk_yaw_friction: f64 = 0.3;
     /// Walk/march: torques of the nine outputs. 0: collocated motor PD on IK targets plus the static
     /// gravity torque; 1: the PBC in output space (eq. y_law, `mtc::pbc`: `D̄ ë + (C̄ + K_D) ė + K_P e
     /// = 0` under the stance foot and springs); 2: the PBC's model part (the constrained dynamics'

@@ -512,6 +512,14 @@ impl Walk {
         } else {
             self.ik_torques(cfg, &j, toe, &y, &yd, &yd_dot, qd_m, u_toe)?
         };
+        let mut tau = tau;
+        if cfg.walk_yaw_friction > 0.0 {
+            // the stance foot carries at most μ_t F_z ℓ of yaw moment: more turns the foot, not the pelvis
+            let m = cfg.walk_yaw_friction * fz * half;
+            if let Some(t) = tau.get_mut(5 * st.index() + 1) {
+                *t = t.clamp(-m, m);
+            }
+        }
         out.tau = tau;
         out.toe = toe;
         out.toe_lim = lim;
