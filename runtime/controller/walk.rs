@@ -421,27 +421,27 @@ impl Walk {
             }
         }
         // sagittal placement: the ALIP one-step-ahead law toward L_y = m H v_x (DESIGN.md)
+        let mut dx = None;
         if cfg.walk_sagittal > 0.5 {
             let h = e.com_rel[2].max(0.3);
             let l_des = self.mass * h * aim[0];
             if let (Some(p), Ok(end)) = (sagittal_placement(e.com_rel[0], e.l[1], h, self.mass, time_left, period, l_des), end.as_ref()) {
                 if let Some(ex) = end.get(P_X) {
                     let nominal = cfg.walk_output_scale[P_X] * ex.y + cfg.walk_output_offset[P_X];
-                    let dx = (p - nominal).clamp(-0.4, 0.4);
-                    yd[P_X] += smooth(s) * dx;
-                    yd_dot_all[P_X] += b1 * dx;
-                    yd_ddot[P_X] += b2 * dx;
+                    dx = Some((p - nominal).clamp(-0.4, 0.4));
                 }
             }
         } else if cfg.walk_alip_gain != 0.0 {
             // Raibert term: step further along the speed error
             let ev_x = e.com_vel[0] - aim[0];
             if ev_x.is_finite() {
-                let dx = (cfg.walk_alip_gain * ev_x).clamp(-0.4, 0.4);
-                yd[P_X] += smooth(s) * dx;
-                yd_dot_all[P_X] += b1 * dx;
-                yd_ddot[P_X] += b2 * dx;
+                dx = Some((cfg.walk_alip_gain * ev_x).clamp(-0.4, 0.4));
             }
+        }
+        if let Some(dx) = dx {
+            yd[P_X] += smooth(s) * dx;
+            yd_dot_all[P_X] += b1 * dx;
+            yd_ddot[P_X] += b2 * dx;
         }
         if self.need_e0 {
             for k in 0..NUM_OUTPUTS {

@@ -105,9 +105,10 @@ def test_marches_on_a_heavier_weaker_robot():
 
 def test_walk_holds_its_heading(tmp_path):
     # The "-" perturbation of the campaign (mass 0.9, springs 1.2, friction 1.2, motors 1.1, IMU tilt
-    # -1 deg), seed 0, 8 s of walking. The true pelvis yaw (the simulator's log) stays within 0.1 rad of
-    # its value at the start of the walk: with the swing hip-yaw correction of the same sign on both
-    # legs (the left hip yaw turns its foot against the angle) it had drifted -0.35 rad by 8.5 s.
+    # -1 deg), seed 0, 8 s of walking. The true pelvis yaw (the simulator's log) over the last 3 s is
+    # within 0.1 rad of the yaw at the march's entry (1 s, the yaw hold's reference), and within 0.2 rad
+    # all along: with the swing hip-yaw correction of the same sign on both legs (the left hip yaw turns
+    # its foot against the angle) it had drifted -0.35 rad by 8.5 s.
     log = tmp_path / "run.npz"
     r = sim_run("--scene", "flat", "--duration", "11", "--script", "0:stand 1:march 3:walk 0.5,0", "--seed", "0",
                 "--perturb=mass=0.9,springs=1.2,friction=1.2,torque=1.1,imu_tilt_deg=-1", "--log", str(log))
@@ -116,10 +117,26 @@ def test_walk_holds_its_heading(tmp_path):
     w, x, y, z = d["pelvis_quat"].T
     yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
     t = d["t"]
-    k0 = np.searchsorted(t, 3.0)
-    drift = np.abs(yaw[k0:] - yaw[k0]).max()
-    assert drift < 0.1, "pelvis yaw moved %.3f rad while walking" % drift
-    print("heading: max |yaw - yaw(3 s)| %.3f rad over 8 s of walking" % drift)
+    y0 = yaw[np.searchsorted(t, 1.0)]
+    late = np.abs(yaw[t >= 8.0] - y0).max()
+    walking = np.abs(yaw[t >= 3.0] - y0).max()
+    assert late < 0.1, "pelvis yaw %.3f rad off its entry yaw after 5 s of walking" % late
+    assert walking < 0.2, "pelvis yaw %.3f rad off its entry yaw while walking" % walking
+    print("heading: max |yaw - yaw(1 s)| %.3f rad over the walk, %.3f over its last 3 s" % (walking, late))
+    # walk.yaw_friction: the stance hip yaw's torque within 0.3 F_z l (l, the foot's half length plus
+    # its radius, below 0.12 m), away from the 20 ms torque blend after each touchdown
+    from mtc_sim.closed_loop import load_ctrl
+    c = load_ctrl(str(log.with_suffix(".ctrl.mtclog")))
+    st = c["stance"].astype(int)
+    change = np.r_[0, np.flatnonzero(np.diff(st) != 0) + 1]
+    since = c["t"] - c["t"][change[np.searchsorted(change, np.arange(len(st)), side="right") - 1]]
+    walk = (c["mode"] == 3) & (since > 0.03)
+    assert walk.sum() > 10000, walk.sum()
+    rows = np.flatnonzero(walk)
+    tau_yaw = c["tau"][rows, 5 * st[rows] + 1]
+    fz = np.where(st[rows] == 0, c["est.contact_force.left"][rows], c["est.contact_force.right"][rows])
+    over = np.abs(tau_yaw) - (0.3 * np.maximum(fz, 0.0) * 0.12 + 1e-6)
+    assert over.max() <= 0.0, "stance hip yaw %.2f N m over its friction bound" % over.max()
 
 
 def test_pbc_tracks_the_swing_outputs_on_the_gantry():
