@@ -172,8 +172,10 @@ pub enum Status {
 #[derive(Debug, Clone, Copy)]
 pub struct Placer {
     terrain: &'static Terrain,
-    weights: Weights,
-    luts: [Option<lut::Lut<'static>>; 4],
+    /// Per stance (`Stance::index`): the grid weights and tables (right at `(v_x, v_y)`, left the
+    /// mirror of the right at `(v_x, -v_y)`, as `mtc::gait_table`).
+    weights: [Weights; 2],
+    luts: [[Option<lut::Lut<'static>>; 4]; 2],
     /// Last good placement (starts at the nominal step width for right stance, W).
     pub last: Placement,
     /// Rejected inputs so far.
@@ -190,43 +192,65 @@ impl Placer {
         terrain.check()?;
         let mut p = Placer {
             terrain,
-            weights: Weights { index: [0; 4], weight: [1.0, 0.0, 0.0, 0.0], len: 1, clamped: false },
-            luts: [None; 4],
+            weights: [Weights { index: [0; 4], weight: [1.0, 0.0, 0.0, 0.0], len: 1, clamped: false }; 2],
+            luts: [[None; 4]; 2],
             last: Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: false },
             errors: 0,
             clamps: 0,
         };
         p.set_velocity(terrain.representative_velocity()).map_err(|_| BadTerrain("gaits: no representative gait"))?;
-        p.last.y_des = p.luts.iter().flatten().next().map_or(0.0, |t| t.params.step_width);
+        p.last.y_des = p.table(0).map_or(0.0, |t| t.params.step_width);
         Ok(p)
     }
 
     /// The commanded velocity `[vx, vy]` (m/s) whose grid gaits are interpolated (clamped at the
-    /// grid's edges). NaN/inf: `FootPlacementInput("velocity")`, nothing changed.
+    /// grid's edges): right stance the gaits at `(vx, vy)`, left stance (mirrored queries) those at
+    /// `(vx, -vy)`, whose right step is the left step's mirror image. NaN/inf:
+    /// `FootPlacementInput("velocity")`, nothing changed.
     pub fn set_velocity(&mut self, v: [f64; 2]) -> Result<(), Fault> {
-        let w = self.terrain.weights(v).ok_or(Fault::FootPlacementInput("velocity"))?;
-        let mut luts = [None; 4];
-        for (slot, &i) in luts.iter_mut().zip(&w.index).take(w.len) {
-            // the terrain was checked in `new`: every table makes a valid view
-            *slot = self.terrain.gaits.get(i).and_then(|g| lut::Lut::of(&g.footplace));
-            if slot.is_none() {
+        let mut weights = self.weights;
+        let mut luts = [[None; 4]; 2];
+        for st in Stance::BOTH {
+            let vq = match st {
+                Stance::Right => v,
+                Stance::Left => [v[0], -v[1]],
+            };
+            let w = self.terrain.weights(vq).ok_or(Fault::FootPlacementInput("velocity"))?;
+            let (Some(slots), Some(ws)) = (luts.get_mut(st.index()), weights.get_mut(st.index())) else {
                 return Err(Fault::FootPlacementInput("velocity"));
+            };
+            for (slot, &i) in slots.iter_mut().zip(&w.index).take(w.len) {
+                // the terrain was checked in `new`: every table makes a valid view
+                *slot = self.terrain.gaits.get(i).and_then(|g| lut::Lut::of(&g.footplace));
+                if slot.is_none() {
+                    return Err(Fault::FootPlacementInput("velocity"));
+                }
             }
+            *ws = w;
         }
-        self.weights = w;
+        self.weights = weights;
         self.luts = luts;
         Ok(())
     }
 
-    /// The table of the `k`-th interpolated gait (for inspection; `k < 4`).
+    /// The right stance's table of the `k`-th interpolated gait (for inspection; `k < 4`).
     pub fn table(&self, k: usize) -> Option<&lut::Lut<'static>> {
-        self.luts.get(k).and_then(|t| t.as_ref())
+        self.table_of(Stance::Right, k)
+    }
+
+    /// A stance's table of the `k`-th interpolated gait (`k < 4`).
+    pub fn table_of(&self, st: Stance, k: usize) -> Option<&lut::Lut<'static>> {
+        self.luts.get(st.index()).and_then(|l| l.get(k)).and_then(|t| t.as_ref())
     }
 
     /// The placement for `q`: the grid gaits' `lut` placements interpolated by the command.
     pub fn place(&self, q: &Query) -> Result<Placement, Fault> {
-        let mut out = Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: self.weights.clamped };
-        for (t, &w) in self.luts.iter().zip(&self.weights.weight).take(self.weights.len) {
+        let i = q.stance.index();
+        let (Some(luts), Some(weights)) = (self.luts.get(i), self.weights.get(i)) else {
+            return Err(Fault::FootPlacementDegenerate);
+        };
+        let mut out = Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: weights.clamped };
+        for (t, &w) in luts.iter().zip(&weights.weight).take(weights.len) {
             if w == 0.0 {
                 continue;
             }

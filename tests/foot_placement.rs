@@ -404,6 +404,34 @@ fn placer_interpolates_across_the_velocity_grid_like_direct() {
     }
 }
 
+/// With a lateral velocity axis, the left stance at command `(vx, vy)` is the mirror image of the
+/// right stance at `(vx, -vy)` (the gaits' left step is the mirror of the right step at `-vy`, as in
+/// `mtc::gait_table`): the placement of a left query equals the negated placement of its mirrored
+/// right query under the mirrored command, and differs from the one under the same command.
+#[test]
+fn placer_left_stance_uses_the_gaits_at_the_mirrored_lateral_command() {
+    use mtc::foot_placement::Placer;
+    let mut checked = 0;
+    for tr in mtc::terrain::TERRAINS.iter().filter(|t| t.axes.len() == 2) {
+        let mut p = Placer::new(tr).unwrap();
+        let vy = tr.axes[1].values.iter().copied().fold(0.0, f64::max) * 0.8;
+        let left = Query { stance: Stance::Left, y: -0.1, ydot: 0.15, time_left: 0.2, vy };
+        let right = Query { stance: Stance::Right, y: 0.1, ydot: -0.15, time_left: 0.2, vy: -vy };
+        p.set_velocity([0.5, vy]).unwrap();
+        let l = p.place(&left).unwrap();
+        let same = p.place(&Query { stance: Stance::Right, ..right }).unwrap();
+        p.set_velocity([0.5, -vy]).unwrap();
+        let r = p.place(&right).unwrap();
+        assert!((l.y_des + r.y_des).abs() < 1e-12, "{}: left {} vs mirrored right {}", tr.name, l.y_des, r.y_des);
+        assert!((l.l_des + r.l_des).abs() < 1e-9, "{}: L_des {} vs {}", tr.name, l.l_des, r.l_des);
+        assert!((l.y_des + same.y_des).abs() > 1e-3, "{}: the gaits at +vy and -vy place alike: nothing checked", tr.name);
+        checked += 1;
+    }
+    if std::env::var_os("MTC_TERRAINS").is_none() {
+        assert!(checked > 0, "no terrain with a lateral velocity axis (flat has one)");
+    }
+}
+
 #[test]
 fn malformed_views_and_models_give_errors_not_panics() {
     for (t, m, l) in cases() {
