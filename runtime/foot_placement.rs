@@ -154,6 +154,16 @@ pub fn solve_line(y1: f64, y2: f64, l1: f64, l2: f64, l_des: f64) -> Result<f64,
     }
 }
 
+/// The command whose grid gaits a stance's placement interpolates: right stance `v`, left stance
+/// `(v_x, -v_y)` (its step is the mirror image of the right step there; queries are mirrored by
+/// [`mirror`]). The one rule for [`Placer`] and the direct method's callers.
+pub fn grid_velocity(st: Stance, v: [f64; 2]) -> [f64; 2] {
+    match st {
+        Stance::Right => v,
+        Stance::Left => [v[0], -v[1]],
+    }
+}
+
 /// What one [`Placer::step`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
@@ -211,11 +221,7 @@ impl Placer {
         let mut weights = self.weights;
         let mut luts = [[None; 4]; 2];
         for st in Stance::BOTH {
-            let vq = match st {
-                Stance::Right => v,
-                Stance::Left => [v[0], -v[1]],
-            };
-            let w = self.terrain.weights(vq).ok_or(Fault::FootPlacementInput("velocity"))?;
+            let w = self.terrain.weights(grid_velocity(st, v)).ok_or(Fault::FootPlacementInput("velocity"))?;
             let (Some(slots), Some(ws)) = (luts.get_mut(st.index()), weights.get_mut(st.index())) else {
                 return Err(Fault::FootPlacementInput("velocity"));
             };

@@ -222,7 +222,7 @@ pub fn run(a: Args) -> Result<()> {
     let r = match a.method {
         Method::Lut => placer_of(&a.terrain, Some(v))?.place(&q),
         Method::Direct => {
-            let (models, w) = direct_of(&a.terrain, v)?;
+            let (models, w) = direct_of(&a.terrain, mtc::foot_placement::grid_velocity(q.stance, v))?;
             foot_placement::direct_at(&models, &w, &q)
         }
     };

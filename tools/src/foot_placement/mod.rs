@@ -241,7 +241,7 @@ pub fn direct(model: &LateralModel, q: &Query) -> std::result::Result<Placement,
 }
 
 /// The `direct` placements of the grid gaits interpolated with grid weights `w` (those of the
-/// commanded velocity: the core [`mtc::foot_placement::Placer`]'s rule), `models` one per grid
+/// command `mtc::foot_placement::grid_velocity(q.stance, v)`, the core Placer's rule), `models` one per grid
 /// gait ([`LateralModel::all_of`]). `clamped` also reports a velocity outside the grid.
 pub fn direct_at(models: &[LateralModel], w: &mtc::interp::Weights, q: &Query) -> std::result::Result<Placement, mtc::Fault> {
     let mut out = Placement { y_des: 0.0, l_pred: 0.0, l_des: 0.0, clamped: w.clamped };
