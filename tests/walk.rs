@@ -104,6 +104,24 @@ fn phase_impact_on_swing_force_after_the_touchdown_phase_or_on_the_timeout() {
     assert!(o.impact && o.timeout && o.stance == Stance::Left, "{o:?}");
 }
 
+/// The sign of a leg's foot yaw change (about W z, the foot line toe - heel) for +0.05 rad of its
+/// hip yaw, from the model's feet at a standing-like pose.
+fn foot_yaw_sign(leg: Stance) -> f64 {
+    let mut ws = mtc::model::Workspace::new();
+    let mut q = VecQ::zeros();
+    q[2] = 1.0;
+    let yaw = |ws: &mut mtc::model::Workspace, q: &VecQ| {
+        let f = mtc::model::feet(ws, q).unwrap();
+        let v = if leg == Stance::Left { f.toe_left - f.heel_left } else { f.toe_right - f.heel_right };
+        v.y.atan2(v.x)
+    };
+    let a = yaw(&mut ws, &q);
+    q[mtc::model::MOTOR_COORDS[5 * leg.index() + 1]] += 0.05;
+    let b = yaw(&mut ws, &q);
+    assert!((b - a).abs() > 0.04, "the hip yaw turns the foot: {a} -> {b}");
+    (b - a).signum()
+}
+
 #[test]
 #[allow(clippy::needless_range_loop)]
 fn plain_output_references_yaw_hold_raibert_term_and_stance_toe() {
@@ -130,10 +148,12 @@ fn plain_output_references_yaw_hold_raibert_term_and_stance_toe() {
     for k in 0..9 {
         let mut want = cfg.walk_output_scale[k] * ev[k].y + cfg.walk_output_offset[k];
         match k {
-            2 => want = h[2] + (0.4 * 0.2f64).clamp(-0.3, 0.3), // stance yaw: turn the pelvis back
-            3 => want += (-0.5 * 0.2f64).clamp(-0.3, 0.3),      // swing yaw: land at the entry yaw
+            // stance yaw: turn the pelvis back; swing yaw: land at the entry yaw; each by its leg's
+            // d(foot yaw)/d(hip yaw) sign (the hip yaw axes are mirror images)
+            2 => want = h[2] + foot_yaw_sign(Stance::Left) * (0.4 * 0.2f64).clamp(-0.3, 0.3),
+            3 => want += -foot_yaw_sign(Stance::Right) * (0.5 * 0.2f64).clamp(-0.3, 0.3),
             5 => want += smoothstep(s) * (cfg.walk_alip_gain * 0.3f64).clamp(-0.4, 0.4), // p_x, Raibert
-            7 => want += cfg.walk_swing_z_end * smoothstep((s - 0.5) * 2.0), // p_z
+            7 => want += cfg.walk_swing_z_end * smoothstep((s - 0.5) * 2.0),             // p_z
             _ => {}
         }
         assert!((o.y_d[k] - want).abs() < 1e-9, "output {k}: {} vs {want}", o.y_d[k]);
