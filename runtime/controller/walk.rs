@@ -469,7 +469,7 @@ impl Walk {
         let [c_static, k_l] = cfg.walk_toe;
         let fb = k_l * (l_des - e.l[1]);
         let u_toe = (c_static * self.gravity.get(toe).copied().unwrap_or(0.0) + if fb.is_finite() { fb } else { 0.0 }).clamp(-lim, lim);
-        let tau = if cfg.walk_pbc > 0.5 {
+        let mut tau = if cfg.walk_pbc > 0.5 {
             // PBC (eq. y_law) of the nine outputs, the stance toe given. walk.pbc 1: the output-space
             // loop as written; 2: its model part only (K_P = K_D = 0: u₉ = A₉⁻¹ (ÿ_d - D̄⁻¹ C̄ ė - b₀ -
             // a_toe τ_toe), C̄ ė kept for passivity), the feedback collocated at the motors
@@ -512,7 +512,6 @@ impl Walk {
         } else {
             self.ik_torques(cfg, &j, toe, &y, &yd, &yd_dot, qd_m, u_toe)?
         };
-        let mut tau = tau;
         if cfg.walk_yaw_friction > 0.0 {
             // the stance foot carries at most μ_t F_z ℓ of yaw moment: more turns the foot, not the pelvis
             let m = cfg.walk_yaw_friction * fz * half;

@@ -131,4 +131,4 @@ class Robot:
     def mirror_matrix(self):
         """20x20 S with q_mirror = S q: y, roll, yaw negated, legs swapped (`model.mirror.coordinate_matrix`)."""
         from mtc_codegen.model import mirror
-        return mirror.coordinate_matrix(self.m)
+        return mirror.coordinate_matrix(self.m, self.mirror_sign)

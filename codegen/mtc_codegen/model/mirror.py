@@ -100,13 +100,14 @@ def coordinate_signs(cm):
     return np.array(signs)
 
 
-def coordinate_matrix(cm):
+def coordinate_matrix(cm, signs=None):
     """20 x 20 S with q_mirror = S q: base y, roll, yaw negated, the legs swapped with
-    `coordinate_signs` (R_WB = Rz Ry Rx mirrored by diag(1, -1, 1) on both sides)."""
+    `coordinate_signs` (R_WB = Rz Ry Rx mirrored by diag(1, -1, 1) on both sides); `signs`, when
+    given, are those signs already measured."""
     Sq = np.zeros((20, 20))
     for i, s in enumerate([1, -1, 1, -1, 1, -1]):
         Sq[i, i] = s
-    for i, s in enumerate(coordinate_signs(cm)):
+    for i, s in enumerate(coordinate_signs(cm) if signs is None else signs):
         Sq[6 + i, 13 + i] = Sq[13 + i, 6 + i] = s
     return Sq
 
